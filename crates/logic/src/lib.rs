@@ -1,0 +1,1 @@
+//! mend-logic: formulas, specs, and the Slugs input formats.

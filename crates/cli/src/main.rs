@@ -1,1 +1,95 @@
-fn main() {}
+//! The `mend` command line.
+
+mod diag;
+
+use clap::{Parser, Subcommand, ValueEnum};
+use mend_logic::Format;
+use std::path::PathBuf;
+
+#[derive(Parser)]
+#[command(
+    name = "mend",
+    version,
+    about = "Keep a robot's GR(1) controller correct when the world breaks its assumptions"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum FormatArg {
+    Slugsin,
+    Structuredslugs,
+    Structuredslugsplus,
+}
+
+impl From<FormatArg> for Format {
+    fn from(f: FormatArg) -> Format {
+        match f {
+            FormatArg::Slugsin => Format::Slugsin,
+            FormatArg::Structuredslugs => Format::StructuredSlugs,
+            FormatArg::Structuredslugsplus => Format::StructuredSlugsPlus,
+        }
+    }
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Parse a spec and print a summary: variables and formulas per section.
+    Check {
+        file: PathBuf,
+        /// Input format (default: from the file extension).
+        #[arg(long, value_enum)]
+        format: Option<FormatArg>,
+    },
+    /// Convert a spec between slugsin, structuredslugs and structuredslugsplus.
+    Convert {
+        file: PathBuf,
+        /// Output format.
+        #[arg(long, value_enum)]
+        to: FormatArg,
+        /// Input format (default: from the file extension).
+        #[arg(long, value_enum)]
+        format: Option<FormatArg>,
+        /// Output file (default: standard output).
+        #[arg(short, long)]
+        output: Option<PathBuf>,
+    },
+}
+
+fn main() -> miette::Result<()> {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Check { file, format } => {
+            let spec = diag::load_spec(&file, format.map(Into::into))?;
+            print!("{}", spec.summary());
+            Ok(())
+        }
+        Command::Convert {
+            file,
+            to,
+            format,
+            output,
+        } => {
+            let spec = diag::load_spec(&file, format.map(Into::into))?;
+            let text = mend_logic::print(&spec, to.into()).map_err(|e| miette::miette!("{e}"))?;
+            match output {
+                Some(path) => write_atomically(&path, &text),
+                None => {
+                    print!("{text}");
+                    Ok(())
+                }
+            }
+        }
+    }
+}
+
+/// Writes via a temporary file and a rename, so a failed run never leaves a
+/// half-written spec behind.
+fn write_atomically(path: &std::path::Path, text: &str) -> miette::Result<()> {
+    let tmp = path.with_extension("mend-tmp");
+    std::fs::write(&tmp, text)
+        .map_err(|e| miette::miette!("cannot write {}: {e}", tmp.display()))?;
+    std::fs::rename(&tmp, path).map_err(|e| miette::miette!("cannot write {}: {e}", path.display()))
+}

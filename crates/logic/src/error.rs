@@ -1,0 +1,71 @@
+//! Errors of the parsers: always a position (file, 1-based line and column,
+//! byte offset for diagnostics) and what was expected.
+
+use std::path::PathBuf;
+
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{file}:{line}:{column}: {message}")]
+pub struct ParseError {
+    /// The file name as given (or `<input>` for in-memory text).
+    pub file: String,
+    pub line: usize,
+    pub column: usize,
+    /// Byte offset of the error in the text, for pointing at it.
+    pub offset: usize,
+    /// Length in bytes of the offending piece (at least 1 for display).
+    pub len: usize,
+    pub message: String,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum ReadError {
+    #[error("cannot read {path}: {source}")]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error(transparent)]
+    Parse(#[from] ParseError),
+}
+
+/// Maps a byte offset to a 1-based (line, column in characters).
+pub fn line_col(text: &str, offset: usize) -> (usize, usize) {
+    let offset = offset.min(text.len());
+    let before = &text[..floor_char_boundary(text, offset)];
+    let line = before.matches('\n').count() + 1;
+    let line_start = before.rfind('\n').map_or(0, |i| i + 1);
+    let column = before[line_start..].chars().count() + 1;
+    (line, column)
+}
+
+fn floor_char_boundary(s: &str, mut i: usize) -> usize {
+    while i > 0 && !s.is_char_boundary(i) {
+        i -= 1;
+    }
+    i
+}
+
+/// Decodes bytes as UTF-8, or says where the first invalid byte is.
+pub fn decode_utf8(file: &str, bytes: &[u8]) -> Result<String, ParseError> {
+    match std::str::from_utf8(bytes) {
+        Ok(s) => Ok(s.to_string()),
+        Err(e) => {
+            let good = e.valid_up_to();
+            // Everything before `good` is valid, so it can be used to place the error.
+            let prefix = std::str::from_utf8(&bytes[..good]).unwrap_or_default();
+            let (line, column) = line_col(prefix, good);
+            Err(ParseError {
+                file: file.to_string(),
+                line,
+                column,
+                offset: good,
+                len: 1,
+                message: format!(
+                    "invalid UTF-8 (byte 0x{:02x}): expected a text file in UTF-8",
+                    bytes[good]
+                ),
+            })
+        }
+    }
+}

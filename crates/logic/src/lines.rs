@@ -1,0 +1,109 @@
+//! Line-level reading shared by all formats: trimming, comments, section
+//! headers, and positions for errors.
+
+use crate::error::{line_col, ParseError};
+use crate::spec::Section;
+use crate::vars::VarKind;
+
+/// Deepest formula nesting accepted. Real specs stay far below; the limit
+/// keeps adversarial input from exhausting the stack.
+pub const MAX_DEPTH: usize = 4000;
+
+/// One physical line: 1-based number, byte offset of its trimmed start in
+/// the file, and the trimmed text.
+#[derive(Clone, Copy, Debug)]
+pub struct Line<'a> {
+    pub number: u32,
+    pub offset: usize,
+    pub text: &'a str,
+}
+
+pub fn lines(text: &str) -> impl Iterator<Item = Line<'_>> {
+    let mut offset = 0usize;
+    text.split('\n').enumerate().map(move |(i, raw)| {
+        let start = offset;
+        offset += raw.len() + 1;
+        let lead = raw.len() - raw.trim_start().len();
+        Line {
+            number: i as u32 + 1,
+            offset: start + lead,
+            text: raw.trim(),
+        }
+    })
+}
+
+/// What a header switches to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Header {
+    Vars(VarKind),
+    Formulas(Section),
+}
+
+pub fn header(text: &str) -> Option<Header> {
+    match text {
+        "[INPUT]" | "[OBSERVABLE_INPUT]" | "[UNOBSERVABLE_INPUT]" | "[CONTROLLABLE_INPUT]" => {
+            Some(Header::Vars(VarKind::Input))
+        }
+        "[OUTPUT]" => Some(Header::Vars(VarKind::Output)),
+        _ => Section::from_header(text).map(Header::Formulas),
+    }
+}
+
+/// Builds errors with positions in one file.
+#[derive(Clone, Copy)]
+pub struct Errors<'a> {
+    pub file: &'a str,
+    pub text: &'a str,
+}
+
+impl Errors<'_> {
+    pub fn at(&self, offset: usize, len: usize, message: impl Into<String>) -> ParseError {
+        let (line, column) = line_col(self.text, offset);
+        ParseError {
+            file: self.file.to_string(),
+            line,
+            column,
+            offset,
+            len: len.max(1),
+            message: message.into(),
+        }
+    }
+}
+
+/// A Boolean variable name as a file may declare it: one word, no primes
+/// (a prime means "next"), nothing that would read as an operator.
+pub fn check_var_name(name: &str, allow_at: bool) -> Result<(), String> {
+    let mut chars = name.chars();
+    let Some(first) = chars.next() else {
+        return Err("expected a variable name".into());
+    };
+    if !(first.is_ascii_alphabetic() || first == '_' || (allow_at && first == '.')) {
+        return Err(format!(
+            "`{name}` is not a valid variable name: expected a letter or `_` first"
+        ));
+    }
+    for c in name.chars() {
+        let ok = c.is_ascii_alphanumeric() || c == '_' || c == '.' || (allow_at && c == '@');
+        if !ok {
+            return Err(format!(
+                "`{name}` is not a valid variable name: `{c}` may not appear in a name (letters, digits, `_` and `.` may)"
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Names that are operators or keywords in structuredslugs and so cannot be
+/// variables there.
+pub const KEYWORDS: [&str; 10] = [
+    "X",
+    "F",
+    "G",
+    "U",
+    "W",
+    "FALSE",
+    "TRUE",
+    "next",
+    "LEASTSIGNIFICANTBITOVERWRITES",
+    "R",
+];

@@ -1,0 +1,216 @@
+//! Writers for structuredslugs and structuredslugsplus, with the fewest
+//! parentheses that parse back to the same tree under Slugs' precedence.
+
+use crate::formula::{BinOp, Formula, IntExpr, Lit, Node};
+use crate::spec::{Entry, Origin, Section, Spec};
+use crate::vars::{Symbol, VarKind, VarTable};
+use std::fmt::Write;
+
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum PrintError {
+    #[error("structuredslugsplus has Boolean variables only, but `{0}` is an integer: convert to structuredslugs or slugsin instead")]
+    IntegerInPlus(String),
+    #[error("variable `{0}` cannot be written in structured syntax (names there may not contain `@` or `'`): convert to slugsin instead")]
+    BadName(String),
+    #[error("a formula is too large to write without sharing ({0} nodes once expanded): convert to slugsin, which keeps shared sub-formulas")]
+    TooLarge(u128),
+}
+
+/// Formulas whose expanded tree is larger than this are refused rather
+/// than written out exponentially.
+const MAX_TREE: u128 = 2_000_000;
+
+pub fn print_structured(spec: &Spec, plus: bool) -> Result<String, PrintError> {
+    let vars = &spec.vars;
+    let mut out = String::new();
+    // Declarations keep their order (it fixes the BDD and strategy
+    // variable order); sections repeat where kinds alternate.
+    let mut open: Option<VarKind> = None;
+    for d in vars.declarations() {
+        let (kind, line) = match *d {
+            Symbol::Bool(id) => {
+                let v = vars.bool_var(id);
+                if v.name.contains(['@', '\'']) {
+                    return Err(PrintError::BadName(v.name.clone()));
+                }
+                (v.kind, v.name.clone())
+            }
+            Symbol::Int(int) => {
+                let iv = vars.int_var(int);
+                if plus {
+                    return Err(PrintError::IntegerInPlus(iv.name.clone()));
+                }
+                (iv.kind, format!("{}:{}...{}", iv.name, iv.min, iv.max))
+            }
+        };
+        if open != Some(kind) {
+            if open.is_some() {
+                out.push('\n');
+            }
+            let _ = writeln!(out, "{}", kind.section_name());
+            open = Some(kind);
+        }
+        let _ = writeln!(out, "{line}");
+    }
+    if open.is_some() {
+        out.push('\n');
+    }
+    // Both structured formats carry the repair sections (env_repair's
+    // compiler reads them in either).
+    let sections: Vec<(Section, Vec<&Entry>)> = Section::ALL
+        .iter()
+        .map(|s| (*s, spec.entries(*s).iter().collect()))
+        .collect();
+    for (s, entries) in sections {
+        let printable: Vec<&Entry> = entries
+            .into_iter()
+            .filter(|e| !matches!(e, Entry::Formula(f) if matches!(f.origin, Origin::RangeLimit { .. })))
+            .collect();
+        if printable.is_empty() {
+            continue;
+        }
+        let _ = writeln!(out, "{}", s.header());
+        for e in printable {
+            match e {
+                Entry::Comment(c) => {
+                    let _ = writeln!(out, "{c}");
+                }
+                Entry::Formula(f) => {
+                    let size = tree_size(&f.formula);
+                    if size > MAX_TREE {
+                        return Err(PrintError::TooLarge(size));
+                    }
+                    let _ = writeln!(out, "{}", formula_to_structured(&f.formula, vars));
+                }
+            }
+        }
+        out.push('\n');
+    }
+    Ok(out)
+}
+
+/// Size of the formula written as a tree (shared nodes counted each time).
+pub fn tree_size(f: &Formula) -> u128 {
+    let mut memo = std::collections::HashMap::new();
+    fn go(f: &Formula, memo: &mut std::collections::HashMap<*const Node, u128>) -> u128 {
+        if let Some(v) = memo.get(&f.ptr()) {
+            return *v;
+        }
+        let v = match f.node() {
+            Node::Not(a) => 1 + go(a, memo),
+            Node::Bin(_, a, b) => (1 + go(a, memo)).saturating_add(go(b, memo)),
+            _ => 1,
+        };
+        memo.insert(f.ptr(), v);
+        v
+    }
+    go(f, &mut memo)
+}
+
+fn prec(op: BinOp) -> u8 {
+    match op {
+        BinOp::Iff => 1,
+        BinOp::Implies => 2,
+        BinOp::Xor => 3,
+        BinOp::Or => 4,
+        BinOp::And => 5,
+    }
+}
+
+fn op_str(op: BinOp) -> &'static str {
+    match op {
+        BinOp::Iff => "<->",
+        BinOp::Implies => "->",
+        BinOp::Xor => "^",
+        BinOp::Or => "|",
+        BinOp::And => "&",
+    }
+}
+
+/// Precedence of a formula's top operator; atoms and unary bind tightest.
+fn level(f: &Formula) -> u8 {
+    match f.node() {
+        Node::Bin(op, _, _) => prec(*op),
+        _ => 10,
+    }
+}
+
+pub fn formula_to_structured(f: &Formula, vars: &VarTable) -> String {
+    let mut out = String::new();
+    write_infix(f, vars, &mut out);
+    out
+}
+
+fn write_infix(f: &Formula, vars: &VarTable, out: &mut String) {
+    match f.node() {
+        Node::Const(true) => out.push_str("TRUE"),
+        Node::Const(false) => out.push_str("FALSE"),
+        Node::Var(Lit { var, primes }) => {
+            out.push_str(vars.name(*var));
+            for _ in 0..*primes {
+                out.push('\'');
+            }
+        }
+        Node::Not(a) => {
+            out.push('!');
+            if level(a) < 10 {
+                out.push('(');
+                write_infix(a, vars, out);
+                out.push(')');
+            } else {
+                write_infix(a, vars, out);
+            }
+        }
+        Node::Bin(op, a, b) => {
+            let p = prec(*op);
+            // Every level is left-associative: a right operand of equal
+            // precedence needs parentheses, a left one does not.
+            let paren_a = level(a) < p;
+            let paren_b = level(b) <= p;
+            wrap(a, vars, paren_a, out);
+            let _ = write!(out, " {} ", op_str(*op));
+            wrap(b, vars, paren_b, out);
+        }
+        Node::Cmp(op, a, b) => {
+            write_int(a, vars, out);
+            let _ = write!(out, " {} ", op.symbol());
+            write_int(b, vars, out);
+        }
+    }
+}
+
+fn wrap(f: &Formula, vars: &VarTable, paren: bool, out: &mut String) {
+    if paren {
+        out.push('(');
+    }
+    write_infix(f, vars, out);
+    if paren {
+        out.push(')');
+    }
+}
+
+fn write_int(e: &IntExpr, vars: &VarTable, out: &mut String) {
+    match e {
+        IntExpr::Lit(v) => {
+            let _ = write!(out, "{v}");
+        }
+        IntExpr::Var { int, primes } => {
+            out.push_str(&vars.int_var(*int).name);
+            for _ in 0..*primes {
+                out.push('\'');
+            }
+        }
+        IntExpr::Add(a, b) => {
+            // `+` is right-recursive in Slugs' grammar: a left sum needs parentheses.
+            if matches!(**a, IntExpr::Add(..)) {
+                out.push('(');
+                write_int(a, vars, out);
+                out.push(')');
+            } else {
+                write_int(a, vars, out);
+            }
+            out.push_str(" + ");
+            write_int(b, vars, out);
+        }
+    }
+}

@@ -27,10 +27,7 @@ pub fn parse_error(e: &mend_logic::ParseError, bytes: &[u8]) -> miette::Report {
     })
 }
 
-pub fn format_for(
-    path: &Path,
-    explicit: Option<mend_logic::Format>,
-) -> miette::Result<mend_logic::Format> {
+pub fn format_for(path: &Path, explicit: Option<mend_logic::Format>) -> miette::Result<mend_logic::Format> {
     if let Some(f) = explicit {
         return Ok(f);
     }
@@ -43,13 +40,8 @@ pub fn format_for(
 }
 
 /// Reads and parses a spec, with diagnostics for every failure.
-pub fn load_spec(
-    path: &Path,
-    explicit: Option<mend_logic::Format>,
-) -> miette::Result<mend_logic::Spec> {
+pub fn load_spec(path: &Path, explicit: Option<mend_logic::Format>) -> miette::Result<mend_logic::Spec> {
     let format = format_for(path, explicit)?;
-    let bytes =
-        std::fs::read(path).map_err(|e| miette::miette!("cannot read {}: {e}", path.display()))?;
-    mend_logic::parse_bytes(&path.display().to_string(), &bytes, format)
-        .map_err(|e| parse_error(&e, &bytes))
+    let bytes = std::fs::read(path).map_err(|e| miette::miette!("cannot read {}: {e}", path.display()))?;
+    mend_logic::parse_bytes(&path.display().to_string(), &bytes, format).map_err(|e| parse_error(&e, &bytes))
 }

@@ -59,6 +59,9 @@ enum Command {
 }
 
 fn main() -> miette::Result<()> {
+    // Unwrapped messages keep `file:line:column: message` on one line for
+    // editors and scripts.
+    miette::set_hook(Box::new(|_| Box::new(miette::MietteHandlerOpts::new().wrap_lines(false).build())))?;
     let cli = Cli::parse();
     match cli.command {
         Command::Check { file, format } => {
@@ -66,12 +69,7 @@ fn main() -> miette::Result<()> {
             print!("{}", spec.summary());
             Ok(())
         }
-        Command::Convert {
-            file,
-            to,
-            format,
-            output,
-        } => {
+        Command::Convert { file, to, format, output } => {
             let spec = diag::load_spec(&file, format.map(Into::into))?;
             let text = mend_logic::print(&spec, to.into()).map_err(|e| miette::miette!("{e}"))?;
             match output {
@@ -89,7 +87,6 @@ fn main() -> miette::Result<()> {
 /// half-written spec behind.
 fn write_atomically(path: &std::path::Path, text: &str) -> miette::Result<()> {
     let tmp = path.with_extension("mend-tmp");
-    std::fs::write(&tmp, text)
-        .map_err(|e| miette::miette!("cannot write {}: {e}", tmp.display()))?;
+    std::fs::write(&tmp, text).map_err(|e| miette::miette!("cannot write {}: {e}", tmp.display()))?;
     std::fs::rename(&tmp, path).map_err(|e| miette::miette!("cannot write {}: {e}", path.display()))
 }

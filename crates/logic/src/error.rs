@@ -61,10 +61,7 @@ pub fn decode_utf8(file: &str, bytes: &[u8]) -> Result<String, ParseError> {
                 column,
                 offset: good,
                 len: 1,
-                message: format!(
-                    "invalid UTF-8 (byte 0x{:02x}): expected a text file in UTF-8",
-                    bytes[good]
-                ),
+                message: format!("invalid UTF-8 (byte 0x{:02x}): expected a text file in UTF-8", bytes[good]),
             })
         }
     }

@@ -16,9 +16,7 @@ pub struct Assignment {
 
 impl Assignment {
     pub fn new(num_vars: usize) -> Self {
-        Assignment {
-            words: vec![0; (num_vars * TIMES).div_ceil(64).max(1)],
-        }
+        Assignment { words: vec![0; (num_vars * TIMES).div_ceil(64).max(1)] }
     }
 
     #[inline]
@@ -29,9 +27,7 @@ impl Assignment {
     #[inline]
     pub fn get(&self, l: Lit) -> bool {
         let s = Self::slot(l);
-        self.words
-            .get(s >> 6)
-            .is_some_and(|w| (w >> (s & 63)) & 1 == 1)
+        self.words.get(s >> 6).is_some_and(|w| (w >> (s & 63)) & 1 == 1)
     }
 
     #[inline]
@@ -52,13 +48,7 @@ impl Assignment {
 
     /// Sets an integer variable's bits to `value - min`. Returns false (and
     /// changes nothing) when the value is out of its range.
-    pub fn set_int(
-        &mut self,
-        vars: &VarTable,
-        int: crate::vars::IntId,
-        primes: u8,
-        value: u64,
-    ) -> bool {
+    pub fn set_int(&mut self, vars: &VarTable, int: crate::vars::IntId, primes: u8, value: u64) -> bool {
         let iv = vars.int_var(int);
         if value < iv.min || value > iv.max {
             return false;
@@ -140,12 +130,7 @@ impl Compiled {
             }
             _ => {}
         });
-        let mut c = Compiled {
-            ops: Vec::new(),
-            cmps: Vec::new(),
-            memo_slots: 0,
-            max_stack: 0,
-        };
+        let mut c = Compiled { ops: Vec::new(), cmps: Vec::new(), memo_slots: 0, max_stack: 0 };
         let mut slots = HashMap::new();
         c.emit(f, &uses, &mut slots);
         let mut depth = 0usize;
@@ -160,12 +145,7 @@ impl Compiled {
         c
     }
 
-    fn emit(
-        &mut self,
-        f: &Formula,
-        uses: &HashMap<*const Node, usize>,
-        slots: &mut HashMap<*const Node, usize>,
-    ) {
+    fn emit(&mut self, f: &Formula, uses: &HashMap<*const Node, usize>, slots: &mut HashMap<*const Node, usize>) {
         if let Some(&s) = slots.get(&f.ptr()) {
             self.ops.push(Op::Load(s));
             return;
@@ -233,10 +213,7 @@ impl Compiled {
                     sp += 1;
                 }
                 Op::Lit(s) => {
-                    stack[sp] = a
-                        .words
-                        .get(s >> 6)
-                        .is_some_and(|w| (w >> (s & 63)) & 1 == 1);
+                    stack[sp] = a.words.get(s >> 6).is_some_and(|w| (w >> (s & 63)) & 1 == 1);
                     sp += 1;
                 }
                 Op::Not => stack[sp - 1] = !stack[sp - 1],

@@ -146,18 +146,12 @@ impl Formula {
 
     /// Left-nested conjunction, TRUE when empty (how Slugs joins lines).
     pub fn and_all<I: IntoIterator<Item = Formula>>(items: I) -> Self {
-        items
-            .into_iter()
-            .reduce(Formula::and)
-            .unwrap_or_else(Formula::tt)
+        items.into_iter().reduce(Formula::and).unwrap_or_else(Formula::tt)
     }
 
     /// Left-nested disjunction, FALSE when empty.
     pub fn or_all<I: IntoIterator<Item = Formula>>(items: I) -> Self {
-        items
-            .into_iter()
-            .reduce(Formula::or)
-            .unwrap_or_else(Formula::ff)
+        items.into_iter().reduce(Formula::or).unwrap_or_else(Formula::ff)
     }
 
     pub fn cmp(op: CmpOp, a: IntExpr, b: IntExpr) -> Self {
@@ -236,14 +230,7 @@ impl Formula {
     /// Adds `by` primes to every occurrence (the `next(...)` operator).
     pub fn primed(&self, by: u8) -> Formula {
         let mut memo = HashMap::new();
-        self.map_lits(
-            &mut memo,
-            &mut |l| Lit {
-                var: l.var,
-                primes: l.primes + by,
-            },
-            by,
-        )
+        self.map_lits(&mut memo, &mut |l| Lit { var: l.var, primes: l.primes + by }, by)
     }
 
     fn map_lits(
@@ -357,10 +344,7 @@ impl IntExpr {
 
     pub fn primed(&self, by: u8) -> IntExpr {
         match self {
-            IntExpr::Var { int, primes } => IntExpr::Var {
-                int: *int,
-                primes: primes + by,
-            },
+            IntExpr::Var { int, primes } => IntExpr::Var { int: *int, primes: primes + by },
             IntExpr::Lit(v) => IntExpr::Lit(*v),
             IntExpr::Add(a, b) => IntExpr::Add(Box::new(a.primed(by)), Box::new(b.primed(by))),
         }
@@ -374,10 +358,7 @@ impl IntExpr {
                 let iv = vars.int_var(*int);
                 let mut v = 0u64;
                 for (i, &b) in iv.bits.iter().enumerate() {
-                    if bit(Lit {
-                        var: b,
-                        primes: *primes,
-                    }) {
+                    if bit(Lit { var: b, primes: *primes }) {
                         v |= 1 << i;
                     }
                 }
@@ -543,21 +524,11 @@ mod tests {
         let y = t.add_int("y", VarKind::Output, 0, 3, 2).unwrap();
         let xs = t.int_var(x).bits.clone();
         let ys = t.int_var(y).bits.clone();
-        let ops = [
-            CmpOp::Eq,
-            CmpOp::Ne,
-            CmpOp::Lt,
-            CmpOp::Le,
-            CmpOp::Gt,
-            CmpOp::Ge,
-        ];
+        let ops = [CmpOp::Eq, CmpOp::Ne, CmpOp::Lt, CmpOp::Le, CmpOp::Gt, CmpOp::Ge];
         for op in ops {
             for rhs in [
                 IntExpr::Var { int: y, primes: 0 },
-                IntExpr::Add(
-                    Box::new(IntExpr::Var { int: y, primes: 0 }),
-                    Box::new(IntExpr::Lit(1)),
-                ),
+                IntExpr::Add(Box::new(IntExpr::Var { int: y, primes: 0 }), Box::new(IntExpr::Lit(1))),
                 IntExpr::Lit(5),
                 IntExpr::Lit(100),
             ] {
@@ -578,11 +549,7 @@ mod tests {
                             IntExpr::Add(..) => yv + 1,
                             IntExpr::Lit(v) => *v,
                         };
-                        assert_eq!(
-                            eval_lowered(&low, &bits),
-                            op.holds(xv + 2, r),
-                            "{op:?} x={xv} rhs={r}"
-                        );
+                        assert_eq!(eval_lowered(&low, &bits), op.holds(xv + 2, r), "{op:?} x={xv} rhs={r}");
                     }
                 }
             }

@@ -45,10 +45,7 @@ pub fn detect_format(path: &Path) -> Option<Format> {
 
 /// Reads and parses a spec file. `format` overrides the extension.
 pub fn read_spec(path: &Path, format: Format) -> Result<Spec, ReadError> {
-    let bytes = std::fs::read(path).map_err(|source| ReadError::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    let bytes = std::fs::read(path).map_err(|source| ReadError::Io { path: path.to_path_buf(), source })?;
     Ok(parse_bytes(&path.display().to_string(), &bytes, format)?)
 }
 

@@ -5,9 +5,10 @@ use crate::error::{line_col, ParseError};
 use crate::spec::Section;
 use crate::vars::VarKind;
 
-/// Deepest formula nesting accepted. Real specs stay far below; the limit
-/// keeps adversarial input from exhausting the stack.
-pub const MAX_DEPTH: usize = 4000;
+/// Deepest formula accepted (the deepest in Slugs' own examples is 55).
+/// The limit keeps adversarial input from exhausting the stack in the
+/// parsers and in every recursive pass over formulas.
+pub const MAX_DEPTH: usize = 1000;
 
 /// One physical line: 1-based number, byte offset of its trimmed start in
 /// the file, and the trimmed text.
@@ -24,11 +25,7 @@ pub fn lines(text: &str) -> impl Iterator<Item = Line<'_>> {
         let start = offset;
         offset += raw.len() + 1;
         let lead = raw.len() - raw.trim_start().len();
-        Line {
-            number: i as u32 + 1,
-            offset: start + lead,
-            text: raw.trim(),
-        }
+        Line { number: i as u32 + 1, offset: start + lead, text: raw.trim() }
     })
 }
 
@@ -59,14 +56,7 @@ pub struct Errors<'a> {
 impl Errors<'_> {
     pub fn at(&self, offset: usize, len: usize, message: impl Into<String>) -> ParseError {
         let (line, column) = line_col(self.text, offset);
-        ParseError {
-            file: self.file.to_string(),
-            line,
-            column,
-            offset,
-            len: len.max(1),
-            message: message.into(),
-        }
+        ParseError { file: self.file.to_string(), line, column, offset, len: len.max(1), message: message.into() }
     }
 }
 
@@ -78,9 +68,7 @@ pub fn check_var_name(name: &str, allow_at: bool) -> Result<(), String> {
         return Err("expected a variable name".into());
     };
     if !(first.is_ascii_alphabetic() || first == '_' || (allow_at && first == '.')) {
-        return Err(format!(
-            "`{name}` is not a valid variable name: expected a letter or `_` first"
-        ));
+        return Err(format!("`{name}` is not a valid variable name: expected a letter or `_` first"));
     }
     for c in name.chars() {
         let ok = c.is_ascii_alphanumeric() || c == '_' || c == '.' || (allow_at && c == '@');
@@ -95,15 +83,9 @@ pub fn check_var_name(name: &str, allow_at: bool) -> Result<(), String> {
 
 /// Names that are operators or keywords in structuredslugs and so cannot be
 /// variables there.
-pub const KEYWORDS: [&str; 10] = [
-    "X",
-    "F",
-    "G",
-    "U",
-    "W",
-    "FALSE",
-    "TRUE",
-    "next",
-    "LEASTSIGNIFICANTBITOVERWRITES",
-    "R",
-];
+pub const KEYWORDS: [&str; 10] =
+    ["X", "F", "G", "U", "W", "FALSE", "TRUE", "next", "LEASTSIGNIFICANTBITOVERWRITES", "R"];
+
+/// Deepest parenthesis / unary-operator nesting the infix parser follows
+/// (it recurses; the formula-depth limit above still applies to chains).
+pub const MAX_NESTING: usize = 200;

@@ -10,7 +10,7 @@ use std::fmt::Write;
 pub enum PrintError {
     #[error("structuredslugsplus has Boolean variables only, but `{0}` is an integer: convert to structuredslugs or slugsin instead")]
     IntegerInPlus(String),
-    #[error("variable `{0}` cannot be written in structured syntax (names there may not contain `@` or `'`): convert to slugsin instead")]
+    #[error("variable `{0}` cannot be written in structured syntax (it is a keyword there, or has a character such as `@` that names may not have): convert to slugsin instead")]
     BadName(String),
     #[error("a formula is too large to write without sharing ({0} nodes once expanded): convert to slugsin, which keeps shared sub-formulas")]
     TooLarge(u128),
@@ -30,7 +30,9 @@ pub fn print_structured(spec: &Spec, plus: bool) -> Result<String, PrintError> {
         let (kind, line) = match *d {
             Symbol::Bool(id) => {
                 let v = vars.bool_var(id);
-                if v.name.contains(['@', '\'']) {
+                if crate::lines::check_var_name(&v.name, false).is_err()
+                    || crate::lines::KEYWORDS.contains(&v.name.as_str())
+                {
                     return Err(PrintError::BadName(v.name.clone()));
                 }
                 (v.kind, v.name.clone())
@@ -55,12 +57,21 @@ pub fn print_structured(spec: &Spec, plus: bool) -> Result<String, PrintError> {
     if open.is_some() {
         out.push('\n');
     }
+    let declared = |k: VarKind| {
+        vars.declarations().iter().any(|d| match *d {
+            Symbol::Bool(id) => vars.kind(id) == k,
+            Symbol::Int(int) => vars.int_var(int).kind == k,
+        })
+    };
+    for kind in [VarKind::Input, VarKind::Output] {
+        if !declared(kind) {
+            let _ = writeln!(out, "{}\n", kind.section_name());
+        }
+    }
     // Both structured formats carry the repair sections (env_repair's
     // compiler reads them in either).
-    let sections: Vec<(Section, Vec<&Entry>)> = Section::ALL
-        .iter()
-        .map(|s| (*s, spec.entries(*s).iter().collect()))
-        .collect();
+    let sections: Vec<(Section, Vec<&Entry>)> =
+        Section::ALL.iter().map(|s| (*s, spec.entries(*s).iter().collect())).collect();
     for (s, entries) in sections {
         let printable: Vec<&Entry> = entries
             .into_iter()

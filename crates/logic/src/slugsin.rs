@@ -68,43 +68,33 @@ pub fn parse(file: &str, text: &str) -> Result<Spec, ParseError> {
                     return Err(err.at(
                         line.offset,
                         name.len(),
-                        format!(
-                            "expected one variable name per line in {}, found `{name}`",
-                            kind.section_name()
-                        ),
+                        format!("expected one variable name per line in {}, found `{name}`", kind.section_name()),
                     ));
                 }
                 if name.ends_with('\'') {
-                    return Err(err.at(line.offset, name.len(), format!("`{name}`: a declared name may not end in a prime (a prime means the next value)")));
-                }
-                check_var_name(name, true).map_err(|m| err.at(line.offset, name.len(), m))?;
-                spec.vars.add_bool(name, kind, line.number).map_err(|d| {
-                    err.at(
+                    return Err(err.at(
                         line.offset,
                         name.len(),
-                        format!("variable `{}` is declared twice", d.0),
-                    )
-                })?;
+                        format!("`{name}`: a declared name may not end in a prime (a prime means the next value)"),
+                    ));
+                }
+                check_var_name(name, true).map_err(|m| err.at(line.offset, name.len(), m))?;
+                spec.vars
+                    .add_bool(name, kind, line.number)
+                    .map_err(|d| err.at(line.offset, name.len(), format!("variable `{}` is declared twice", d.0)))?;
             }
             Some(Header::Formulas(section)) => {
                 let f = parse_formula(&err, &spec.vars, section, line.text, line.offset)?;
                 let origin = match pending_limit.take() {
                     Some((name, primed)) => Origin::RangeLimit { name, primed },
-                    None => Origin::Source {
-                        line: line.number,
-                        text: line.text.to_string(),
-                    },
+                    None => Origin::Source { line: line.number, text: line.text.to_string() },
                 };
                 spec.push(section, f, origin);
             }
         }
     }
     if !saw_header {
-        return Err(err.at(
-            0,
-            1,
-            "empty specification: expected a section header such as [INPUT]",
-        ));
+        return Err(err.at(0, 1, "empty specification: expected a section header such as [INPUT]"));
     }
     group_int_bits(&mut spec.vars);
     Ok(spec)
@@ -128,9 +118,7 @@ fn group_int_bits(vars: &mut VarTable) {
             continue;
         };
         let mut parts = rest.split('.');
-        let (Some("0"), Some(min), Some(max), None) =
-            (parts.next(), parts.next(), parts.next(), parts.next())
-        else {
+        let (Some("0"), Some(min), Some(max), None) = (parts.next(), parts.next(), parts.next(), parts.next()) else {
             continue;
         };
         let (Ok(min), Ok(max)) = (min.parse::<u64>(), max.parse::<u64>()) else {
@@ -143,9 +131,7 @@ fn group_int_bits(vars: &mut VarTable) {
         let mut bits = vec![*id];
         for k in 1..nbits {
             match all.get(i + k) {
-                Some((bid, bname))
-                    if *bname == format!("{base}@{k}") && vars.kind(*bid) == vars.kind(*id) =>
-                {
+                Some((bid, bname)) if *bname == format!("{base}@{k}") && vars.kind(*bid) == vars.kind(*id) => {
                     bits.push(*bid)
                 }
                 _ => break,
@@ -162,8 +148,8 @@ fn group_int_bits(vars: &mut VarTable) {
 
 enum Frame {
     Not,
-    Bin(BinOp, Option<Formula>),
-    Buffer { want: usize, items: Vec<Formula> },
+    Bin(BinOp, Option<(Formula, usize)>),
+    Buffer { want: usize, items: Vec<(Formula, usize)> },
 }
 
 /// Parses one prefix-notation formula. Iterative, so deep nesting cannot
@@ -177,23 +163,16 @@ pub fn parse_formula(
 ) -> Result<Formula, ParseError> {
     let mut stack: Vec<Frame> = Vec::new();
     let mut done: Option<Formula> = None;
+    let too_deep = |at: usize, len: usize| err.at(at, len, format!("formula nested more than {MAX_DEPTH} levels deep"));
     let mut toks = tokens(line, offset).peekable();
     while let Some((tok, at)) = toks.next() {
         if done.is_some() {
-            return Err(err.at(
-                at,
-                tok.len(),
-                format!("stray text `{tok}` after a complete formula"),
-            ));
+            return Err(err.at(at, tok.len(), format!("stray text `{tok}` after a complete formula")));
         }
         if stack.len() > MAX_DEPTH {
-            return Err(err.at(
-                at,
-                tok.len(),
-                format!("formula nested more than {MAX_DEPTH} levels deep"),
-            ));
+            return Err(too_deep(at, tok.len()));
         }
-        let mut value = match tok {
+        let (mut value, mut depth) = match tok {
             "!" => {
                 stack.push(Frame::Not);
                 continue;
@@ -209,79 +188,78 @@ pub fn parse_formula(
             }
             "$" => {
                 let Some((n, nat)) = toks.next() else {
-                    return Err(err.at(
-                        at + 1,
-                        1,
-                        "premature end of line: expected the element count after `$`",
-                    ));
+                    return Err(err.at(at + 1, 1, "premature end of line: expected the element count after `$`"));
                 };
                 let want: usize = n.parse().ok().filter(|n| *n > 0).ok_or_else(|| {
-                    err.at(
-                        nat,
-                        n.len(),
-                        format!("expected a positive element count after `$`, found `{n}`"),
-                    )
+                    err.at(nat, n.len(), format!("expected a positive element count after `$`, found `{n}`"))
                 })?;
-                stack.push(Frame::Buffer {
-                    want,
-                    items: Vec::new(),
-                });
+                stack.push(Frame::Buffer { want, items: Vec::new() });
                 continue;
             }
             "?" => {
                 let Some((n, nat)) = toks.next() else {
-                    return Err(err.at(
-                        at + 1,
-                        1,
-                        "premature end of line: expected an element index after `?`",
-                    ));
+                    return Err(err.at(at + 1, 1, "premature end of line: expected an element index after `?`"));
                 };
-                let idx: usize = n.parse().map_err(|_| {
-                    err.at(
-                        nat,
-                        n.len(),
-                        format!("expected an element index after `?`, found `{n}`"),
-                    )
-                })?;
+                let idx: usize = n
+                    .parse()
+                    .map_err(|_| err.at(nat, n.len(), format!("expected an element index after `?`, found `{n}`")))?;
                 let buffer = stack.iter().rev().find_map(|f| match f {
                     Frame::Buffer { items, .. } => Some(items),
                     _ => None,
                 });
                 match buffer {
-                    None => return Err(err.at(at, nat + n.len() - at, "`?` outside a `$` memory buffer: nothing has been stored to recall")),
+                    None => {
+                        return Err(err.at(
+                            at,
+                            nat + n.len() - at,
+                            "`?` outside a `$` memory buffer: nothing has been stored to recall",
+                        ))
+                    }
                     Some(items) => match items.get(idx) {
-                        Some(f) => f.clone(),
+                        Some((f, d)) => (f.clone(), *d),
                         None => {
                             return Err(err.at(
                                 at,
                                 nat + n.len() - at,
-                                format!("`? {idx}` recalls an element that has not been stored yet ({} stored so far)", items.len()),
+                                format!(
+                                    "`? {idx}` recalls an element that has not been stored yet ({} stored so far)",
+                                    items.len()
+                                ),
                             ))
                         }
                     },
                 }
             }
-            "0" => Formula::ff(),
-            "1" => Formula::tt(),
-            name => variable(err, vars, section, name, at)?,
+            "0" => (Formula::ff(), 1),
+            "1" => (Formula::tt(), 1),
+            name => (variable(err, vars, section, name, at)?, 1),
         };
         // Feed the finished value into the open frames.
         loop {
+            if depth > MAX_DEPTH {
+                return Err(too_deep(at, tok.len()));
+            }
             match stack.pop() {
                 None => {
                     done = Some(value);
                     break;
                 }
-                Some(Frame::Not) => value = Formula::not(value),
+                Some(Frame::Not) => {
+                    value = Formula::not(value);
+                    depth += 1;
+                }
                 Some(Frame::Bin(op, None)) => {
-                    stack.push(Frame::Bin(op, Some(value)));
+                    stack.push(Frame::Bin(op, Some((value, depth))));
                     break;
                 }
-                Some(Frame::Bin(op, Some(left))) => value = Formula::bin(op, left, value),
+                Some(Frame::Bin(op, Some((left, ld)))) => {
+                    value = Formula::bin(op, left, value);
+                    depth = depth.max(ld) + 1;
+                }
                 Some(Frame::Buffer { want, mut items }) => {
-                    items.push(value);
+                    items.push((value, depth));
                     if items.len() == want {
-                        value = items.pop().unwrap_or_else(Formula::tt);
+                        (value, depth) = items.pop().unwrap_or((Formula::tt(), 1));
                     } else {
                         stack.push(Frame::Buffer { want, items });
                         break;
@@ -306,11 +284,7 @@ pub fn parse_formula(
             if stack.is_empty() {
                 Err(err.at(offset, 1, "empty formula"))
             } else {
-                Err(err.at(
-                    at,
-                    1,
-                    format!("premature end of line: expected {missing} more operand(s)"),
-                ))
+                Err(err.at(at, 1, format!("premature end of line: expected {missing} more operand(s)")))
             }
         }
     }
@@ -318,17 +292,10 @@ pub fn parse_formula(
 
 fn tokens(line: &str, offset: usize) -> impl Iterator<Item = (&str, usize)> {
     let base = line.as_ptr() as usize;
-    line.split_whitespace()
-        .map(move |t| (t, offset + (t.as_ptr() as usize - base)))
+    line.split_whitespace().map(move |t| (t, offset + (t.as_ptr() as usize - base)))
 }
 
-fn variable(
-    err: &Errors,
-    vars: &VarTable,
-    section: Section,
-    tok: &str,
-    at: usize,
-) -> Result<Formula, ParseError> {
+fn variable(err: &Errors, vars: &VarTable, section: Section, tok: &str, at: usize) -> Result<Formula, ParseError> {
     let base = tok.trim_end_matches('\'');
     let primes = tok.len() - base.len();
     let id = match vars.lookup(base) {
@@ -355,9 +322,7 @@ pub(crate) fn check_section_rule(
     at: usize,
 ) -> Result<(), ParseError> {
     let kind = vars.kind(id);
-    let ok = section
-        .max_primes(kind)
-        .is_some_and(|m| primes <= m as usize);
+    let ok = section.max_primes(kind).is_some_and(|m| primes <= m as usize);
     if ok {
         Ok(())
     } else {
@@ -368,10 +333,7 @@ pub(crate) fn check_section_rule(
         Err(err.at(
             at,
             tok.len(),
-            format!(
-                "{what} `{tok}` is not allowed in {section}: it may use {}",
-                section.allowed_description()
-            ),
+            format!("{what} `{tok}` is not allowed in {section}: it may use {}", section.allowed_description()),
         ))
     }
 }
@@ -399,6 +361,13 @@ pub fn print(spec: &Spec) -> String {
         for kind in [VarKind::Input, VarKind::Output] {
             runs.push((kind, vars.of_kind(kind)));
         }
+    }
+    // Both headers always appear, as Slugs' compiler writes them.
+    if !runs.iter().any(|(k, _)| *k == VarKind::Input) {
+        runs.insert(0, (VarKind::Input, Vec::new()));
+    }
+    if !runs.iter().any(|(k, _)| *k == VarKind::Output) {
+        runs.push((VarKind::Output, Vec::new()));
     }
     for (kind, ids) in runs {
         let _ = writeln!(out, "{}", kind.section_name());
@@ -437,11 +406,7 @@ pub fn print(spec: &Spec) -> String {
                         if let Some(Symbol::Int(int)) = vars.lookup(name) {
                             let iv = vars.int_var(int);
                             let p = if *primed { "'" } else { "" };
-                            let _ = writeln!(
-                                out,
-                                "## Variable limits: {}<={name}{p}<={}",
-                                iv.min, iv.max
-                            );
+                            let _ = writeln!(out, "## Variable limits: {}<={name}{p}<={}", iv.min, iv.max);
                         }
                     }
                     let _ = writeln!(out, "{}", formula_to_slugsin(&f.formula, vars));
@@ -532,12 +497,7 @@ fn collect_shared(
     }
 }
 
-fn write_prefix(
-    f: &Formula,
-    vars: &VarTable,
-    slot: &HashMap<*const Node, usize>,
-    out: &mut String,
-) {
+fn write_prefix(f: &Formula, vars: &VarTable, slot: &HashMap<*const Node, usize>, out: &mut String) {
     let mut stack = vec![f.clone()];
     let mut first = true;
     while let Some(n) = stack.pop() {

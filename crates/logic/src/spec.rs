@@ -99,12 +99,8 @@ impl Section {
             EnvInit => "only unprimed inputs",
             SysInit => "unprimed inputs and outputs",
             EnvTrans | EnvTransHard => "inputs, outputs and primed inputs (no primed outputs)",
-            SysTrans | SysTransHard | EnvLiveness | SysLiveness => {
-                "inputs and outputs, primed or not"
-            }
-            ChangeCons | NotAllowedRepair | ChangeRepairCons => {
-                "inputs up to x'' and outputs up to y'"
-            }
+            SysTrans | SysTransHard | EnvLiveness | SysLiveness => "inputs and outputs, primed or not",
+            ChangeCons | NotAllowedRepair | ChangeRepairCons => "inputs up to x'' and outputs up to y'",
         }
     }
 }
@@ -200,11 +196,7 @@ pub struct Spec {
 
 impl Spec {
     pub fn new(vars: VarTable, format: Format) -> Self {
-        Spec {
-            vars,
-            sections: vec![Vec::new(); Section::ALL.len()],
-            format,
-        }
+        Spec { vars, sections: vec![Vec::new(); Section::ALL.len()], format }
     }
 
     pub fn entries(&self, s: Section) -> &[Entry] {
@@ -249,9 +241,7 @@ impl Spec {
 
     /// Whether anything beyond Slugs' six sections is used.
     pub fn uses_plus_sections(&self) -> bool {
-        Section::ALL
-            .iter()
-            .any(|s| s.is_plus_only() && !self.entries(*s).is_empty())
+        Section::ALL.iter().any(|s| s.is_plus_only() && !self.entries(*s).is_empty())
     }
 
     /// The same spec with every integer comparison replaced by its Boolean
@@ -305,18 +295,8 @@ impl fmt::Display for Summary {
                 format!(" ({b} bits)")
             }
         };
-        writeln!(
-            f,
-            "inputs: {}{}",
-            self.inputs,
-            bits(self.inputs, self.input_bits)
-        )?;
-        writeln!(
-            f,
-            "outputs: {}{}",
-            self.outputs,
-            bits(self.outputs, self.output_bits)
-        )?;
+        writeln!(f, "inputs: {}{}", self.inputs, bits(self.inputs, self.input_bits))?;
+        writeln!(f, "outputs: {}{}", self.outputs, bits(self.outputs, self.output_bits))?;
         if self.ints > 0 {
             writeln!(f, "integer variables: {}", self.ints)?;
         }

@@ -4,18 +4,14 @@
 
 use crate::error::ParseError;
 use crate::formula::{BinOp, CmpOp, Formula, IntExpr};
-use crate::lines::{check_var_name, header, lines, Errors, Header, KEYWORDS, MAX_DEPTH};
+use crate::lines::{check_var_name, header, lines, Errors, Header, KEYWORDS, MAX_DEPTH, MAX_NESTING};
 use crate::slugsin::{self, check_section_rule};
 use crate::spec::{Format, Origin, Section, Spec};
 use crate::vars::{IntId, Symbol, VarKind, VarTable};
 
 pub fn parse(file: &str, text: &str, plus: bool) -> Result<Spec, ParseError> {
     let err = Errors { file, text };
-    let format = if plus {
-        Format::StructuredSlugsPlus
-    } else {
-        Format::StructuredSlugs
-    };
+    let format = if plus { Format::StructuredSlugsPlus } else { Format::StructuredSlugs };
     let mut spec = Spec::new(VarTable::new(), format);
     let mut current: Option<Header> = None;
     let mut saw_header = false;
@@ -56,19 +52,9 @@ pub fn parse(file: &str, text: &str, plus: bool) -> Result<Spec, ParseError> {
                     "text before the first section: expected a section header such as [INPUT]",
                 ))
             }
-            Some(Header::Vars(kind)) => declare(
-                &err,
-                &mut spec.vars,
-                kind,
-                line.text,
-                line.offset,
-                line.number,
-                plus,
-            )?,
+            Some(Header::Vars(kind)) => declare(&err, &mut spec.vars, kind, line.text, line.offset, line.number, plus)?,
             Some(Header::Formulas(section)) => {
-                let f = if !plus
-                    && (line.text.contains('$') || looks_like_slugsin(&spec.vars, line.text))
-                {
+                let f = if !plus && (line.text.contains('$') || looks_like_slugsin(&spec.vars, line.text)) {
                     slugsin::parse_formula(&err, &spec.vars, section, line.text, line.offset)?
                 } else {
                     let toks = lex(&err, line.text, line.offset)?;
@@ -84,23 +70,12 @@ pub fn parse(file: &str, text: &str, plus: bool) -> Result<Spec, ParseError> {
                     };
                     p.formula_line()?
                 };
-                spec.push(
-                    section,
-                    f,
-                    Origin::Source {
-                        line: line.number,
-                        text: line.text.to_string(),
-                    },
-                );
+                spec.push(section, f, Origin::Source { line: line.number, text: line.text.to_string() });
             }
         }
     }
     if !saw_header {
-        return Err(err.at(
-            0,
-            1,
-            "empty specification: expected a section header such as [INPUT]",
-        ));
+        return Err(err.at(0, 1, "empty specification: expected a section header such as [INPUT]"));
     }
     add_range_constraints(&mut spec);
     Ok(spec)
@@ -122,14 +97,7 @@ pub fn add_range_constraints(spec: &mut Spec) {
         };
         for (section, primes) in [(trans, 1u8), (init, 0u8)] {
             let f = Formula::cmp(CmpOp::Le, IntExpr::Var { int, primes }, IntExpr::Lit(max));
-            spec.push(
-                section,
-                f,
-                Origin::RangeLimit {
-                    name: name.clone(),
-                    primed: primes == 1,
-                },
-            );
+            spec.push(section, f, Origin::RangeLimit { name: name.clone(), primed: primes == 1 });
         }
     }
 }
@@ -143,13 +111,8 @@ fn declare(
     line: u32,
     plus: bool,
 ) -> Result<(), ParseError> {
-    let dup = |d: crate::vars::DuplicateName| {
-        err.at(
-            offset,
-            text.len(),
-            format!("variable `{}` is declared twice", d.0),
-        )
-    };
+    let dup =
+        |d: crate::vars::DuplicateName| err.at(offset, text.len(), format!("variable `{}` is declared twice", d.0));
     if let Some((name, range)) = text.split_once(':') {
         let name = name.trim();
         if plus {
@@ -159,32 +122,23 @@ fn declare(
         let range_at = offset + text.find(':').map_or(0, |i| i + 1);
         let bad = |m: String| err.at(range_at, text.len() + offset - range_at, m);
         let Some((lo, hi)) = range.split_once("...") else {
-            return Err(bad(format!(
-                "bad integer range `{}`: expected MIN...MAX, e.g. `x:0...7`",
-                range.trim()
-            )));
+            return Err(bad(format!("bad integer range `{}`: expected MIN...MAX, e.g. `x:0...7`", range.trim())));
         };
         let parse_bound = |s: &str| -> Result<u64, ParseError> {
             let s = s.trim();
             if s.starts_with('-') {
-                return Err(bad(format!("bad integer range: negative bound `{s}` (Slugs supports ranges of non-negative integers only)")));
+                return Err(bad(format!(
+                    "bad integer range: negative bound `{s}` (Slugs supports ranges of non-negative integers only)"
+                )));
             }
-            s.parse::<u64>().map_err(|_| {
-                bad(format!(
-                    "bad integer range: `{s}` is not a non-negative integer"
-                ))
-            })
+            s.parse::<u64>().map_err(|_| bad(format!("bad integer range: `{s}` is not a non-negative integer")))
         };
         let (min, max) = (parse_bound(lo)?, parse_bound(hi)?);
         if max < min {
-            return Err(bad(format!(
-                "bad integer range {min}...{max}: the maximum is below the minimum"
-            )));
+            return Err(bad(format!("bad integer range {min}...{max}: the maximum is below the minimum")));
         }
         if max - min >= 1 << 20 {
-            return Err(bad(format!(
-                "integer range {min}...{max} is too wide (more than 2^20 values)"
-            )));
+            return Err(bad(format!("integer range {min}...{max} is too wide (more than 2^20 values)")));
         }
         vars.add_int(name, kind, min, max, line).map_err(dup)?;
     } else {
@@ -196,19 +150,13 @@ fn declare(
 
 fn check_decl_name(err: &Errors, name: &str, offset: usize) -> Result<(), ParseError> {
     if name.contains(char::is_whitespace) {
-        return Err(err.at(
-            offset,
-            name.len(),
-            format!("expected one variable per line, found `{name}`"),
-        ));
+        return Err(err.at(offset, name.len(), format!("expected one variable per line, found `{name}`")));
     }
     if name.contains('\'') {
         return Err(err.at(
             offset,
             name.len(),
-            format!(
-                "`{name}`: a declared name may not contain a prime (a prime means the next value)"
-            ),
+            format!("`{name}`: a declared name may not contain a prime (a prime means the next value)"),
         ));
     }
     if KEYWORDS.contains(&name) {
@@ -265,16 +213,15 @@ struct Token {
 
 // Longest first, so `<->` wins over `<-`/`<` and `-->` over `->`.
 const OPS: [&str; 26] = [
-    "<-->", "-->", "<->", "->", "<=", ">=", "!=", "<>", "[]", "&&", "||", "/\\", "\\/", "&", "|",
-    "!", "~", "^", "(", ")", "[", "]", "=", "<", ">", "+",
+    "<-->", "-->", "<->", "->", "<=", ">=", "!=", "<>", "[]", "&&", "||", "/\\", "\\/", "&", "|", "!", "~", "^", "(",
+    ")", "[", "]", "=", "<", ">", "+",
 ];
 
 fn lex(err: &Errors, line: &str, offset: usize) -> Result<Vec<Token>, ParseError> {
     let bytes = line.as_bytes();
     let mut i = 0;
     let mut out = Vec::new();
-    let ident_start =
-        |c: u8| c.is_ascii_alphabetic() || c == b'_' || c == b'.' || c == b'@' || c == b'\'';
+    let ident_start = |c: u8| c.is_ascii_alphabetic() || c == b'_' || c == b'.' || c == b'@' || c == b'\'';
     let ident_char = |c: u8| ident_start(c) || c.is_ascii_digit();
     while i < bytes.len() {
         let c = bytes[i];
@@ -287,11 +234,7 @@ fn lex(err: &Errors, line: &str, offset: usize) -> Result<Vec<Token>, ParseError
             while i < bytes.len() && ident_char(bytes[i]) {
                 i += 1;
             }
-            out.push(Token {
-                tok: Tok::Ident(line[start..i].to_string()),
-                at: offset + start,
-                len: i - start,
-            });
+            out.push(Token { tok: Tok::Ident(line[start..i].to_string()), at: offset + start, len: i - start });
             continue;
         }
         if c.is_ascii_digit() {
@@ -299,44 +242,25 @@ fn lex(err: &Errors, line: &str, offset: usize) -> Result<Vec<Token>, ParseError
                 i += 1;
             }
             let digits = &line[start..i];
-            let v = digits.parse::<u64>().map_err(|_| {
-                err.at(
-                    offset + start,
-                    i - start,
-                    format!("number `{digits}` is too large"),
-                )
-            })?;
-            out.push(Token {
-                tok: Tok::Num(v),
-                at: offset + start,
-                len: i - start,
-            });
+            let v = digits
+                .parse::<u64>()
+                .map_err(|_| err.at(offset + start, i - start, format!("number `{digits}` is too large")))?;
+            out.push(Token { tok: Tok::Num(v), at: offset + start, len: i - start });
             continue;
         }
         if c == b'#' {
-            return Err(err.at(
-                offset + i,
-                1,
-                "`#` starts a comment only at the beginning of a line",
-            ));
+            return Err(err.at(offset + i, 1, "`#` starts a comment only at the beginning of a line"));
         }
         match OPS.iter().find(|op| line[i..].starts_with(**op)) {
             Some(op) => {
-                out.push(Token {
-                    tok: Tok::Op(op),
-                    at: offset + i,
-                    len: op.len(),
-                });
+                out.push(Token { tok: Tok::Op(op), at: offset + i, len: op.len() });
                 i += op.len();
             }
             None => {
                 let ch = line[i..].chars().next().unwrap_or('?');
                 let what = match ch {
-                    '*' => {
-                        "multiplication `*` is not supported by Slugs' structuredslugs".to_string()
-                    }
-                    '-' => "`-` (subtraction or negative numbers) is not supported: expected `->`"
-                        .to_string(),
+                    '*' => "multiplication `*` is not supported by Slugs' structuredslugs".to_string(),
+                    '-' => "`-` (subtraction or negative numbers) is not supported: expected `->`".to_string(),
                     _ => format!("unexpected character `{ch}`"),
                 };
                 return Err(err.at(offset + i, ch.len_utf8(), what));
@@ -359,6 +283,8 @@ struct Parser<'a> {
 }
 
 type PResult<T> = Result<T, ParseError>;
+/// A parsed formula and its depth.
+type Fd = (Formula, usize);
 
 impl Parser<'_> {
     fn peek(&self) -> Option<&Tok> {
@@ -399,31 +325,24 @@ impl Parser<'_> {
         if self.toks.is_empty() {
             return self.fail("empty formula");
         }
-        let f = self.iff()?;
+        let (f, _) = self.iff()?;
         if self.pos < self.toks.len() {
             let found = self.found();
-            return self.fail(format!(
-                "expected an operator (& | -> <->) or the end of the line, found {found}"
-            ));
+            return self.fail(format!("expected an operator (& | -> <->) or the end of the line, found {found}"));
         }
         Ok(f)
     }
 
     fn enter(&mut self) -> PResult<()> {
         self.depth += 1;
-        if self.depth > MAX_DEPTH {
-            return self.fail(format!("formula nested more than {MAX_DEPTH} levels deep"));
+        if self.depth > MAX_NESTING {
+            return self.fail(format!("formula nested more than {MAX_NESTING} levels deep"));
         }
         Ok(())
     }
 
-    fn binary_level(
-        &mut self,
-        ops: &[&str],
-        op: BinOp,
-        next: fn(&mut Self) -> PResult<Formula>,
-    ) -> PResult<Formula> {
-        let mut left = next(self)?;
+    fn binary_level(&mut self, ops: &[&str], op: BinOp, next: fn(&mut Self) -> PResult<Fd>) -> PResult<Fd> {
+        let (mut left, mut ld) = next(self)?;
         while let Some(o) = self.peek_op() {
             if !ops.contains(&o) {
                 break;
@@ -432,59 +351,68 @@ impl Parser<'_> {
             self.enter()?;
             let right = next(self);
             self.depth -= 1;
-            left = Formula::bin(op, left, right?);
+            let (right, rd) = right?;
+            left = Formula::bin(op, left, right);
+            ld = ld.max(rd) + 1;
+            if ld > MAX_DEPTH {
+                return self.fail(format!("formula nested more than {MAX_DEPTH} levels deep"));
+            }
         }
-        Ok(left)
+        Ok((left, ld))
     }
 
-    fn iff(&mut self) -> PResult<Formula> {
+    fn iff(&mut self) -> PResult<Fd> {
         self.binary_level(&["<->", "<-->"], BinOp::Iff, Self::imp)
     }
 
-    fn imp(&mut self) -> PResult<Formula> {
+    fn imp(&mut self) -> PResult<Fd> {
         self.binary_level(&["->", "-->"], BinOp::Implies, Self::xor)
     }
 
-    fn xor(&mut self) -> PResult<Formula> {
+    fn xor(&mut self) -> PResult<Fd> {
         self.binary_level(&["^"], BinOp::Xor, Self::or)
     }
 
-    fn or(&mut self) -> PResult<Formula> {
+    fn or(&mut self) -> PResult<Fd> {
         self.binary_level(&["|", "||", "\\/"], BinOp::Or, Self::and)
     }
 
-    fn and(&mut self) -> PResult<Formula> {
+    fn and(&mut self) -> PResult<Fd> {
         let f = self.binary_level(&["&", "&&", "/\\"], BinOp::And, Self::unary)?;
         if let Some(Tok::Ident(w)) = self.peek() {
             if w == "U" || w == "W" || w == "R" {
-                return self.fail(format!("temporal operator `{w}` is not part of GR(1): a formula here is a state or transition predicate"));
+                return self.fail(format!(
+                    "temporal operator `{w}` is not part of GR(1): a formula here is a state or transition predicate"
+                ));
             }
         }
         Ok(f)
     }
 
-    fn unary(&mut self) -> PResult<Formula> {
+    fn unary(&mut self) -> PResult<Fd> {
         self.enter()?;
         let r = self.unary_inner();
         self.depth -= 1;
         r
     }
 
-    fn unary_inner(&mut self) -> PResult<Formula> {
+    fn unary_inner(&mut self) -> PResult<Fd> {
         match self.peek() {
             Some(Tok::Op("!" | "~")) => {
                 self.pos += 1;
-                Ok(Formula::not(self.unary()?))
+                let (f, d) = self.unary()?;
+                Ok((Formula::not(f), d + 1))
             }
             Some(Tok::Op(o @ ("<>" | "[]"))) => {
                 let o = *o;
-                self.fail(format!("temporal operator `{o}` is not part of GR(1): sections already mean always / always eventually"))
+                self.fail(format!(
+                    "temporal operator `{o}` is not part of GR(1): sections already mean always / always eventually"
+                ))
             }
             Some(Tok::Ident(w)) if (w == "next" || w == "X") && self.vars.lookup(w).is_none() => {
                 self.pos += 1;
                 if self.next_primes > 0 && self.section.max_primes(VarKind::Input) < Some(2) {
-                    return self
-                        .fail("nested `next`: a transition formula looks at most one step ahead");
+                    return self.fail("nested `next`: a transition formula looks at most one step ahead");
                 }
                 self.next_primes += 1;
                 let r = self.unary();
@@ -493,41 +421,45 @@ impl Parser<'_> {
             }
             Some(Tok::Ident(w)) if (w == "F" || w == "G") && self.vars.lookup(w).is_none() => {
                 let w = w.clone();
-                self.fail(format!("temporal operator `{w}` is not part of GR(1): sections already mean always / always eventually"))
+                self.fail(format!(
+                    "temporal operator `{w}` is not part of GR(1): sections already mean always / always eventually"
+                ))
             }
             _ => self.atom(),
         }
     }
 
-    fn atom(&mut self) -> PResult<Formula> {
+    fn atom(&mut self) -> PResult<Fd> {
         let Some(tok) = self.toks.get(self.pos).cloned() else {
-            return self
-                .fail("premature end of line: expected a variable, TRUE, FALSE, `!` or `(`");
+            return self.fail("premature end of line: expected a variable, TRUE, FALSE, `!` or `(`");
         };
         match &tok.tok {
             Tok::Ident(w) if w == "TRUE" => {
                 self.pos += 1;
-                Ok(Formula::tt())
+                Ok((Formula::tt(), 1))
             }
             Tok::Ident(w) if w == "FALSE" => {
                 self.pos += 1;
-                Ok(Formula::ff())
+                Ok((Formula::ff(), 1))
             }
             Tok::Op(open @ ("(" | "[")) => {
                 let close = if *open == "(" { ")" } else { "]" };
                 if *open == "(" && self.paren_is_numeric() {
-                    return self.comparison();
+                    return Ok((self.comparison()?, 1));
                 }
                 self.pos += 1;
                 let f = self.iff()?;
                 if self.peek_op() != Some(close) {
                     let found = self.found();
-                    return self.fail(format!("expected `{close}` to close the `{open}` opened at column {}, found {found}", self.column_of(tok.at)));
+                    return self.fail(format!(
+                        "expected `{close}` to close the `{open}` opened at column {}, found {found}",
+                        self.column_of(tok.at)
+                    ));
                 }
                 self.pos += 1;
                 Ok(f)
             }
-            Tok::Num(_) => self.comparison(),
+            Tok::Num(_) => Ok((self.comparison()?, 1)),
             Tok::Ident(w) => {
                 let (base, primes) = split_primes(w);
                 match self.vars.lookup(base) {
@@ -539,9 +471,9 @@ impl Parser<'_> {
                         let shown = format!("{base}{}", "'".repeat(primes));
                         check_section_rule(self.err, self.vars, self.section, id, primes, &shown, tok.at)?;
                         self.pos += 1;
-                        Ok(Formula::lit(id, primes as u8))
+                        Ok((Formula::lit(id, primes as u8), 1))
                     }
-                    Some(Symbol::Int(_)) => self.comparison(),
+                    Some(Symbol::Int(_)) => Ok((self.comparison()?, 1)),
                     None => self.fail(format!(
                         "unknown variable `{base}`: expected a variable declared in [INPUT] or [OUTPUT]"
                     )),
@@ -549,9 +481,7 @@ impl Parser<'_> {
             }
             Tok::Op(_) => {
                 let found = self.found();
-                self.fail(format!(
-                    "expected a variable, TRUE, FALSE, `!` or `(`, found {found}"
-                ))
+                self.fail(format!("expected a variable, TRUE, FALSE, `!` or `(`, found {found}"))
             }
         }
     }
@@ -593,7 +523,8 @@ impl Parser<'_> {
             Some(">=") => CmpOp::Ge,
             _ => {
                 let found = self.found();
-                return self.fail(format!("expected a comparison (= != < <= > >=) after a number expression, found {found}"));
+                return self
+                    .fail(format!("expected a comparison (= != < <= > >=) after a number expression, found {found}"));
             }
         };
         self.pos += 1;
@@ -630,9 +561,7 @@ impl Parser<'_> {
                 let e = self.num_expr()?;
                 if self.peek_op() != Some(")") {
                     let found = self.found();
-                    return self.fail(format!(
-                        "expected `)` to close the number expression, found {found}"
-                    ));
+                    return self.fail(format!("expected `)` to close the number expression, found {found}"));
                 }
                 self.pos += 1;
                 Ok(e)
@@ -663,15 +592,17 @@ impl Parser<'_> {
                         self.pos += 1;
                         Ok(IntExpr::Var { int, primes: primes as u8 })
                     }
-                    Some(Symbol::Bool(_)) => self.fail(format!("`{w}` is a Boolean variable, but a number or an integer variable is expected here")),
-                    None => self.fail(format!("unknown variable `{base}`: expected an integer variable declared as `{base}:MIN...MAX`")),
+                    Some(Symbol::Bool(_)) => self.fail(format!(
+                        "`{w}` is a Boolean variable, but a number or an integer variable is expected here"
+                    )),
+                    None => self.fail(format!(
+                        "unknown variable `{base}`: expected an integer variable declared as `{base}:MIN...MAX`"
+                    )),
                 }
             }
             Tok::Op(_) => {
                 let found = self.found();
-                self.fail(format!(
-                    "expected a number or an integer variable, found {found}"
-                ))
+                self.fail(format!("expected a number or an integer variable, found {found}"))
             }
         }
     }

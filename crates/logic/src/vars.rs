@@ -107,22 +107,12 @@ impl VarTable {
         Self::default()
     }
 
-    pub fn add_bool(
-        &mut self,
-        name: &str,
-        kind: VarKind,
-        line: u32,
-    ) -> Result<VarId, DuplicateName> {
+    pub fn add_bool(&mut self, name: &str, kind: VarKind, line: u32) -> Result<VarId, DuplicateName> {
         if self.by_name.contains_key(name) {
             return Err(DuplicateName(name.to_string()));
         }
         let id = VarId(self.vars.len() as u32);
-        self.vars.push(BoolVar {
-            name: name.to_string(),
-            kind,
-            int_bit: None,
-            line,
-        });
+        self.vars.push(BoolVar { name: name.to_string(), kind, int_bit: None, line });
         self.by_name.insert(name.to_string(), Symbol::Bool(id));
         self.declarations.push(Symbol::Bool(id));
         Ok(id)
@@ -139,9 +129,7 @@ impl VarTable {
         line: u32,
     ) -> Result<IntId, DuplicateName> {
         let nbits = IntVar::bit_count(min, max);
-        let bit_names: Vec<String> = (0..nbits)
-            .map(|i| IntVar::bit_name(name, min, max, i))
-            .collect();
+        let bit_names: Vec<String> = (0..nbits).map(|i| IntVar::bit_name(name, min, max, i)).collect();
         for n in std::iter::once(name).chain(bit_names.iter().map(String::as_str)) {
             if self.by_name.contains_key(n) {
                 return Err(DuplicateName(n.to_string()));
@@ -151,23 +139,11 @@ impl VarTable {
         let mut bits = Vec::with_capacity(nbits as usize);
         for (i, bit_name) in bit_names.into_iter().enumerate() {
             let id = VarId(self.vars.len() as u32);
-            self.vars.push(BoolVar {
-                name: bit_name.clone(),
-                kind,
-                int_bit: Some((int, i as u32)),
-                line,
-            });
+            self.vars.push(BoolVar { name: bit_name.clone(), kind, int_bit: Some((int, i as u32)), line });
             self.by_name.insert(bit_name, Symbol::Bool(id));
             bits.push(id);
         }
-        self.ints.push(IntVar {
-            name: name.to_string(),
-            kind,
-            min,
-            max,
-            bits,
-            line,
-        });
+        self.ints.push(IntVar { name: name.to_string(), kind, min, max, bits, line });
         self.by_name.insert(name.to_string(), Symbol::Int(int));
         self.declarations.push(Symbol::Int(int));
         Ok(int)
@@ -180,13 +156,7 @@ impl VarTable {
 
     /// Turns already-declared Boolean variables into the bits of an integer,
     /// used when reading slugsin files that Slugs' compiler wrote.
-    pub fn group_as_int(
-        &mut self,
-        name: &str,
-        min: u64,
-        max: u64,
-        bits: Vec<VarId>,
-    ) -> Result<IntId, DuplicateName> {
+    pub fn group_as_int(&mut self, name: &str, min: u64, max: u64, bits: Vec<VarId>) -> Result<IntId, DuplicateName> {
         if self.by_name.contains_key(name) {
             return Err(DuplicateName(name.to_string()));
         }
@@ -207,14 +177,7 @@ impl VarTable {
             }
         }
         self.declarations = decls;
-        self.ints.push(IntVar {
-            name: name.to_string(),
-            kind,
-            min,
-            max,
-            bits,
-            line,
-        });
+        self.ints.push(IntVar { name: name.to_string(), kind, min, max, bits, line });
         self.by_name.insert(name.to_string(), Symbol::Int(int));
         Ok(int)
     }
@@ -242,17 +205,11 @@ impl VarTable {
     /// All Boolean variables in declaration order (inputs and outputs mixed,
     /// as declared).
     pub fn bools(&self) -> impl Iterator<Item = (VarId, &BoolVar)> {
-        self.vars
-            .iter()
-            .enumerate()
-            .map(|(i, v)| (VarId(i as u32), v))
+        self.vars.iter().enumerate().map(|(i, v)| (VarId(i as u32), v))
     }
 
     pub fn ints(&self) -> impl Iterator<Item = (IntId, &IntVar)> {
-        self.ints
-            .iter()
-            .enumerate()
-            .map(|(i, v)| (IntId(i as u32), v))
+        self.ints.iter().enumerate().map(|(i, v)| (IntId(i as u32), v))
     }
 
     pub fn len(&self) -> usize {
@@ -269,20 +226,13 @@ impl VarTable {
 
     /// Boolean variables of one kind, in declaration order.
     pub fn of_kind(&self, kind: VarKind) -> Vec<VarId> {
-        self.bools()
-            .filter(|(_, v)| v.kind == kind)
-            .map(|(id, _)| id)
-            .collect()
+        self.bools().filter(|(_, v)| v.kind == kind).map(|(id, _)| id).collect()
     }
 
     /// Declared names of one kind, integers counted once (what a person
     /// declared, not the bits).
     pub fn declared_count(&self, kind: VarKind) -> usize {
-        let plain = self
-            .vars
-            .iter()
-            .filter(|v| v.kind == kind && v.int_bit.is_none())
-            .count();
+        let plain = self.vars.iter().filter(|v| v.kind == kind && v.int_bit.is_none()).count();
         plain + self.ints.iter().filter(|v| v.kind == kind).count()
     }
 }
@@ -295,12 +245,7 @@ mod tests {
     fn int_bits_follow_slugs_naming() {
         let mut t = VarTable::new();
         let x = t.add_int("x", VarKind::Input, 0, 7, 1).unwrap();
-        let names: Vec<_> = t
-            .int_var(x)
-            .bits
-            .iter()
-            .map(|b| t.name(*b).to_string())
-            .collect();
+        let names: Vec<_> = t.int_var(x).bits.iter().map(|b| t.name(*b).to_string()).collect();
         assert_eq!(names, ["x@0.0.7", "x@1", "x@2"]);
         assert!(!t.int_var(x).needs_range_constraint());
         let y = t.add_int("y", VarKind::Output, 2, 4, 2).unwrap();
@@ -316,10 +261,7 @@ mod tests {
     fn duplicates_are_refused() {
         let mut t = VarTable::new();
         t.add_bool("a", VarKind::Input, 1).unwrap();
-        assert_eq!(
-            t.add_bool("a", VarKind::Output, 2),
-            Err(DuplicateName("a".into()))
-        );
+        assert_eq!(t.add_bool("a", VarKind::Output, 2), Err(DuplicateName("a".into())));
         assert!(t.add_int("a", VarKind::Output, 0, 3, 3).is_err());
     }
 }

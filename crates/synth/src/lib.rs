@@ -1,3 +1,110 @@
-//! mend-synth: GR(1) synthesis at Slugs parity (encoding, fixpoints,
-//! realizability under each semantics, explicit strategies and
-//! counterstrategies, an independent strategy checker).
+//! mend-synth: GR(1) synthesis at Slugs parity.
+//!
+//! [`Encoding`] turns a [`mend_logic::Spec`] into BDDs; the fixpoints in
+//! `fixpoint` compute the winning region exactly as Slugs does (standard and
+//! `--cooperativeGR1Strategy`), and `strategy` extracts explicit strategies
+//! in Slugs' JSON and text layouts.
+
+pub mod encode;
+pub mod fixpoint;
+pub mod strategy;
+
+pub use encode::{slugs_order, Encoding};
+pub use fixpoint::Solution;
+pub use strategy::{ExtractOptions, Strategy, StrategyNode};
+
+use mend_bdd::{BddError, BddManager, BddOptions};
+use mend_logic::Spec;
+use std::time::{Duration, Instant};
+
+#[derive(Debug, thiserror::Error)]
+pub enum SynthError {
+    #[error(transparent)]
+    Bdd(#[from] BddError),
+    #[error("internal error: {0}")]
+    Internal(String),
+}
+
+/// How initial states are judged.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Semantics {
+    /// For every admissible initial input some initial output wins.
+    #[default]
+    Standard,
+    /// `--sysInitRoboticsSemantics`: every initial state admitted by both
+    /// initial conditions wins.
+    Robotics,
+}
+
+/// Slugs' synthesis flags.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct SynthOptions {
+    pub semantics: Semantics,
+    /// `--cooperativeGR1Strategy`.
+    pub cooperative: bool,
+    /// `--simpleRecovery` (strategy extraction only).
+    pub simple_recovery: bool,
+}
+
+/// Wall time of each phase.
+#[derive(Clone, Debug, Default)]
+pub struct Timings {
+    pub phases: Vec<(&'static str, Duration)>,
+}
+
+impl Timings {
+    pub fn record<T>(&mut self, name: &'static str, f: impl FnOnce() -> T) -> T {
+        let start = Instant::now();
+        let r = f();
+        self.phases.push((name, start.elapsed()));
+        r
+    }
+
+    pub fn total(&self) -> Duration {
+        self.phases.iter().map(|(_, d)| *d).sum()
+    }
+}
+
+/// A solved spec: the encoding (and its BDD manager) plus the solution.
+pub struct Solved<M: BddManager> {
+    pub enc: Encoding<M>,
+    pub solution: Solution<M::Bdd>,
+    pub realizable: bool,
+    pub options: SynthOptions,
+    pub timings: Timings,
+}
+
+/// Encodes and solves a spec.
+pub fn solve<M: BddManager>(spec: &Spec, options: SynthOptions, bdd: &BddOptions) -> Result<Solved<M>, SynthError> {
+    let mut timings = Timings::default();
+    let enc: Encoding<M> = timings.record("encode", || Encoding::new(spec, bdd))?;
+    let solution =
+        timings.record(
+            "fixpoint",
+            || {
+                if options.cooperative {
+                    enc.solve_cooperative()
+                } else {
+                    enc.solve_standard()
+                }
+            },
+        )?;
+    let realizable = timings.record("initial check", || enc.check_initial(&solution.winning, options.semantics))?;
+    Ok(Solved { enc, solution, realizable, options, timings })
+}
+
+impl<M: BddManager> Solved<M> {
+    pub fn strategy(&mut self) -> Result<Strategy, SynthError> {
+        let opts = ExtractOptions { simple_recovery: self.options.simple_recovery };
+        let start = Instant::now();
+        let s = self.enc.extract_strategy(&self.solution, opts);
+        self.timings.phases.push(("strategy", start.elapsed()));
+        s
+    }
+
+    /// Number of winning positions (over the unprimed variables).
+    pub fn winning_count(&self) -> f64 {
+        self.enc.mgr.sat_count(&self.solution.winning, self.enc.mgr.num_vars())
+            / 2f64.powi((self.enc.mgr.num_vars() - self.enc.num_vars() as u32) as i32)
+    }
+}

@@ -1,0 +1,179 @@
+//! Encoding a [`Spec`] into BDDs: variable numbering, the formula
+//! translation, and the prepared variable sets and renamings every fixpoint
+//! needs.
+
+use crate::SynthError;
+use mend_bdd::{BddManager, BddOptions};
+use mend_logic::{BinOp, Formula, Lit, Node, Section, Spec, VarId, VarKind};
+use std::collections::HashMap;
+
+/// BDD variables per Boolean spec variable: x, x' and x'' (the last is
+/// used by repair; unused variables cost no nodes).
+pub const COPIES: u32 = 3;
+
+/// A spec encoded over one BDD manager.
+pub struct Encoding<M: BddManager> {
+    pub mgr: M,
+    /// Spec variables in Slugs' declaration order (slugsin: file order;
+    /// structured formats: inputs, then outputs, as Slugs' compiler writes
+    /// them). Position `k` owns BDD variables `3k`, `3k+1`, `3k+2`.
+    pub order: Vec<VarId>,
+    pub names: Vec<String>,
+    pub kinds: Vec<VarKind>,
+    position: HashMap<VarId, u32>,
+    pub pre: M::VarSet,
+    pub pre_in: M::VarSet,
+    pub pre_out: M::VarSet,
+    pub post: M::VarSet,
+    pub post_in: M::VarSet,
+    pub post_out: M::VarSet,
+    /// Swaps x <-> x' for every variable.
+    pub swap: M::Renaming,
+    pub pre_vars: Vec<u32>,
+    pub post_vars: Vec<u32>,
+    pub init_env: M::Bdd,
+    pub init_sys: M::Bdd,
+    pub safety_env: M::Bdd,
+    pub safety_sys: M::Bdd,
+    pub env_goals: Vec<M::Bdd>,
+    pub sys_goals: Vec<M::Bdd>,
+}
+
+/// The variables in the order Slugs allocates them.
+pub fn slugs_order(spec: &Spec) -> Vec<VarId> {
+    let mut ids: Vec<(VarId, VarKind)> = spec.vars.bools().map(|(id, v)| (id, v.kind)).collect();
+    if spec.format != mend_logic::Format::Slugsin {
+        ids.sort_by_key(|(_, k)| *k);
+    }
+    ids.into_iter().map(|(id, _)| id).collect()
+}
+
+impl<M: BddManager> Encoding<M> {
+    /// Encodes with the variable order given as spec-variable positions
+    /// (top level first); `None` keeps x, x', x'' of each variable together
+    /// in declaration order.
+    pub fn new(spec: &Spec, opts: &BddOptions) -> Result<Self, SynthError> {
+        let order = slugs_order(spec);
+        let n = order.len() as u32;
+        let mgr = M::new((n * COPIES).max(1), opts)?;
+        let position: HashMap<VarId, u32> = order.iter().enumerate().map(|(i, v)| (*v, i as u32)).collect();
+        let kinds: Vec<VarKind> = order.iter().map(|v| spec.vars.kind(*v)).collect();
+        let names: Vec<String> = order.iter().map(|v| spec.vars.name(*v).to_string()).collect();
+        let sel = |copy: u32, kind: Option<VarKind>| -> Vec<u32> {
+            (0..n).filter(|k| kind.is_none_or(|kd| kinds[*k as usize] == kd)).map(|k| k * COPIES + copy).collect()
+        };
+        let pre_vars = sel(0, None);
+        let post_vars = sel(1, None);
+        let mut swap_pairs = Vec::new();
+        for k in 0..n {
+            swap_pairs.push((k * COPIES, k * COPIES + 1));
+            swap_pairs.push((k * COPIES + 1, k * COPIES));
+        }
+        let mut enc = Encoding {
+            pre: mgr.varset(&pre_vars)?,
+            pre_in: mgr.varset(&sel(0, Some(VarKind::Input)))?,
+            pre_out: mgr.varset(&sel(0, Some(VarKind::Output)))?,
+            post: mgr.varset(&post_vars)?,
+            post_in: mgr.varset(&sel(1, Some(VarKind::Input)))?,
+            post_out: mgr.varset(&sel(1, Some(VarKind::Output)))?,
+            swap: mgr.renaming(&swap_pairs)?,
+            init_env: mgr.tt(),
+            init_sys: mgr.tt(),
+            safety_env: mgr.tt(),
+            safety_sys: mgr.tt(),
+            env_goals: Vec::new(),
+            sys_goals: Vec::new(),
+            pre_vars,
+            post_vars,
+            order,
+            names,
+            kinds,
+            position,
+            mgr,
+        };
+        let lowered = spec.lowered();
+        let mut memo = HashMap::new();
+        let conj =
+            |enc: &Encoding<M>, memo: &mut HashMap<*const Node, M::Bdd>, s: Section| -> Result<M::Bdd, SynthError> {
+                let mut acc = enc.mgr.tt();
+                for f in lowered.slugs_view(s) {
+                    let b = enc.formula(&f.formula, memo)?;
+                    acc = enc.mgr.and(&acc, &b)?;
+                }
+                Ok(acc)
+            };
+        enc.init_env = conj(&enc, &mut memo, Section::EnvInit)?;
+        enc.init_sys = conj(&enc, &mut memo, Section::SysInit)?;
+        enc.safety_env = conj(&enc, &mut memo, Section::EnvTrans)?;
+        enc.safety_sys = conj(&enc, &mut memo, Section::SysTrans)?;
+        for (s, out) in [(Section::EnvLiveness, 0), (Section::SysLiveness, 1)] {
+            let mut goals = Vec::new();
+            for f in lowered.formulas(s) {
+                goals.push(enc.formula(&f.formula, &mut memo)?);
+            }
+            // Slugs adds one TRUE goal to a side without liveness.
+            if goals.is_empty() {
+                goals.push(enc.mgr.tt());
+            }
+            if out == 0 {
+                enc.env_goals = goals;
+            } else {
+                enc.sys_goals = goals;
+            }
+        }
+        Ok(enc)
+    }
+
+    pub fn num_vars(&self) -> usize {
+        self.order.len()
+    }
+
+    /// BDD variable of a spec variable occurrence.
+    pub fn bdd_var(&self, lit: Lit) -> u32 {
+        self.position[&lit.var] * COPIES + lit.primes as u32
+    }
+
+    /// Translates a formula whose integer comparisons have been lowered.
+    /// Shared sub-formulas are translated once.
+    pub fn formula(&self, f: &Formula, memo: &mut HashMap<*const Node, M::Bdd>) -> Result<M::Bdd, SynthError> {
+        if let Some(b) = memo.get(&f.ptr()) {
+            return Ok(b.clone());
+        }
+        let m = &self.mgr;
+        let b = match f.node() {
+            Node::Const(v) => m.constant(*v),
+            Node::Var(l) => m.var(self.bdd_var(*l))?,
+            Node::Not(a) => {
+                let a = self.formula(a, memo)?;
+                m.not(&a)?
+            }
+            Node::Bin(op, a, c) => {
+                let a = self.formula(a, memo)?;
+                let c = self.formula(c, memo)?;
+                match op {
+                    BinOp::And => m.and(&a, &c)?,
+                    BinOp::Or => m.or(&a, &c)?,
+                    BinOp::Xor => m.xor(&a, &c)?,
+                    BinOp::Implies => m.imp(&a, &c)?,
+                    BinOp::Iff => m.iff(&a, &c)?,
+                }
+            }
+            Node::Cmp(..) => {
+                return Err(SynthError::Internal("an integer comparison reached the BDD encoder unlowered".into()))
+            }
+        };
+        memo.insert(f.ptr(), b.clone());
+        Ok(b)
+    }
+
+    /// x -> x' (and x' -> x): Slugs' SwapVariables.
+    pub fn swap(&self, f: &M::Bdd) -> Result<M::Bdd, SynthError> {
+        Ok(self.mgr.rename(f, &self.swap)?)
+    }
+
+    /// The enforceable predecessor: forall x'. (rho_e -> exists y'. T).
+    pub fn cox(&self, t: &M::Bdd) -> Result<M::Bdd, SynthError> {
+        let some_output = self.mgr.exists(t, &self.post_out)?;
+        Ok(self.mgr.imp_forall(&self.safety_env, &some_output, &self.post_in)?)
+    }
+}

@@ -1,0 +1,171 @@
+//! The GR(1) fixpoints, computed exactly as Slugs computes them (same loop
+//! order, same stored layers), so strategies extracted from the stored
+//! layers match Slugs' node for node.
+
+use crate::encode::Encoding;
+use crate::{Semantics, SynthError};
+use mend_bdd::BddManager;
+
+/// What strategy extraction needs from a solved game.
+pub struct Solution<B> {
+    /// The winning positions W (over x, y).
+    pub winning: B,
+    /// Stored layers `(goal, transitions)` of the last outer iteration, in
+    /// the order Slugs pushes them.
+    pub dump: Vec<(usize, B)>,
+    /// The goal list strategies cycle through: the system goals, then (in
+    /// cooperative mode) one goal per environment liveness assumption.
+    pub goals: Vec<B>,
+    pub outer_iterations: usize,
+    pub realizable: bool,
+}
+
+/// Runs `step` until its result equals the previous value (Slugs'
+/// `BFFixedPoint`: the last, confirming pass also runs the body).
+fn fixpoint<B: PartialEq + Clone, E>(start: B, mut step: impl FnMut(&B) -> Result<B, E>) -> Result<B, E> {
+    let mut value = start;
+    loop {
+        let next = step(&value)?;
+        if next == value {
+            return Ok(value);
+        }
+        value = next;
+    }
+}
+
+impl<M: BddManager> Encoding<M> {
+    /// nu Z. /\_j mu Y. \/_i nu X. cox(G_j & Z' | Y' | !A_i & X'), transition based.
+    pub fn solve_standard(&self) -> Result<Solution<M::Bdd>, SynthError> {
+        let m = &self.mgr;
+        let mut dump = Vec::new();
+        let mut outer = 0;
+        let winning = fixpoint(m.tt(), |z| {
+            outer += 1;
+            dump.clear();
+            let z_post = self.swap(z)?;
+            let mut next_z = m.tt();
+            for (j, goal) in self.sys_goals.iter().enumerate() {
+                let mut live = m.and(goal, &z_post)?;
+                let y = fixpoint(m.ff(), |y| {
+                    live = m.or(&live, &self.swap(y)?)?;
+                    let mut good = y.clone();
+                    for assumption in &self.env_goals {
+                        let not_a = m.not(assumption)?;
+                        let mut found = m.tt();
+                        let x = fixpoint(m.tt(), |x| {
+                            let stay = m.and(&self.swap(x)?, &not_a)?;
+                            found = m.and(&m.or(&live, &stay)?, &self.safety_sys)?;
+                            self.cox(&found)
+                        })?;
+                        good = m.or(&good, &x)?;
+                        dump.push((j, found));
+                    }
+                    Ok::<_, SynthError>(good)
+                })?;
+                next_z = m.and(&next_z, &y)?;
+            }
+            m.gc();
+            Ok::<_, SynthError>(next_z)
+        })?;
+        Ok(Solution { winning, dump, goals: self.sys_goals.clone(), outer_iterations: outer, realizable: false })
+    }
+
+    /// Slugs' `--cooperativeGR1Strategy`: the system may only move where
+    /// the environment still has a legal move, and every environment
+    /// liveness assumption must stay cooperatively reachable.
+    pub fn solve_cooperative(&self) -> Result<Solution<M::Bdd>, SynthError> {
+        let m = &self.mgr;
+        let env_can_move = self.swap(&m.exists(&self.safety_env, &self.post)?)?;
+        let non_dead = m.and(&self.safety_sys, &env_can_move)?;
+        let non_dead_env = m.and(&non_dead, &self.safety_env)?;
+        let n = self.sys_goals.len();
+        let mut towards: Vec<M::Bdd> = vec![m.ff(); self.env_goals.len()];
+        let mut dump = Vec::new();
+        let mut outer = 0;
+        let winning = fixpoint(m.tt(), |z| {
+            outer += 1;
+            dump.clear();
+            let z_post = self.swap(z)?;
+            let mut next_z = m.tt();
+            for (j, goal) in self.sys_goals.iter().enumerate() {
+                let mut live = m.and(goal, &z_post)?;
+                let y = fixpoint(m.ff(), |y| {
+                    live = m.or(&live, &self.swap(y)?)?;
+                    let mut good = y.clone();
+                    for assumption in &self.env_goals {
+                        let not_a = m.not(assumption)?;
+                        let mut found = m.tt();
+                        let mut progress: Vec<M::Bdd> = Vec::new();
+                        let x = fixpoint(m.tt(), |x| {
+                            progress.clear();
+                            progress.push(live.clone());
+                            fixpoint(m.ff(), |coop| {
+                                let stay = m.and(&self.swap(&m.and(x, coop)?)?, &not_a)?;
+                                found = m.and(&m.or(&live, &stay)?, &non_dead_env)?;
+                                progress.push(found.clone());
+                                Ok::<_, SynthError>(m.and_exists(&self.safety_env, &found, &self.post)?)
+                            })?;
+                            self.cox(&found)
+                        })?;
+                        good = m.or(&good, &x)?;
+                        for p in &progress {
+                            dump.push((j, m.and(&found, p)?));
+                        }
+                    }
+                    Ok::<_, SynthError>(good)
+                })?;
+                next_z = m.and(&next_z, &y)?;
+            }
+            for (k, assumption) in self.env_goals.iter().enumerate() {
+                let next_z_post = self.swap(&next_z)?;
+                let base = m.and(&non_dead_env, &next_z)?;
+                let mut good = m.and(&m.and(assumption, &base)?, &next_z_post)?;
+                fixpoint(m.ff(), |reach| {
+                    dump.push((n + k, good.clone()));
+                    let states = m.exists(&good, &self.post)?;
+                    good = m.or(&good, &m.and(&self.swap(&states)?, &base)?)?;
+                    Ok::<_, SynthError>(m.or(&states, reach)?)
+                })
+                .and_then(|reach| {
+                    next_z = m.and(&next_z, &reach)?;
+                    Ok(())
+                })?;
+                towards[k] = good.clone();
+                // Fallback transitions when the environment does not head for its goal.
+                dump.push((n + k, m.and(&non_dead, &z_post)?));
+            }
+            m.gc();
+            Ok::<_, SynthError>(next_z)
+        })?;
+        let mut goals = self.sys_goals.clone();
+        for t in &towards {
+            // Once the environment leaves the paths towards its goal, the
+            // appended goal counts as met.
+            goals.push(m.or(&self.env_goals[goals.len() - n], &m.not(t)?)?);
+        }
+        Ok(Solution { winning, dump, goals, outer_iterations: outer, realizable: false })
+    }
+
+    /// Whether every admissible initial input has a winning start.
+    pub fn check_initial(&self, winning: &M::Bdd, semantics: Semantics) -> Result<bool, SynthError> {
+        let m = &self.mgr;
+        let result = match semantics {
+            Semantics::Standard => {
+                let some_start = m.and_exists(winning, &self.init_sys, &self.pre_out)?;
+                m.imp_forall(&self.init_env, &some_start, &self.pre_in)?
+            }
+            Semantics::Robotics => {
+                let init = m.and(&self.init_env, &self.init_sys)?;
+                let all = m.imp_forall(&init, winning, &self.pre_out)?;
+                m.forall(&all, &self.pre_in)?
+            }
+        };
+        if m.is_true(&result) {
+            Ok(true)
+        } else if m.is_false(&result) {
+            Ok(false)
+        } else {
+            Err(SynthError::Internal("could not establish realizability: the initial check is not constant".into()))
+        }
+    }
+}

@@ -1,0 +1,140 @@
+//! Agreement with Slugs on every spec of the benchmark corpus: verdicts in
+//! both modes (MANIFEST.tsv) and byte-identical JSON strategies (expected/).
+
+use mend_bdd::{BddOptions, OxiddManager};
+use mend_logic::{parse_str, Format, Spec};
+use mend_synth::{solve, SynthOptions};
+use std::path::{Path, PathBuf};
+
+fn bench_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/benchmarks")
+}
+
+fn load(p: &Path) -> Spec {
+    let text = std::fs::read_to_string(p).unwrap();
+    parse_str(&p.display().to_string(), &text, Format::from_extension(p).unwrap()).unwrap()
+}
+
+struct Row {
+    path: PathBuf,
+    cooperative: bool,
+    realizable: bool,
+    seconds: f64,
+}
+
+fn manifest() -> Vec<Row> {
+    let text = std::fs::read_to_string(bench_dir().join("MANIFEST.tsv")).unwrap();
+    text.lines()
+        .filter(|l| !l.starts_with('#'))
+        .filter_map(|l| {
+            let f: Vec<&str> = l.split('\t').collect();
+            let realizable = match f[2] {
+                "realizable" => true,
+                "unrealizable" => false,
+                _ => return None,
+            };
+            Some(Row {
+                path: bench_dir().join(f[0]),
+                cooperative: f[1] == "cooperative",
+                realizable,
+                seconds: f[3].parse().ok()?,
+            })
+        })
+        .collect()
+}
+
+fn opts(cooperative: bool) -> SynthOptions {
+    SynthOptions { cooperative, ..SynthOptions::default() }
+}
+
+#[test]
+fn verdicts_match_slugs() {
+    let only = std::env::var("MEND_PARITY_ONLY").ok();
+    let mut checked = 0;
+    let mut failures = Vec::new();
+    for row in manifest().into_iter().filter(|r| r.seconds < 10.0) {
+        if let Some(o) = &only {
+            if !row.path.display().to_string().contains(o.as_str()) {
+                continue;
+            }
+        }
+        let spec = load(&row.path);
+        let solved = solve::<OxiddManager>(&spec, opts(row.cooperative), &BddOptions::default()).unwrap();
+        if solved.realizable != row.realizable {
+            failures.push(format!(
+                "{} ({}): slugs {} mend {}",
+                row.path.display(),
+                if row.cooperative { "cooperative" } else { "standard" },
+                row.realizable,
+                solved.realizable
+            ));
+        }
+        checked += 1;
+    }
+    assert!(failures.is_empty(), "{} of {checked} verdicts differ:\n{}", failures.len(), failures.join("\n"));
+    assert!(checked > 50 || only.is_some(), "only {checked} verdicts checked");
+}
+
+fn expected_jsons() -> Vec<(PathBuf, PathBuf, bool)> {
+    let mut out = Vec::new();
+    let mut stack = vec![bench_dir().join("expected")];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                stack.push(p);
+                continue;
+            }
+            let name = p.file_name().unwrap().to_str().unwrap().to_string();
+            let (stem, cooperative) = if let Some(s) = name.strip_suffix(".standard.json") {
+                (s.to_string(), false)
+            } else if let Some(s) = name.strip_suffix(".cooperative.json") {
+                (s.to_string(), true)
+            } else {
+                continue;
+            };
+            let rel = p.parent().unwrap().strip_prefix(bench_dir().join("expected")).unwrap();
+            let spec = if rel.starts_with("fixtures") {
+                bench_dir().join("..").join(rel).join(&stem)
+            } else {
+                bench_dir().join(rel).join(&stem)
+            };
+            out.push((spec, p, cooperative));
+        }
+    }
+    out.sort();
+    out
+}
+
+#[test]
+fn json_strategies_are_byte_identical() {
+    let only = std::env::var("MEND_PARITY_ONLY").ok();
+    let mut failures = Vec::new();
+    let all = expected_jsons();
+    assert!(all.len() > 50, "expected strategies missing");
+    for (spec_path, json_path, cooperative) in all {
+        if let Some(o) = &only {
+            if !json_path.display().to_string().contains(o.as_str()) {
+                continue;
+            }
+        }
+        let spec = load(&spec_path);
+        let mut solved = solve::<OxiddManager>(&spec, opts(cooperative), &BddOptions::default()).unwrap();
+        let expected = std::fs::read_to_string(&json_path).unwrap();
+        if !solved.realizable {
+            failures.push(format!("{}: mend says unrealizable", json_path.display()));
+            continue;
+        }
+        let got = solved.strategy().unwrap().to_json();
+        if got != expected {
+            let line = got.lines().zip(expected.lines()).position(|(a, b)| a != b).unwrap_or(0) + 1;
+            failures.push(format!(
+                "{}: differs from line {line} ({} vs {} bytes)",
+                json_path.display(),
+                got.len(),
+                expected.len()
+            ));
+        }
+    }
+    assert!(failures.is_empty(), "{} strategies differ:\n{}", failures.len(), failures.join("\n"));
+}

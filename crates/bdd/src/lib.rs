@@ -1,1 +1,386 @@
 //! mend-bdd: a small BDD trait and its backends (oxidd, biodivine-lib-bdd).
+//!
+//! The GR(1) solver in `mend-synth` is written against the [`BddManager`]
+//! trait. Two backends implement it:
+//!
+//! * [`OxiddManager`] (the default): oxidd 0.13 with the index-based manager,
+//!   plain BDDs (no complement edges), a direct-mapped apply cache and one
+//!   thread. It is the fast one: fused and-exists / imp-forall, cached parallel
+//!   substitution, explicit variable reordering ([`BddManager::set_order`]) and
+//!   group sifting ([`BddManager::reorder_sift`]).
+//! * [`BiodivineManager`]: biodivine-lib-bdd 0.6, an independent
+//!   implementation (every BDD is an owned vector, no shared node table). It is
+//!   slower, and exists so that tests can cross-check the oxidd backend.
+//!
+//! Variables are numbered by the caller, `0..num_vars`. The initial variable
+//! order (top to bottom) is the numbering unless [`BddOptions::initial_order`]
+//! says otherwise. Every operation that may allocate returns
+//! `Result<_, BddError>`; running out of the fixed node store is reported as
+//! [`BddError::OutOfMemory`], never as a panic.
+//!
+//! ```
+//! use mend_bdd::{BddManager, BddOptions, OxiddManager};
+//!
+//! // x is variable 0, its next-state copy x' is variable 1 (interleaved)
+//! let m = OxiddManager::new(2, &BddOptions::small())?;
+//! let x = m.var(0)?;
+//! let t = m.iff(&m.var(1)?, &m.not(&x)?)?; // transition: x' = !x
+//! let primed = m.varset(&[1])?; // prepared once, reused
+//! let prime = m.renaming(&[(0, 1)])?; // x -> x'
+//! // predecessors of {x}: exists x'. T & x'
+//! let pre = m.and_exists(&t, &m.rename(&x, &prime)?, &primed)?;
+//! assert_eq!(pre, m.not(&x)?);
+//! assert_eq!(m.sat_count(&pre, 1), 1.0);
+//! # Ok::<(), mend_bdd::BddError>(())
+//! ```
+
+#![warn(missing_docs)]
+#![deny(unsafe_op_in_unsafe_fn)]
+
+mod biodivine_backend;
+mod mem;
+mod oxidd_backend;
+
+use std::fmt::Debug;
+use std::hash::Hash;
+
+pub use biodivine_backend::{BiodivineBdd, BiodivineManager, BiodivineRenaming, BiodivineVarSet};
+pub use num_bigint::BigUint;
+pub use oxidd_backend::{OxiddBdd, OxiddManager, OxiddRenaming, OxiddVarSet};
+
+/// The default backend.
+pub type DefaultManager = OxiddManager;
+
+/// Errors of BDD operations.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum BddError {
+    /// The manager's fixed-capacity node store is full, even after a garbage
+    /// collection. Raise [`BddOptions::node_capacity`] (or the memory
+    /// fraction), or improve the variable order.
+    #[error("BDD node store is full (out of memory); raise the node capacity or improve the variable order")]
+    OutOfMemory,
+    /// A variable number is not below the manager's number of variables.
+    #[error("BDD variable {var} out of range (the manager has {num_vars} variables)")]
+    VarOutOfRange {
+        /// the offending variable
+        var: u32,
+        /// the manager's variable count
+        num_vars: u32,
+    },
+    /// An order given to [`BddManager::set_order`] or in
+    /// [`BddOptions::initial_order`] is not a permutation of all variables.
+    #[error("invalid variable order: {0}")]
+    InvalidOrder(String),
+    /// A renaming maps some variable twice.
+    #[error("invalid renaming: {0}")]
+    InvalidRenaming(String),
+    /// Sifting groups overlap or name unknown variables.
+    #[error("invalid reordering groups: {0}")]
+    InvalidGroups(String),
+    /// The backend cannot do this (e.g. reordering on biodivine).
+    #[error("operation not supported by the {backend} backend: {what}")]
+    Unsupported {
+        /// backend name
+        backend: &'static str,
+        /// the operation
+        what: &'static str,
+    },
+    /// The backend cannot hold that many variables.
+    #[error("too many BDD variables: {0}")]
+    TooManyVars(u32),
+}
+
+/// Settings for creating a manager.
+///
+/// `Default` sizes the oxidd node store from the available memory and uses
+/// an apply cache of 2^22 entries, as the real solver needs. Tests should use
+/// [`BddOptions::small`], which makes a manager in well under a millisecond.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BddOptions {
+    /// Maximum number of inner BDD nodes (oxidd only). `None`: computed from
+    /// `MemAvailable` in `/proc/meminfo` times [`Self::memory_fraction`]. The
+    /// node store is reserved virtually and touched lazily, so a large value
+    /// costs little until it is used.
+    pub node_capacity: Option<usize>,
+    /// Fraction of the available memory the node store may use when
+    /// `node_capacity` is `None`.
+    pub memory_fraction: f64,
+    /// Number of apply-cache entries (oxidd only; rounded up to a power of
+    /// two). The cache is allocated and initialised up front.
+    pub apply_cache_capacity: usize,
+    /// Initial variable order, top level first: a permutation of
+    /// `0..num_vars`. `None`: the numbering.
+    pub initial_order: Option<Vec<u32>>,
+}
+
+impl Default for BddOptions {
+    fn default() -> Self {
+        BddOptions { node_capacity: None, memory_fraction: 0.5, apply_cache_capacity: 1 << 22, initial_order: None }
+    }
+}
+
+impl BddOptions {
+    /// Small, cheap-to-create managers for tests and tiny problems: 2^20
+    /// nodes (reserved lazily), 2^12 cache entries.
+    pub fn small() -> Self {
+        BddOptions {
+            node_capacity: Some(1 << 20),
+            memory_fraction: 0.5,
+            apply_cache_capacity: 1 << 12,
+            initial_order: None,
+        }
+    }
+
+    /// Set the node capacity.
+    pub fn with_node_capacity(mut self, nodes: usize) -> Self {
+        self.node_capacity = Some(nodes);
+        self
+    }
+
+    /// Set the apply cache capacity.
+    pub fn with_apply_cache(mut self, entries: usize) -> Self {
+        self.apply_cache_capacity = entries;
+        self
+    }
+
+    /// Set the initial variable order (top level first).
+    pub fn with_initial_order(mut self, order: Vec<u32>) -> Self {
+        self.initial_order = Some(order);
+        self
+    }
+
+    /// The node capacity the oxidd backend will use: `node_capacity`, or a
+    /// share of the available memory, clamped to `[2^16, 2^31]`.
+    pub fn effective_node_capacity(&self) -> usize {
+        match self.node_capacity {
+            Some(n) => n.max(1),
+            None => mem::node_capacity_from_memory(self.memory_fraction, self.apply_cache_capacity),
+        }
+    }
+}
+
+/// What a sifting run did ([`BddManager::reorder_sift`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct SiftReport {
+    /// live nodes before (after an initial garbage collection)
+    pub nodes_before: usize,
+    /// live nodes after
+    pub nodes_after: usize,
+    /// adjacent level swaps performed
+    pub swaps: usize,
+    /// true if sifting stopped early because the node store lacked the
+    /// headroom for another swap. Functions are preserved regardless, and a
+    /// block move cut short is undone, so groups stay contiguous, unless the
+    /// initial step that gathers each group's variables together is what ran
+    /// out of room.
+    pub stopped_for_memory: bool,
+}
+
+/// Check that `order` is a permutation of `0..num_vars`.
+pub(crate) fn check_permutation(order: &[u32], num_vars: u32) -> Result<(), BddError> {
+    if order.len() != num_vars as usize {
+        return Err(BddError::InvalidOrder(format!(
+            "order has {} entries, the manager has {} variables",
+            order.len(),
+            num_vars
+        )));
+    }
+    let mut seen = vec![false; num_vars as usize];
+    for &v in order {
+        if v >= num_vars {
+            return Err(BddError::InvalidOrder(format!("variable {v} out of range")));
+        }
+        if std::mem::replace(&mut seen[v as usize], true) {
+            return Err(BddError::InvalidOrder(format!("variable {v} occurs twice")));
+        }
+    }
+    Ok(())
+}
+
+/// Check a renaming: every `from` at most once, all in range.
+pub(crate) fn check_renaming(pairs: &[(u32, u32)], num_vars: u32) -> Result<(), BddError> {
+    let mut seen = vec![false; num_vars as usize];
+    for &(from, to) in pairs {
+        for v in [from, to] {
+            if v >= num_vars {
+                return Err(BddError::VarOutOfRange { var: v, num_vars });
+            }
+        }
+        if std::mem::replace(&mut seen[from as usize], true) {
+            return Err(BddError::InvalidRenaming(format!("variable {from} is renamed twice")));
+        }
+    }
+    Ok(())
+}
+
+/// A BDD manager: owns the variables and (for oxidd) the shared node store.
+///
+/// All functions (`Self::Bdd`) are handles; they stay valid while the manager
+/// lives (for oxidd even after, since they keep the store alive), and across
+/// [`Self::set_order`] / [`Self::reorder_sift`]. Operations take `&self`;
+/// only reordering needs `&mut self`.
+pub trait BddManager: Sized {
+    /// A Boolean function. `==` is semantic equality (O(1) for oxidd).
+    type Bdd: Clone + PartialEq + Eq + Hash + Debug;
+    /// A prepared set of variables to quantify over, built once per set and
+    /// reused (for oxidd the cube BDD, which then hits the apply cache).
+    type VarSet: Clone + Debug;
+    /// A prepared parallel renaming (e.g. x' -> x), built once and reused so
+    /// that oxidd's substitution cache hits across calls.
+    type Renaming: Clone + Debug;
+
+    /// Short backend name, for reports and error messages.
+    const BACKEND: &'static str;
+
+    /// A manager for variables `0..num_vars`.
+    fn new(num_vars: u32, opts: &BddOptions) -> Result<Self, BddError>;
+
+    /// Number of variables.
+    fn num_vars(&self) -> u32;
+
+    /// The constant true (O(1), never allocates).
+    fn tt(&self) -> Self::Bdd;
+    /// The constant false (O(1), never allocates).
+    fn ff(&self) -> Self::Bdd;
+    /// A constant.
+    fn constant(&self, value: bool) -> Self::Bdd {
+        if value {
+            self.tt()
+        } else {
+            self.ff()
+        }
+    }
+
+    /// The function `v`.
+    fn var(&self, v: u32) -> Result<Self::Bdd, BddError>;
+    /// The function `!v`.
+    fn not_var(&self, v: u32) -> Result<Self::Bdd, BddError>;
+    /// `v` if `value`, else `!v`.
+    fn literal(&self, v: u32, value: bool) -> Result<Self::Bdd, BddError> {
+        if value {
+            self.var(v)
+        } else {
+            self.not_var(v)
+        }
+    }
+    /// The conjunction of literals `(var, value)`: encodes a (partial) state,
+    /// e.g. the current position when extracting a strategy. A variable given
+    /// with both values yields false.
+    fn cube(&self, literals: &[(u32, bool)]) -> Result<Self::Bdd, BddError> {
+        let mut acc = self.tt();
+        for &(v, value) in literals {
+            let l = self.literal(v, value)?;
+            acc = self.and(&acc, &l)?;
+        }
+        Ok(acc)
+    }
+
+    /// `!f`.
+    fn not(&self, f: &Self::Bdd) -> Result<Self::Bdd, BddError>;
+    /// `f & g`.
+    fn and(&self, f: &Self::Bdd, g: &Self::Bdd) -> Result<Self::Bdd, BddError>;
+    /// `f | g`.
+    fn or(&self, f: &Self::Bdd, g: &Self::Bdd) -> Result<Self::Bdd, BddError>;
+    /// `f ^ g`.
+    fn xor(&self, f: &Self::Bdd, g: &Self::Bdd) -> Result<Self::Bdd, BddError>;
+    /// `f <-> g`.
+    fn iff(&self, f: &Self::Bdd, g: &Self::Bdd) -> Result<Self::Bdd, BddError>;
+    /// `f -> g`.
+    fn imp(&self, f: &Self::Bdd, g: &Self::Bdd) -> Result<Self::Bdd, BddError>;
+    /// `if c then t else e`, in one pass.
+    fn ite(&self, c: &Self::Bdd, t: &Self::Bdd, e: &Self::Bdd) -> Result<Self::Bdd, BddError>;
+
+    /// Prepare a set of variables for quantification (duplicates allowed).
+    fn varset(&self, vars: &[u32]) -> Result<Self::VarSet, BddError>;
+    /// `exists vars. f`.
+    fn exists(&self, f: &Self::Bdd, vars: &Self::VarSet) -> Result<Self::Bdd, BddError>;
+    /// `forall vars. f`.
+    fn forall(&self, f: &Self::Bdd, vars: &Self::VarSet) -> Result<Self::Bdd, BddError>;
+    /// `exists vars. (f & g)` in one fused pass (the relational product; the
+    /// inner step of every controllable-predecessor computation), without
+    /// building `f & g`.
+    fn and_exists(&self, f: &Self::Bdd, g: &Self::Bdd, vars: &Self::VarSet) -> Result<Self::Bdd, BddError>;
+    /// `forall vars. (f -> g)` in one fused pass (the outer step of
+    /// `cox(T) = forall x'. (rho_e -> exists y'. ...)`).
+    fn imp_forall(&self, f: &Self::Bdd, g: &Self::Bdd, vars: &Self::VarSet) -> Result<Self::Bdd, BddError>;
+
+    /// Prepare a parallel renaming: each `from` variable is replaced by its
+    /// `to` variable, simultaneously (so swapping `x <-> x'` works). Each
+    /// `from` may occur once.
+    fn renaming(&self, pairs: &[(u32, u32)]) -> Result<Self::Renaming, BddError>;
+    /// Apply a renaming (parallel substitution `f[from := to]`).
+    fn rename(&self, f: &Self::Bdd, renaming: &Self::Renaming) -> Result<Self::Bdd, BddError>;
+    /// The cofactor of `f` for the partial assignment `literals` (each
+    /// variable fixed to its value, then gone from the support). Used to fix
+    /// the current state when walking a strategy. Contradictory literals
+    /// (a variable with both values) give false.
+    fn restrict(&self, f: &Self::Bdd, literals: &[(u32, bool)]) -> Result<Self::Bdd, BddError>;
+
+    /// `f == false`, O(1).
+    fn is_false(&self, f: &Self::Bdd) -> bool;
+    /// `f == true`, O(1).
+    fn is_true(&self, f: &Self::Bdd) -> bool;
+
+    /// Number of satisfying assignments of `f` over a domain of `num_vars`
+    /// variables. `num_vars` must be at least the number of variables `f`
+    /// depends on (typically it is the size of the domain `f` lives in, e.g.
+    /// the number of unprimed variables for a state set).
+    fn sat_count(&self, f: &Self::Bdd, num_vars: u32) -> f64;
+    /// Exact version of [`Self::sat_count`] (to cross-check backends and for
+    /// counts beyond 2^53).
+    fn sat_count_exact(&self, f: &Self::Bdd, num_vars: u32) -> BigUint;
+
+    /// Slugs' `determinize`: for each variable of `vars` in the given order,
+    /// keep the `var = 0` half of `f` if it is non-empty, else the `var = 1`
+    /// half. Returns `f` conjoined with the chosen literals; variables not
+    /// listed stay free. `f == false` gives false. The oxidd backend walks the
+    /// BDD instead of doing `|vars|` conjunctions.
+    fn pick_min_cube(&self, f: &Self::Bdd, vars: &[u32]) -> Result<Self::Bdd, BddError>;
+    /// The values [`Self::pick_min_cube`] chooses for `vars`: the
+    /// lexicographically smallest (in the order of `vars`, false < true)
+    /// assignment of `vars` that extends to a model of `f`. `None` iff `f` is
+    /// false.
+    fn cube_values(&self, f: &Self::Bdd, vars: &[u32]) -> Result<Option<Vec<bool>>, BddError>;
+    /// Evaluate `f`; `assignment[v]` is the value of variable `v` (variables
+    /// beyond the slice read as false).
+    fn eval(&self, f: &Self::Bdd, assignment: &[bool]) -> bool;
+    /// The variables `f` depends on, ascending.
+    fn support(&self, f: &Self::Bdd) -> Vec<u32>;
+
+    /// Number of decision (inner) nodes of `f`; constants have 0.
+    fn node_count(&self, f: &Self::Bdd) -> usize;
+    /// Inner nodes currently stored by the manager, including garbage not yet
+    /// collected (call [`Self::gc`] first for the live count). 0 for
+    /// biodivine, which has no shared store.
+    fn live_nodes(&self) -> usize;
+    /// Largest node count observed: oxidd samples the store after every
+    /// operation; biodivine reports the largest BDD it produced.
+    fn peak_nodes(&self) -> usize;
+    /// Collect garbage (dead nodes; clears oxidd's apply cache). Call it
+    /// between outer fixpoint iterations. Returns the number of nodes freed.
+    fn gc(&self) -> usize;
+
+    /// The variables from the top level to the bottom.
+    fn order(&self) -> Vec<u32>;
+    /// Reorder to `order` (top first, a permutation of all variables),
+    /// keeping every existing function (handles, var sets and renamings stay
+    /// valid). If the node store lacks room for a level swap this returns
+    /// [`BddError::OutOfMemory`] with the order partly changed; the functions
+    /// are intact either way. Biodivine: unsupported after construction (use
+    /// [`BddOptions::initial_order`]).
+    fn set_order(&mut self, order: &[u32]) -> Result<(), BddError>;
+    /// Whether [`Self::set_order`] and [`Self::reorder_sift`] work.
+    fn supports_reordering(&self) -> bool {
+        false
+    }
+    /// Rudell sifting of variable *groups*: every group (e.g. a variable with
+    /// its primed copies) is kept contiguous in its given relative order and
+    /// moved as a block; variables in no group are blocks of their own. A
+    /// block's move in one direction stops once the node count exceeds
+    /// `max_growth` times the best count seen for it (Slugs/CUDD use 1.2).
+    /// Call it between fixpoint iterations, never inside an operation.
+    fn reorder_sift(&mut self, groups: &[Vec<u32>], max_growth: f64) -> Result<SiftReport, BddError> {
+        let _ = (groups, max_growth);
+        Err(BddError::Unsupported { backend: Self::BACKEND, what: "reorder_sift" })
+    }
+}

@@ -1,6 +1,7 @@
 //! The `mend` command line.
 
 mod diag;
+mod synth_cmd;
 
 use clap::{Parser, Subcommand, ValueEnum};
 use mend_logic::Format;
@@ -18,7 +19,7 @@ struct Cli {
 }
 
 #[derive(Clone, Copy, ValueEnum)]
-enum FormatArg {
+pub enum FormatArg {
     Slugsin,
     Structuredslugs,
     Structuredslugsplus,
@@ -56,6 +57,10 @@ enum Command {
         #[arg(short, long)]
         output: Option<PathBuf>,
     },
+    /// Synthesize a strategy, with Slugs' flags (`mend synth SPEC [flags] [OUTFILE]`).
+    Synth(synth_cmd::SynthArgs),
+    /// Solve every spec in folders or files and print a table.
+    Bench(synth_cmd::BenchArgs),
 }
 
 fn main() -> miette::Result<()> {
@@ -69,6 +74,8 @@ fn main() -> miette::Result<()> {
             print!("{}", spec.summary());
             Ok(())
         }
+        Command::Synth(args) => synth_cmd::run(args),
+        Command::Bench(args) => synth_cmd::bench(args),
         Command::Convert { file, to, format, output } => {
             let spec = diag::load_spec(&file, format.map(Into::into))?;
             let text = mend_logic::print(&spec, to.into()).map_err(|e| miette::miette!("{e}"))?;

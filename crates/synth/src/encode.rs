@@ -2,6 +2,7 @@
 //! translation, and the prepared variable sets and renamings every fixpoint
 //! needs.
 
+use crate::order::{variable_order, OrderChoice};
 use crate::SynthError;
 use mend_bdd::{BddManager, BddOptions};
 use mend_logic::{BinOp, Formula, Lit, Node, Section, Spec, VarId, VarKind};
@@ -37,6 +38,8 @@ pub struct Encoding<M: BddManager> {
     pub safety_sys: M::Bdd,
     pub env_goals: Vec<M::Bdd>,
     pub sys_goals: Vec<M::Bdd>,
+    /// Fixpoints stop with a timeout error after this instant.
+    pub deadline: Option<std::time::Instant>,
 }
 
 /// The variables in the order Slugs allocates them.
@@ -49,14 +52,23 @@ pub fn slugs_order(spec: &Spec) -> Vec<VarId> {
 }
 
 impl<M: BddManager> Encoding<M> {
-    /// Encodes with the variable order given as spec-variable positions
-    /// (top level first); `None` keeps x, x', x'' of each variable together
-    /// in declaration order.
-    pub fn new(spec: &Spec, opts: &BddOptions) -> Result<Self, SynthError> {
+    /// Encodes a spec; `levels` chooses the BDD variable order (x, x', x''
+    /// of a variable always stay adjacent).
+    pub fn new(spec: &Spec, opts: &BddOptions, levels: &OrderChoice) -> Result<Self, SynthError> {
         let order = slugs_order(spec);
         let n = order.len() as u32;
-        let mgr = M::new((n * COPIES).max(1), opts)?;
         let position: HashMap<VarId, u32> = order.iter().enumerate().map(|(i, v)| (*v, i as u32)).collect();
+        let level_vars = variable_order(spec, levels)?;
+        let mut level_order = Vec::with_capacity((n * COPIES) as usize);
+        for v in &level_vars {
+            let k = position[v];
+            level_order.extend((0..COPIES).map(|c| k * COPIES + c));
+        }
+        let mut opts = opts.clone();
+        if n > 0 {
+            opts.initial_order = Some(level_order);
+        }
+        let mgr = M::new((n * COPIES).max(1), &opts)?;
         let kinds: Vec<VarKind> = order.iter().map(|v| spec.vars.kind(*v)).collect();
         let names: Vec<String> = order.iter().map(|v| spec.vars.name(*v).to_string()).collect();
         let sel = |copy: u32, kind: Option<VarKind>| -> Vec<u32> {
@@ -83,6 +95,7 @@ impl<M: BddManager> Encoding<M> {
             safety_sys: mgr.tt(),
             env_goals: Vec::new(),
             sys_goals: Vec::new(),
+            deadline: None,
             pre_vars,
             post_vars,
             order,
@@ -122,6 +135,20 @@ impl<M: BddManager> Encoding<M> {
             }
         }
         Ok(enc)
+    }
+
+    /// Spec variable names from the top BDD level down (one per variable;
+    /// its primed copies sit right below it).
+    pub fn level_names(&self) -> Vec<String> {
+        let mut seen = std::collections::HashSet::new();
+        let mut out = Vec::new();
+        for v in self.mgr.order() {
+            let k = (v / COPIES) as usize;
+            if k < self.names.len() && seen.insert(k) {
+                out.push(self.names[k].clone());
+            }
+        }
+        out
     }
 
     pub fn num_vars(&self) -> usize {

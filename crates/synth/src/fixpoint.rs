@@ -20,16 +20,37 @@ pub struct Solution<B> {
     pub realizable: bool,
 }
 
-/// Runs `step` until its result equals the previous value (Slugs'
-/// `BFFixedPoint`: the last, confirming pass also runs the body).
-fn fixpoint<B: PartialEq + Clone, E>(start: B, mut step: impl FnMut(&B) -> Result<B, E>) -> Result<B, E> {
-    let mut value = start;
-    loop {
-        let next = step(&value)?;
-        if next == value {
-            return Ok(value);
+impl<M: BddManager> Encoding<M> {
+    /// Collects garbage between outer iterations, but only once the store
+    /// holds enough dead nodes to matter: a collection also clears the
+    /// apply cache, which small specs would pay for on every pass.
+    fn collect_garbage(&self) {
+        if self.mgr.live_nodes() > 1 << 22 {
+            self.mgr.gc();
         }
-        value = next;
+    }
+
+    /// Runs `step` until its result equals the previous value (Slugs'
+    /// `BFFixedPoint`: the last, confirming pass also runs the body).
+    /// Gives up with [`SynthError::Timeout`] once the deadline has passed.
+    fn fixpoint<B: PartialEq + Clone>(
+        &self,
+        start: B,
+        mut step: impl FnMut(&B) -> Result<B, SynthError>,
+    ) -> Result<B, SynthError> {
+        let mut value = start;
+        loop {
+            if let Some(d) = self.deadline {
+                if std::time::Instant::now() > d {
+                    return Err(SynthError::Timeout);
+                }
+            }
+            let next = step(&value)?;
+            if next == value {
+                return Ok(value);
+            }
+            value = next;
+        }
     }
 }
 
@@ -39,20 +60,20 @@ impl<M: BddManager> Encoding<M> {
         let m = &self.mgr;
         let mut dump = Vec::new();
         let mut outer = 0;
-        let winning = fixpoint(m.tt(), |z| {
+        let winning = self.fixpoint(m.tt(), |z| {
             outer += 1;
             dump.clear();
             let z_post = self.swap(z)?;
             let mut next_z = m.tt();
             for (j, goal) in self.sys_goals.iter().enumerate() {
                 let mut live = m.and(goal, &z_post)?;
-                let y = fixpoint(m.ff(), |y| {
+                let y = self.fixpoint(m.ff(), |y| {
                     live = m.or(&live, &self.swap(y)?)?;
                     let mut good = y.clone();
                     for assumption in &self.env_goals {
                         let not_a = m.not(assumption)?;
                         let mut found = m.tt();
-                        let x = fixpoint(m.tt(), |x| {
+                        let x = self.fixpoint(m.tt(), |x| {
                             let stay = m.and(&self.swap(x)?, &not_a)?;
                             found = m.and(&m.or(&live, &stay)?, &self.safety_sys)?;
                             self.cox(&found)
@@ -64,7 +85,7 @@ impl<M: BddManager> Encoding<M> {
                 })?;
                 next_z = m.and(&next_z, &y)?;
             }
-            m.gc();
+            self.collect_garbage();
             Ok::<_, SynthError>(next_z)
         })?;
         Ok(Solution { winning, dump, goals: self.sys_goals.clone(), outer_iterations: outer, realizable: false })
@@ -82,24 +103,24 @@ impl<M: BddManager> Encoding<M> {
         let mut towards: Vec<M::Bdd> = vec![m.ff(); self.env_goals.len()];
         let mut dump = Vec::new();
         let mut outer = 0;
-        let winning = fixpoint(m.tt(), |z| {
+        let winning = self.fixpoint(m.tt(), |z| {
             outer += 1;
             dump.clear();
             let z_post = self.swap(z)?;
             let mut next_z = m.tt();
             for (j, goal) in self.sys_goals.iter().enumerate() {
                 let mut live = m.and(goal, &z_post)?;
-                let y = fixpoint(m.ff(), |y| {
+                let y = self.fixpoint(m.ff(), |y| {
                     live = m.or(&live, &self.swap(y)?)?;
                     let mut good = y.clone();
                     for assumption in &self.env_goals {
                         let not_a = m.not(assumption)?;
                         let mut found = m.tt();
                         let mut progress: Vec<M::Bdd> = Vec::new();
-                        let x = fixpoint(m.tt(), |x| {
+                        let x = self.fixpoint(m.tt(), |x| {
                             progress.clear();
                             progress.push(live.clone());
-                            fixpoint(m.ff(), |coop| {
+                            self.fixpoint(m.ff(), |coop| {
                                 let stay = m.and(&self.swap(&m.and(x, coop)?)?, &not_a)?;
                                 found = m.and(&m.or(&live, &stay)?, &non_dead_env)?;
                                 progress.push(found.clone());
@@ -120,7 +141,7 @@ impl<M: BddManager> Encoding<M> {
                 let next_z_post = self.swap(&next_z)?;
                 let base = m.and(&non_dead_env, &next_z)?;
                 let mut good = m.and(&m.and(assumption, &base)?, &next_z_post)?;
-                fixpoint(m.ff(), |reach| {
+                self.fixpoint(m.ff(), |reach| {
                     dump.push((n + k, good.clone()));
                     let states = m.exists(&good, &self.post)?;
                     good = m.or(&good, &m.and(&self.swap(&states)?, &base)?)?;
@@ -134,7 +155,7 @@ impl<M: BddManager> Encoding<M> {
                 // Fallback transitions when the environment does not head for its goal.
                 dump.push((n + k, m.and(&non_dead, &z_post)?));
             }
-            m.gc();
+            self.collect_garbage();
             Ok::<_, SynthError>(next_z)
         })?;
         let mut goals = self.sys_goals.clone();

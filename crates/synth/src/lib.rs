@@ -7,10 +7,12 @@
 
 pub mod encode;
 pub mod fixpoint;
+pub mod order;
 pub mod strategy;
 
 pub use encode::{slugs_order, Encoding};
 pub use fixpoint::Solution;
+pub use order::{OrderChoice, OrderError};
 pub use strategy::{ExtractOptions, Strategy, StrategyNode};
 
 use mend_bdd::{BddError, BddManager, BddOptions};
@@ -21,6 +23,10 @@ use std::time::{Duration, Instant};
 pub enum SynthError {
     #[error(transparent)]
     Bdd(#[from] BddError),
+    #[error(transparent)]
+    Order(#[from] OrderError),
+    #[error("gave up: the time limit was reached")]
+    Timeout,
     #[error("internal error: {0}")]
     Internal(String),
 }
@@ -36,14 +42,18 @@ pub enum Semantics {
     Robotics,
 }
 
-/// Slugs' synthesis flags.
-#[derive(Clone, Copy, Debug, Default)]
+/// Slugs' synthesis flags, and mend's own.
+#[derive(Clone, Debug, Default)]
 pub struct SynthOptions {
+    /// BDD variable order (never changes an answer, only its speed).
+    pub order: OrderChoice,
     pub semantics: Semantics,
     /// `--cooperativeGR1Strategy`.
     pub cooperative: bool,
     /// `--simpleRecovery` (strategy extraction only).
     pub simple_recovery: bool,
+    /// Give up (with [`SynthError::Timeout`]) after this instant.
+    pub deadline: Option<Instant>,
 }
 
 /// Wall time of each phase.
@@ -74,10 +84,20 @@ pub struct Solved<M: BddManager> {
     pub timings: Timings,
 }
 
+/// BDD settings sized for a spec: the apply cache grows with the number of
+/// variables up to 2^22 entries (initialising a big cache costs more than a
+/// small spec's whole synthesis).
+pub fn bdd_options_for(spec: &Spec) -> BddOptions {
+    let n = spec.vars.len() as u32;
+    let log = (12 + n / 3).clamp(14, 22);
+    BddOptions::default().with_apply_cache(1 << log)
+}
+
 /// Encodes and solves a spec.
 pub fn solve<M: BddManager>(spec: &Spec, options: SynthOptions, bdd: &BddOptions) -> Result<Solved<M>, SynthError> {
     let mut timings = Timings::default();
-    let enc: Encoding<M> = timings.record("encode", || Encoding::new(spec, bdd))?;
+    let mut enc: Encoding<M> = timings.record("encode", || Encoding::new(spec, bdd, &options.order))?;
+    enc.deadline = options.deadline;
     let solution =
         timings.record(
             "fixpoint",

@@ -1,7 +1,7 @@
 //! Agreement with Slugs on every spec of the benchmark corpus: verdicts in
 //! both modes (MANIFEST.tsv) and byte-identical JSON strategies (expected/).
 
-use mend_bdd::{BddOptions, OxiddManager};
+use mend_bdd::OxiddManager;
 use mend_logic::{parse_str, Format, Spec};
 use mend_synth::{solve, SynthOptions};
 use std::path::{Path, PathBuf};
@@ -59,7 +59,7 @@ fn verdicts_match_slugs() {
             }
         }
         let spec = load(&row.path);
-        let solved = solve::<OxiddManager>(&spec, opts(row.cooperative), &BddOptions::default()).unwrap();
+        let solved = solve::<OxiddManager>(&spec, opts(row.cooperative), &mend_synth::bdd_options_for(&spec)).unwrap();
         if solved.realizable != row.realizable {
             failures.push(format!(
                 "{} ({}): slugs {} mend {}",
@@ -119,7 +119,7 @@ fn json_strategies_are_byte_identical() {
             }
         }
         let spec = load(&spec_path);
-        let mut solved = solve::<OxiddManager>(&spec, opts(cooperative), &BddOptions::default()).unwrap();
+        let mut solved = solve::<OxiddManager>(&spec, opts(cooperative), &mend_synth::bdd_options_for(&spec)).unwrap();
         let expected = std::fs::read_to_string(&json_path).unwrap();
         if !solved.realizable {
             failures.push(format!("{}: mend says unrealizable", json_path.display()));

@@ -1,0 +1,201 @@
+//! `mend synth`: Slugs' command line, so scripts written for Slugs can call
+//! mend unchanged, and `mend bench`.
+
+use crate::diag;
+use mend_bdd::{BddManager, OxiddManager};
+use mend_synth::{solve, OrderChoice, Semantics, SynthOptions};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+#[derive(clap::Args)]
+pub struct SynthArgs {
+    /// The spec, then optionally the file to write the strategy to.
+    #[arg(required = true, num_args = 1..=2)]
+    pub files: Vec<PathBuf>,
+    /// Compute an explicit-state strategy.
+    #[arg(long = "explicitStrategy")]
+    pub explicit_strategy: bool,
+    /// Write the explicit strategy as JSON (with --explicitStrategy).
+    #[arg(long = "jsonOutput")]
+    pub json_output: bool,
+    /// For an unrealizable spec, compute a counterstrategy.
+    #[arg(long = "counterStrategy")]
+    pub counter_strategy: bool,
+    /// Realizable only if every initial state admitted by both initial conditions wins.
+    #[arg(long = "sysInitRoboticsSemantics")]
+    pub robotics: bool,
+    /// Slugs' cooperative GR(1) semantics (the system may not win by blocking the environment).
+    #[arg(long = "cooperativeGR1Strategy")]
+    pub cooperative: bool,
+    /// Strategy extraction ignores the environment's initial condition and safety.
+    #[arg(long = "simpleRecovery")]
+    pub simple_recovery: bool,
+    /// Print each phase's wall time on stderr.
+    #[arg(long)]
+    pub timings: bool,
+    /// BDD variable order from a file: one variable name per line, top first.
+    #[arg(long, value_name = "FILE")]
+    pub order: Option<PathBuf>,
+    /// Write the variable order used to a file (usable with --order).
+    #[arg(long = "dump-order", value_name = "FILE")]
+    pub dump_order: Option<PathBuf>,
+    /// Use the declaration order instead of the ordering heuristic.
+    #[arg(long = "declared-order", conflicts_with = "order")]
+    pub declared_order: bool,
+    /// Input format (default: from the file extension).
+    #[arg(long, value_enum)]
+    pub format: Option<crate::FormatArg>,
+}
+
+pub fn run(args: SynthArgs) -> miette::Result<()> {
+    if args.json_output && !args.explicit_strategy {
+        return Err(miette::miette!("--jsonOutput needs --explicitStrategy (as in Slugs)"));
+    }
+    if args.counter_strategy && (args.explicit_strategy || args.json_output) {
+        return Err(miette::miette!(
+            "--counterStrategy cannot be combined with --explicitStrategy or --jsonOutput (as in Slugs)"
+        ));
+    }
+    let spec_path = &args.files[0];
+    let start = Instant::now();
+    let spec = diag::load_spec(spec_path, args.format.map(Into::into))?;
+    let parse_time = start.elapsed();
+    let order = match &args.order {
+        Some(path) => {
+            let text =
+                std::fs::read_to_string(path).map_err(|e| miette::miette!("cannot read {}: {e}", path.display()))?;
+            OrderChoice::Explicit(mend_synth::order::parse_order_file(&text).into_iter().map(|(_, n)| n).collect())
+        }
+        None if args.declared_order => OrderChoice::Declared,
+        None => OrderChoice::Heuristic,
+    };
+    let options = SynthOptions {
+        semantics: if args.robotics { Semantics::Robotics } else { Semantics::Standard },
+        cooperative: args.cooperative,
+        simple_recovery: args.simple_recovery,
+        order,
+        deadline: None,
+    };
+    if let Some(path) = &args.dump_order {
+        // Written before solving, so a run that takes too long still tells its order.
+        let vars = mend_synth::order::variable_order(&spec, &options.order).map_err(|e| miette::miette!("{e}"))?;
+        let mut text = String::from("# mend variable order, top BDD level first (primed copies follow each)\n");
+        for v in vars {
+            text.push_str(spec.vars.name(v));
+            text.push('\n');
+        }
+        std::fs::write(path, text).map_err(|e| miette::miette!("cannot write {}: {e}", path.display()))?;
+    }
+    let mut solved =
+        solve::<OxiddManager>(&spec, options, &mend_synth::bdd_options_for(&spec)).map_err(|e| {
+            match (&e, &args.order) {
+                (mend_synth::SynthError::Order(_), Some(p)) => miette::miette!("{}: {e}", p.display()),
+                _ => miette::miette!("{e}"),
+            }
+        })?;
+    eprintln!("RESULT: Specification is {}.", if solved.realizable { "realizable" } else { "unrealizable" });
+    let mut output = String::new();
+    if solved.realizable && args.explicit_strategy {
+        let strategy = solved.strategy().map_err(|e| miette::miette!("{e}"))?;
+        output = if args.json_output { strategy.to_json() } else { strategy.to_text() };
+    }
+    if !output.is_empty() {
+        match args.files.get(1) {
+            Some(out) => std::fs::write(out, &output)
+                .map_err(|e| miette::miette!("could not open output file {}: {e}", out.display()))?,
+            None => {
+                let mut stdout = std::io::stdout().lock();
+                stdout.write_all(output.as_bytes()).map_err(|e| miette::miette!("writing the strategy failed: {e}"))?;
+            }
+        }
+    }
+    if args.timings {
+        eprintln!("timings:");
+        eprintln!("  {:<16}{:>10.3} ms", "parse", parse_time.as_secs_f64() * 1e3);
+        for (name, d) in &solved.timings.phases {
+            eprintln!("  {:<16}{:>10.3} ms", name, d.as_secs_f64() * 1e3);
+        }
+        eprintln!("  {:<16}{:>10}", "outer iterations", solved.solution.outer_iterations);
+        eprintln!("  {:<16}{:>10}", "peak BDD nodes", solved.enc.mgr.peak_nodes());
+    }
+    Ok(())
+}
+
+#[derive(clap::Args)]
+pub struct BenchArgs {
+    /// Folder of specs (searched recursively), or spec files.
+    #[arg(required = true)]
+    pub paths: Vec<PathBuf>,
+    /// Slugs' cooperative semantics.
+    #[arg(long = "cooperativeGR1Strategy", alias = "cooperative")]
+    pub cooperative: bool,
+    /// Also extract the explicit strategy of realizable specs.
+    #[arg(long = "explicitStrategy")]
+    pub explicit_strategy: bool,
+    /// Only specs whose path contains this text.
+    #[arg(long)]
+    pub filter: Option<String>,
+    /// Give up on a spec after this many seconds (checked between fixpoint steps).
+    #[arg(long, default_value_t = 60.0)]
+    pub timeout: f64,
+}
+
+fn collect_specs(p: &Path, out: &mut Vec<PathBuf>) {
+    if p.is_dir() {
+        let mut entries: Vec<PathBuf> =
+            std::fs::read_dir(p).into_iter().flatten().flatten().map(|e| e.path()).collect();
+        entries.sort();
+        for e in entries {
+            if !e.ends_with("expected") {
+                collect_specs(&e, out);
+            }
+        }
+    } else if mend_logic::Format::from_extension(p).is_some() {
+        out.push(p.to_path_buf());
+    }
+}
+
+pub fn bench(args: BenchArgs) -> miette::Result<()> {
+    let mut specs = Vec::new();
+    for p in &args.paths {
+        if !p.exists() {
+            return Err(miette::miette!("{} does not exist", p.display()));
+        }
+        collect_specs(p, &mut specs);
+    }
+    if let Some(f) = &args.filter {
+        specs.retain(|p| p.display().to_string().contains(f.as_str()));
+    }
+    println!("{:<60} {:>6} {:>13} {:>9} {:>11}", "spec", "vars", "verdict", "seconds", "peak nodes");
+    let options = SynthOptions { cooperative: args.cooperative, ..SynthOptions::default() };
+    for p in specs {
+        let mut options = options.clone();
+        options.deadline = Some(Instant::now() + std::time::Duration::from_secs_f64(args.timeout));
+        let name = p.display().to_string();
+        let short = if name.len() > 60 { format!("...{}", &name[name.len() - 57..]) } else { name.clone() };
+        let spec = match diag::load_spec(&p, None) {
+            Ok(s) => s,
+            Err(_) => {
+                println!("{short:<60} {:>6} {:>13} {:>9} {:>11}", "-", "parse error", "-", "-");
+                continue;
+            }
+        };
+        let start = Instant::now();
+        let result = solve::<OxiddManager>(&spec, options, &mend_synth::bdd_options_for(&spec));
+        let (verdict, peak) = match result {
+            Ok(mut s) => {
+                if s.realizable && args.explicit_strategy {
+                    let _ = s.strategy();
+                }
+                (if s.realizable { "realizable" } else { "unrealizable" }.to_string(), s.enc.mgr.peak_nodes())
+            }
+            Err(mend_synth::SynthError::Timeout) => ("TIMEOUT".to_string(), 0),
+            Err(e) => (format!("error: {e}"), 0),
+        };
+        let secs = start.elapsed().as_secs_f64();
+        println!("{short:<60} {:>6} {:>13} {:>9.3} {:>11}", spec.vars.len(), verdict, secs, peak);
+        let _ = std::io::stdout().flush();
+    }
+    Ok(())
+}

@@ -1,0 +1,243 @@
+//! Static variable ordering. The order decides BDD sizes (15-500x on Slugs'
+//! own benchmarks), while mend's answers never depend on it: strategies are
+//! read off in declaration order whatever the levels are.
+//!
+//! The heuristic is FORCE (Aloul, Markov, Sakallah 2003) over "units": a
+//! Boolean variable, or a cluster of integer variables compared with each
+//! other, whose bits are interleaved most significant first. A variable's
+//! x, x' and x'' always stay adjacent.
+
+use mend_logic::{Formula, IntExpr, IntId, Node, Section, Spec, VarId};
+use std::collections::HashMap;
+
+/// How to order BDD variables.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub enum OrderChoice {
+    /// Declaration order.
+    Declared,
+    /// The FORCE heuristic (default).
+    #[default]
+    Heuristic,
+    /// Given names, top first (every Boolean variable exactly once).
+    Explicit(Vec<String>),
+}
+
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum OrderError {
+    #[error("order file line {line}: unknown variable `{name}`")]
+    Unknown { line: usize, name: String },
+    #[error("order file line {line}: variable `{name}` appears twice")]
+    Twice { line: usize, name: String },
+    #[error("order file misses {count} variable(s), e.g. `{example}`: every variable must appear once")]
+    Missing { count: usize, example: String },
+}
+
+/// Parses an order file: one unprimed variable name per line (`#` comments
+/// and blank lines ignored).
+pub fn parse_order_file(text: &str) -> Vec<(usize, String)> {
+    text.lines()
+        .enumerate()
+        .map(|(i, l)| (i + 1, l.trim()))
+        .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'))
+        .map(|(i, l)| (i, l.to_string()))
+        .collect()
+}
+
+/// The variables, top level first.
+pub fn variable_order(spec: &Spec, choice: &OrderChoice) -> Result<Vec<VarId>, OrderError> {
+    match choice {
+        OrderChoice::Declared => Ok(crate::encode::slugs_order(spec)),
+        OrderChoice::Heuristic => Ok(force_order(spec)),
+        OrderChoice::Explicit(names) => {
+            let mut out = Vec::new();
+            let mut seen = std::collections::HashSet::new();
+            for (i, name) in names.iter().enumerate() {
+                let id = match spec.vars.lookup(name) {
+                    Some(mend_logic::Symbol::Bool(id)) => id,
+                    _ => return Err(OrderError::Unknown { line: i + 1, name: name.clone() }),
+                };
+                if !seen.insert(id) {
+                    return Err(OrderError::Twice { line: i + 1, name: name.clone() });
+                }
+                out.push(id);
+            }
+            let missing: Vec<VarId> = spec.vars.bools().map(|(id, _)| id).filter(|id| !seen.contains(id)).collect();
+            if let Some(first) = missing.first() {
+                return Err(OrderError::Missing { count: missing.len(), example: spec.vars.name(*first).to_string() });
+            }
+            Ok(out)
+        }
+    }
+}
+
+fn int_vars_of(e: &IntExpr, out: &mut Vec<IntId>) {
+    e.visit_vars(&mut |i, _| out.push(i));
+}
+
+/// Union-find over integer variables compared with each other.
+fn int_clusters(spec: &Spec) -> Vec<Vec<IntId>> {
+    let n = spec.vars.num_ints();
+    let mut parent: Vec<usize> = (0..n).collect();
+    fn find(p: &mut [usize], x: usize) -> usize {
+        let mut r = x;
+        while p[r] != r {
+            r = p[r];
+        }
+        let mut c = x;
+        while p[c] != r {
+            let next = p[c];
+            p[c] = r;
+            c = next;
+        }
+        r
+    }
+    for s in Section::ALL {
+        for f in spec.formulas(s) {
+            f.formula.visit_dag(|n| {
+                if let Node::Cmp(_, a, b) = n.node() {
+                    let mut ints = Vec::new();
+                    int_vars_of(a, &mut ints);
+                    int_vars_of(b, &mut ints);
+                    ints.sort();
+                    ints.dedup();
+                    // Interleaving pays off for two integers compared with each
+                    // other (x = y, x' <= y + 1); a long sum of many integers
+                    // is better served by keeping each integer's bits together.
+                    if ints.len() != 2 {
+                        return;
+                    }
+                    for w in ints.windows(2) {
+                        let (x, y) = (find(&mut parent, w[0].0 as usize), find(&mut parent, w[1].0 as usize));
+                        parent[x] = y;
+                    }
+                }
+            });
+        }
+    }
+    let mut groups: HashMap<usize, Vec<IntId>> = HashMap::new();
+    for i in 0..n {
+        let r = find(&mut parent, i);
+        groups.entry(r).or_default().push(IntId(i as u32));
+    }
+    let mut out: Vec<Vec<IntId>> = groups.into_values().collect();
+    out.sort();
+    out
+}
+
+fn support(f: &Formula, spec: &Spec) -> Vec<VarId> {
+    let mut v: Vec<VarId> = f.lits(&spec.vars).into_iter().map(|l| l.var).collect();
+    v.sort();
+    v.dedup();
+    v
+}
+
+/// FORCE: repeatedly move every unit to the mean centre of gravity of the
+/// formulas it occurs in, keeping the order with the smallest total span.
+pub fn force_order(spec: &Spec) -> Vec<VarId> {
+    let declared = crate::encode::slugs_order(spec);
+    // Units: one per Boolean variable, one per integer cluster.
+    let mut unit_of: HashMap<VarId, usize> = HashMap::new();
+    let mut units: Vec<Vec<VarId>> = Vec::new();
+    for cluster in int_clusters(spec) {
+        // Interleave the bits of the cluster's integers, most significant first.
+        let bits: Vec<&Vec<VarId>> = cluster.iter().map(|i| &spec.vars.int_var(*i).bits).collect();
+        let width = bits.iter().map(|b| b.len()).max().unwrap_or(0);
+        let mut unit = Vec::new();
+        for level in (0..width).rev() {
+            for b in &bits {
+                if let Some(v) = b.get(level) {
+                    unit.push(*v);
+                }
+            }
+        }
+        if unit.is_empty() {
+            continue;
+        }
+        for v in &unit {
+            unit_of.insert(*v, units.len());
+        }
+        units.push(unit);
+    }
+    for v in &declared {
+        if !unit_of.contains_key(v) {
+            unit_of.insert(*v, units.len());
+            units.push(vec![*v]);
+        }
+    }
+    // Units start in the order of their first declared variable.
+    let first_decl: HashMap<usize, usize> = {
+        let mut m = HashMap::new();
+        for (i, v) in declared.iter().enumerate() {
+            m.entry(unit_of[v]).or_insert(i);
+        }
+        m
+    };
+    let mut placement: Vec<usize> = (0..units.len()).collect();
+    placement.sort_by_key(|u| first_decl.get(u).copied().unwrap_or(usize::MAX));
+
+    // Only what the solver builds BDDs of: repair metadata must not pull
+    // the order around.
+    let mut edges: Vec<Vec<usize>> = Vec::new();
+    for s in Section::SLUGS {
+        for f in spec.slugs_view(s) {
+            let mut e: Vec<usize> = support(&f.formula, spec).iter().map(|v| unit_of[v]).collect();
+            e.sort();
+            e.dedup();
+            if e.len() >= 2 {
+                edges.push(e);
+            }
+        }
+    }
+    if edges.is_empty() || units.len() < 3 {
+        return placement.iter().flat_map(|u| units[*u].clone()).collect();
+    }
+    let span = |pos: &[f64]| -> f64 {
+        edges
+            .iter()
+            .map(|e| {
+                let (lo, hi) = e.iter().fold((f64::MAX, f64::MIN), |(lo, hi), u| (lo.min(pos[*u]), hi.max(pos[*u])));
+                (hi - lo) / ((e.len() - 1) * (e.len() - 1)) as f64
+            })
+            .sum()
+    };
+    let positions = |placement: &[usize]| -> Vec<f64> {
+        let mut pos = vec![0.0; units.len()];
+        for (i, u) in placement.iter().enumerate() {
+            pos[*u] = i as f64;
+        }
+        pos
+    };
+    let mut best = placement.clone();
+    let mut best_span = span(&positions(&best));
+    let mut current = placement;
+    for _ in 0..100 {
+        let pos = positions(&current);
+        let mut sum = vec![0.0; units.len()];
+        let mut weight = vec![0.0f64; units.len()];
+        for e in &edges {
+            let cog = e.iter().map(|u| pos[*u]).sum::<f64>() / e.len() as f64;
+            // Small constraints (mutual exclusions, frame axioms) decide BDD
+            // sizes far more than big ones that span everything anyway.
+            let w = 1.0 / ((e.len() - 1) * (e.len() - 1)) as f64;
+            for u in e {
+                sum[*u] += w * cog;
+                weight[*u] += w;
+            }
+        }
+        let target: Vec<f64> =
+            (0..units.len()).map(|u| if weight[u] == 0.0 { pos[u] } else { sum[u] / weight[u] }).collect();
+        let mut next: Vec<usize> = (0..units.len()).collect();
+        // Ties keep the current relative order, so the result is deterministic.
+        next.sort_by(|a, b| target[*a].total_cmp(&target[*b]).then(pos[*a].total_cmp(&pos[*b])));
+        let s = span(&positions(&next));
+        if next == current {
+            break;
+        }
+        if s < best_span {
+            best_span = s;
+            best = next.clone();
+        }
+        current = next;
+    }
+    best.iter().flat_map(|u| units[*u].clone()).collect()
+}

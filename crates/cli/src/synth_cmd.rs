@@ -43,6 +43,9 @@ pub struct SynthArgs {
     /// Use the declaration order instead of the ordering heuristic.
     #[arg(long = "declared-order", conflicts_with = "order")]
     pub declared_order: bool,
+    /// Dynamic reordering: sift the variable order when the BDDs have grown fourfold.
+    #[arg(long)]
+    pub reorder: bool,
     /// Input format (default: from the file extension).
     #[arg(long, value_enum)]
     pub format: Option<crate::FormatArg>,
@@ -76,6 +79,7 @@ pub fn run(args: SynthArgs) -> miette::Result<()> {
         simple_recovery: args.simple_recovery,
         order,
         deadline: None,
+        reorder: args.reorder,
     };
     if let Some(path) = &args.dump_order {
         // Written before solving, so a run that takes too long still tells its order.

@@ -40,6 +40,15 @@ pub struct Encoding<M: BddManager> {
     pub sys_goals: Vec<M::Bdd>,
     /// Fixpoints stop with a timeout error after this instant.
     pub deadline: Option<std::time::Instant>,
+    /// Live-node count above which a fixpoint asks to be interrupted for
+    /// sifting (usize::MAX: never).
+    pub reorder_at: std::cell::Cell<usize>,
+    /// Live nodes after encoding or after the last sift.
+    pub reorder_base: std::cell::Cell<usize>,
+    /// How many more sifts a run may do.
+    pub reorders_left: std::cell::Cell<u32>,
+    /// The outer iterate at which a fixpoint stopped for sifting.
+    pub interrupted: std::cell::RefCell<Option<M::Bdd>>,
 }
 
 /// The variables in the order Slugs allocates them.
@@ -96,6 +105,10 @@ impl<M: BddManager> Encoding<M> {
             env_goals: Vec::new(),
             sys_goals: Vec::new(),
             deadline: None,
+            reorder_at: std::cell::Cell::new(usize::MAX),
+            reorders_left: std::cell::Cell::new(0),
+            reorder_base: std::cell::Cell::new(0),
+            interrupted: std::cell::RefCell::new(None),
             pre_vars,
             post_vars,
             order,
@@ -192,6 +205,26 @@ impl<M: BddManager> Encoding<M> {
         memo.insert(f.ptr(), b.clone());
         Ok(b)
     }
+
+    /// Rudell sifting with each variable's x, x', x'' moved as one block
+    /// (CUDD's pair grouping in Slugs), growth bound 1.2 as in Slugs.
+    pub fn sift(&mut self) -> Result<mend_bdd::SiftReport, SynthError> {
+        let groups: Vec<Vec<u32>> =
+            (0..self.order.len() as u32).map(|k| (0..COPIES).map(|c| k * COPIES + c).collect()).collect();
+        Ok(self.mgr.reorder_sift(&groups, 1.2)?)
+    }
+
+    /// Lets fixpoints ask for a sift once the live BDDs have grown to four
+    /// times their present size (and at least [`Self::MIN_REORDER_NODES`]).
+    pub fn arm_reordering(&self, sifts_left: u32) {
+        let base = self.mgr.live_nodes().max(Self::MIN_REORDER_NODES / 4);
+        self.reorder_base.set(base);
+        self.reorders_left.set(sifts_left);
+        self.reorder_at.set((4 * base).max(1 << 22));
+    }
+
+    /// Below this many live nodes sifting never pays for itself.
+    pub const MIN_REORDER_NODES: usize = 1 << 20;
 
     /// x -> x' (and x' -> x): Slugs' SwapVariables.
     pub fn swap(&self, f: &M::Bdd) -> Result<M::Bdd, SynthError> {

@@ -30,6 +30,63 @@ impl<M: BddManager> Encoding<M> {
         }
     }
 
+    /// The outer greatest fixpoint. If an inner step asks for reordering,
+    /// the run stops with [`SynthError::Reorder`] carrying the current
+    /// iterate, so the caller can sift and resume exactly where it was.
+    fn outer_fixpoint(
+        &self,
+        start: M::Bdd,
+        outer0: usize,
+        mut step: impl FnMut(&M::Bdd) -> Result<M::Bdd, SynthError>,
+    ) -> Result<M::Bdd, SynthError> {
+        let mut value = start;
+        let mut passes = outer0;
+        loop {
+            self.check_deadline()?;
+            let next = match step(&value) {
+                Ok(n) => n,
+                Err(SynthError::ReorderWanted) => {
+                    *self.interrupted.borrow_mut() = Some(value);
+                    return Err(SynthError::Reorder { outer: passes });
+                }
+                Err(e) => return Err(e),
+            };
+            passes += 1;
+            if next == value {
+                return Ok(value);
+            }
+            value = next;
+        }
+    }
+
+    fn check_deadline(&self) -> Result<(), SynthError> {
+        if let Some(d) = self.deadline {
+            if std::time::Instant::now() > d {
+                return Err(SynthError::Timeout);
+            }
+        }
+        Ok(())
+    }
+
+    /// Between inner iterations: once the store (live nodes plus garbage)
+    /// passes the check point, collect garbage and see whether what is
+    /// really live has grown past the reorder limit. Check points are far
+    /// apart because a collection also clears the apply cache.
+    fn between_steps(&self) -> Result<(), SynthError> {
+        let check_at = self.reorder_at.get();
+        if self.mgr.live_nodes() <= check_at {
+            return Ok(());
+        }
+        self.mgr.gc();
+        let live = self.mgr.live_nodes();
+        let base = self.reorder_base.get();
+        if live > 4 * base && self.reorders_left.get() > 0 {
+            return Err(SynthError::ReorderWanted);
+        }
+        self.reorder_at.set(live + (8 * base).max(1 << 22));
+        Ok(())
+    }
+
     /// Runs `step` until its result equals the previous value (Slugs'
     /// `BFFixedPoint`: the last, confirming pass also runs the body).
     /// Gives up with [`SynthError::Timeout`] once the deadline has passed.
@@ -40,11 +97,8 @@ impl<M: BddManager> Encoding<M> {
     ) -> Result<B, SynthError> {
         let mut value = start;
         loop {
-            if let Some(d) = self.deadline {
-                if std::time::Instant::now() > d {
-                    return Err(SynthError::Timeout);
-                }
-            }
+            self.check_deadline()?;
+            self.between_steps()?;
             let next = step(&value)?;
             if next == value {
                 return Ok(value);
@@ -57,10 +111,16 @@ impl<M: BddManager> Encoding<M> {
 impl<M: BddManager> Encoding<M> {
     /// nu Z. /\_j mu Y. \/_i nu X. cox(G_j & Z' | Y' | !A_i & X'), transition based.
     pub fn solve_standard(&self) -> Result<Solution<M::Bdd>, SynthError> {
+        self.solve_standard_from(self.mgr.tt(), 0)
+    }
+
+    /// The standard fixpoint, starting the outer iteration from `z0` (TRUE,
+    /// or an iterate of an interrupted run: the sequence goes on unchanged).
+    pub fn solve_standard_from(&self, z0: M::Bdd, outer0: usize) -> Result<Solution<M::Bdd>, SynthError> {
         let m = &self.mgr;
         let mut dump = Vec::new();
-        let mut outer = 0;
-        let winning = self.fixpoint(m.tt(), |z| {
+        let mut outer = outer0;
+        let winning = self.outer_fixpoint(z0, outer0, |z| {
             outer += 1;
             dump.clear();
             let z_post = self.swap(z)?;
@@ -95,6 +155,12 @@ impl<M: BddManager> Encoding<M> {
     /// the environment still has a legal move, and every environment
     /// liveness assumption must stay cooperatively reachable.
     pub fn solve_cooperative(&self) -> Result<Solution<M::Bdd>, SynthError> {
+        self.solve_cooperative_from(self.mgr.tt(), 0)
+    }
+
+    /// The cooperative fixpoint from an outer iterate (see
+    /// [`Self::solve_standard_from`]).
+    pub fn solve_cooperative_from(&self, z0: M::Bdd, outer0: usize) -> Result<Solution<M::Bdd>, SynthError> {
         let m = &self.mgr;
         let env_can_move = self.swap(&m.exists(&self.safety_env, &self.post)?)?;
         let non_dead = m.and(&self.safety_sys, &env_can_move)?;
@@ -102,8 +168,8 @@ impl<M: BddManager> Encoding<M> {
         let n = self.sys_goals.len();
         let mut towards: Vec<M::Bdd> = vec![m.ff(); self.env_goals.len()];
         let mut dump = Vec::new();
-        let mut outer = 0;
-        let winning = self.fixpoint(m.tt(), |z| {
+        let mut outer = outer0;
+        let winning = self.outer_fixpoint(z0, outer0, |z| {
             outer += 1;
             dump.clear();
             let z_post = self.swap(z)?;

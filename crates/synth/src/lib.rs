@@ -5,10 +5,12 @@
 //! `--cooperativeGR1Strategy`), and `strategy` extracts explicit strategies
 //! in Slugs' JSON and text layouts.
 
+pub mod counter;
 pub mod encode;
 pub mod fixpoint;
 pub mod order;
 pub mod strategy;
+pub mod verify;
 
 pub use encode::{slugs_order, Encoding};
 pub use fixpoint::Solution;
@@ -27,6 +29,12 @@ pub enum SynthError {
     Order(#[from] OrderError),
     #[error("gave up: the time limit was reached")]
     Timeout,
+    /// Internal: an inner fixpoint step wants the variable order sifted.
+    #[error("internal: reordering requested outside a resumable fixpoint")]
+    ReorderWanted,
+    /// Internal: the outer fixpoint stopped for sifting at this iterate.
+    #[error("internal: fixpoint interrupted for reordering")]
+    Reorder { outer: usize },
     #[error("internal error: {0}")]
     Internal(String),
 }
@@ -43,8 +51,13 @@ pub enum Semantics {
 }
 
 /// Slugs' synthesis flags, and mend's own.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub struct SynthOptions {
+    /// Dynamic reordering: sift the variable order when the live BDDs
+    /// have grown fourfold, between fixpoint iterations (oxidd only). Off
+    /// by default: the static order is usually good enough and sifting a
+    /// large store costs seconds.
+    pub reorder: bool,
     /// BDD variable order (never changes an answer, only its speed).
     pub order: OrderChoice,
     pub semantics: Semantics,
@@ -54,6 +67,19 @@ pub struct SynthOptions {
     pub simple_recovery: bool,
     /// Give up (with [`SynthError::Timeout`]) after this instant.
     pub deadline: Option<Instant>,
+}
+
+impl Default for SynthOptions {
+    fn default() -> Self {
+        SynthOptions {
+            reorder: false,
+            order: OrderChoice::default(),
+            semantics: Semantics::default(),
+            cooperative: false,
+            simple_recovery: false,
+            deadline: None,
+        }
+    }
 }
 
 /// Wall time of each phase.
@@ -93,22 +119,45 @@ pub fn bdd_options_for(spec: &Spec) -> BddOptions {
     BddOptions::default().with_apply_cache(1 << log)
 }
 
+/// Sifts per run at most, which bounds their cost.
+const MAX_SIFTS: u32 = 6;
+
 /// Encodes and solves a spec.
 pub fn solve<M: BddManager>(spec: &Spec, options: SynthOptions, bdd: &BddOptions) -> Result<Solved<M>, SynthError> {
     let mut timings = Timings::default();
     let mut enc: Encoding<M> = timings.record("encode", || Encoding::new(spec, bdd, &options.order))?;
     enc.deadline = options.deadline;
-    let solution =
-        timings.record(
-            "fixpoint",
-            || {
-                if options.cooperative {
-                    enc.solve_cooperative()
-                } else {
-                    enc.solve_standard()
-                }
-            },
-        )?;
+    if options.reorder && enc.mgr.supports_reordering() {
+        enc.mgr.gc();
+        enc.arm_reordering(MAX_SIFTS);
+    }
+    let start = Instant::now();
+    let mut sift_time = Duration::ZERO;
+    let mut z = enc.mgr.tt();
+    let mut outer = 0;
+    let solution = loop {
+        let run =
+            if options.cooperative { enc.solve_cooperative_from(z, outer) } else { enc.solve_standard_from(z, outer) };
+        match run {
+            Ok(s) => break s,
+            Err(SynthError::Reorder { outer: o }) => {
+                let zk = enc.interrupted.borrow_mut().take().ok_or_else(|| {
+                    SynthError::Internal("a fixpoint stopped for reordering without its iterate".into())
+                })?;
+                let t = Instant::now();
+                enc.sift()?;
+                sift_time += t.elapsed();
+                enc.arm_reordering(enc.reorders_left.get() - 1);
+                z = zk;
+                outer = o;
+            }
+            Err(e) => return Err(e),
+        }
+    };
+    timings.phases.push(("fixpoint", start.elapsed() - sift_time));
+    if !sift_time.is_zero() {
+        timings.phases.push(("sift", sift_time));
+    }
     let realizable = timings.record("initial check", || enc.check_initial(&solution.winning, options.semantics))?;
     Ok(Solved { enc, solution, realizable, options, timings })
 }

@@ -1,0 +1,64 @@
+//! The oxidd and biodivine backends agree on the winning region (exact
+//! model count) and the verdict of every small corpus spec, in both modes.
+
+use mend_bdd::{BddManager, BiodivineManager, OxiddManager};
+use mend_logic::{parse_str, Format, Spec};
+use mend_synth::{solve, SynthOptions};
+use std::path::{Path, PathBuf};
+
+fn specs() -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    let mut stack = vec![Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data")];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                if !p.ends_with("expected") {
+                    stack.push(p);
+                }
+            } else if Format::from_extension(&p).is_some() {
+                out.push(p);
+            }
+        }
+    }
+    out.sort();
+    out
+}
+
+fn load(p: &Path) -> Option<Spec> {
+    let text = std::fs::read_to_string(p).ok()?;
+    parse_str(&p.display().to_string(), &text, Format::from_extension(p)?).ok()
+}
+
+#[test]
+fn oxidd_and_biodivine_agree() {
+    let mut compared = 0;
+    for p in specs() {
+        let Some(spec) = load(&p) else { continue };
+        // Biodivine has no shared node table and is much slower on big
+        // fixpoints: the small specs are where a disagreement would show.
+        if spec.vars.len() > 40 {
+            continue;
+        }
+        for cooperative in [false, true] {
+            let opts = SynthOptions { cooperative, deadline: None, ..SynthOptions::default() };
+            let start = std::time::Instant::now();
+            let a = solve::<OxiddManager>(&spec, opts.clone(), &mend_synth::bdd_options_for(&spec)).unwrap();
+            if start.elapsed().as_secs_f64() > 0.5 {
+                continue;
+            }
+            let b = solve::<BiodivineManager>(&spec, opts, &mend_synth::bdd_options_for(&spec)).unwrap();
+            let n = a.enc.mgr.num_vars();
+            assert_eq!(a.realizable, b.realizable, "{} cooperative={cooperative}", p.display());
+            assert_eq!(
+                a.enc.mgr.sat_count_exact(&a.solution.winning, n),
+                b.enc.mgr.sat_count_exact(&b.solution.winning, n),
+                "{} cooperative={cooperative}: winning regions differ",
+                p.display()
+            );
+            assert_eq!(a.solution.outer_iterations, b.solution.outer_iterations, "{}", p.display());
+            compared += 1;
+        }
+    }
+    assert!(compared > 60, "only {compared} comparisons");
+}

@@ -51,7 +51,7 @@ pub enum Semantics {
 }
 
 /// Slugs' synthesis flags, and mend's own.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Default)]
 pub struct SynthOptions {
     /// Dynamic reordering: sift the variable order when the live BDDs
     /// have grown fourfold, between fixpoint iterations (oxidd only). Off
@@ -67,19 +67,6 @@ pub struct SynthOptions {
     pub simple_recovery: bool,
     /// Give up (with [`SynthError::Timeout`]) after this instant.
     pub deadline: Option<Instant>,
-}
-
-impl Default for SynthOptions {
-    fn default() -> Self {
-        SynthOptions {
-            reorder: false,
-            order: OrderChoice::default(),
-            semantics: Semantics::default(),
-            cooperative: false,
-            simple_recovery: false,
-            deadline: None,
-        }
-    }
 }
 
 /// Wall time of each phase.

@@ -59,6 +59,8 @@ enum Command {
     },
     /// Synthesize a strategy, with Slugs' flags (`mend synth SPEC [flags] [OUTFILE]`).
     Synth(synth_cmd::SynthArgs),
+    /// Check that a strategy (Slugs' JSON) wins a spec, independently of the solver.
+    Verify(synth_cmd::VerifyArgs),
     /// Solve every spec in folders or files and print a table.
     Bench(synth_cmd::BenchArgs),
 }
@@ -76,6 +78,7 @@ fn main() -> miette::Result<()> {
         }
         Command::Synth(args) => synth_cmd::run(args),
         Command::Bench(args) => synth_cmd::bench(args),
+        Command::Verify(args) => synth_cmd::verify(args),
         Command::Convert { file, to, format, output } => {
             let spec = diag::load_spec(&file, format.map(Into::into))?;
             let text = mend_logic::print(&spec, to.into()).map_err(|e| miette::miette!("{e}"))?;

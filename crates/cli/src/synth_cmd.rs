@@ -203,3 +203,42 @@ pub fn bench(args: BenchArgs) -> miette::Result<()> {
     }
     Ok(())
 }
+
+#[derive(clap::Args)]
+pub struct VerifyArgs {
+    /// The spec the strategy claims to win.
+    pub spec: PathBuf,
+    /// The strategy, in Slugs' JSON layout (`--explicitStrategy --jsonOutput`).
+    pub strategy: PathBuf,
+    /// Initial nodes must cover every initial state admitted by both initial conditions.
+    #[arg(long = "sysInitRoboticsSemantics")]
+    pub robotics: bool,
+    /// Also check the cooperative guarantees (no environment dead end; environment goals stay reachable).
+    #[arg(long = "cooperativeGR1Strategy")]
+    pub cooperative: bool,
+    /// Input format of the spec (default: from the file extension).
+    #[arg(long, value_enum)]
+    pub format: Option<crate::FormatArg>,
+}
+
+/// `mend verify`: exit 0 when the strategy wins, 1 with the reason when not.
+pub fn verify(args: VerifyArgs) -> miette::Result<()> {
+    use mend_synth::verify::{verify, InitialNodes, VerifyOptions};
+    let spec = diag::load_spec(&args.spec, args.format.map(Into::into))?;
+    let text = std::fs::read_to_string(&args.strategy)
+        .map_err(|e| miette::miette!("cannot read {}: {e}", args.strategy.display()))?;
+    let strategy = mend_synth::verify::parse_strategy_json(&text)
+        .map_err(|e| miette::miette!("{}: {e}", args.strategy.display()))?;
+    let opts = VerifyOptions {
+        semantics: if args.robotics { Semantics::Robotics } else { Semantics::Standard },
+        cooperative: args.cooperative,
+        initial: InitialNodes::Inferred,
+    };
+    match verify(&spec, &strategy, &opts) {
+        Ok(report) => {
+            println!("strategy wins: {report}");
+            Ok(())
+        }
+        Err(e) => Err(miette::miette!("strategy rejected: {e}")),
+    }
+}

@@ -114,6 +114,26 @@ fn int_clusters(spec: &Spec) -> Vec<Vec<IntId>> {
             });
         }
     }
+    // slugsin has no comparisons left, only their bit circuits: there, a
+    // largest sub-formula over the bits of exactly two integers is a
+    // comparison of those two.
+    if !has_comparisons(spec) {
+        let mut counts = HashMap::new();
+        for s in Section::SLUGS {
+            for f in spec.slugs_view(s) {
+                int_pairs_in_circuit(&f.formula, spec, &mut counts);
+            }
+        }
+        let mut pairs: Vec<((IntId, IntId), usize)> = counts.into_iter().collect();
+        pairs.sort();
+        // One gate could be a coincidence; a circuit has one per bit.
+        for ((a, b), n) in pairs {
+            if n >= 2 {
+                let (x, y) = (find(&mut parent, a.0 as usize), find(&mut parent, b.0 as usize));
+                parent[x] = y;
+            }
+        }
+    }
     let mut groups: HashMap<usize, Vec<IntId>> = HashMap::new();
     for i in 0..n {
         let r = find(&mut parent, i);
@@ -122,6 +142,35 @@ fn int_clusters(spec: &Spec) -> Vec<Vec<IntId>> {
     let mut out: Vec<Vec<IntId>> = groups.into_values().collect();
     out.sort();
     out
+}
+
+fn has_comparisons(spec: &Spec) -> bool {
+    Section::SLUGS.iter().any(|s| spec.slugs_view(*s).iter().any(|f| f.formula.has_int()))
+}
+
+/// Pairs of integers whose bits meet in a gate of an adder or comparator:
+/// a binary node whose two operands each read a single bit, of two
+/// different integers (`x_i ^ y_i`, `!x_i & y_i`). Counted per pair.
+fn int_pairs_in_circuit(f: &Formula, spec: &Spec, counts: &mut HashMap<(IntId, IntId), usize>) {
+    let single_bit = |g: &Formula| -> Option<IntId> {
+        let mut g = g;
+        while let Node::Not(inner) = g.node() {
+            g = inner;
+        }
+        match g.node() {
+            Node::Var(l) => spec.vars.bool_var(l.var).int_bit.map(|(i, _)| i),
+            _ => None,
+        }
+    };
+    f.visit_dag(|n| {
+        if let Node::Bin(_, a, b) = n.node() {
+            if let (Some(x), Some(y)) = (single_bit(a), single_bit(b)) {
+                if x != y {
+                    *counts.entry((x.min(y), x.max(y))).or_default() += 1;
+                }
+            }
+        }
+    });
 }
 
 fn support(f: &Formula, spec: &Spec) -> Vec<VarId> {

@@ -43,6 +43,9 @@ pub struct SynthArgs {
     /// Use the declaration order instead of the ordering heuristic.
     #[arg(long = "declared-order", conflicts_with = "order")]
     pub declared_order: bool,
+    /// For an unrealizable spec, say in plain words why (on stderr).
+    #[arg(long)]
+    pub explain: bool,
     /// Dynamic reordering: sift the variable order when the BDDs have grown fourfold.
     #[arg(long)]
     pub reorder: bool,
@@ -73,8 +76,9 @@ pub fn run(args: SynthArgs) -> miette::Result<()> {
         None if args.declared_order => OrderChoice::Declared,
         None => OrderChoice::Heuristic,
     };
+    let options_semantics = if args.robotics { Semantics::Robotics } else { Semantics::Standard };
     let options = SynthOptions {
-        semantics: if args.robotics { Semantics::Robotics } else { Semantics::Standard },
+        semantics: options_semantics,
         cooperative: args.cooperative,
         simple_recovery: args.simple_recovery,
         order,
@@ -100,6 +104,16 @@ pub fn run(args: SynthArgs) -> miette::Result<()> {
         })?;
     eprintln!("RESULT: Specification is {}.", if solved.realizable { "realizable" } else { "unrealizable" });
     let mut output = String::new();
+    if !solved.realizable && args.counter_strategy {
+        if let Some(cs) = solved.counterstrategy().map_err(|e| miette::miette!("{e}"))? {
+            output = cs.to_text();
+        }
+    }
+    if !solved.realizable && args.explain {
+        if let Some(why) = solved.enc.explain(&spec, options_semantics).map_err(|e| miette::miette!("{e}"))? {
+            eprintln!("{why}");
+        }
+    }
     if solved.realizable && args.explicit_strategy {
         let strategy = solved.strategy().map_err(|e| miette::miette!("{e}"))?;
         output = if args.json_output { strategy.to_json() } else { strategy.to_text() };

@@ -142,3 +142,17 @@ fn verify_rejects_a_broken_strategy() {
     assert_eq!(o.status.code(), Some(1));
     assert!(err(&o).contains("no successor for the admissible next input"), "{}", err(&o));
 }
+
+#[test]
+fn counterstrategy_and_explanation_for_an_unrealizable_spec() {
+    let spec = data("benchmarks/slugs-examples/unrealizable1.slugsin");
+    let expected =
+        std::fs::read(data("benchmarks/expected/slugs-examples/unrealizable1.slugsin.standard.counterstrategy.txt"))
+            .unwrap();
+    let o = mend(&["synth", spec.to_str().unwrap(), "--counterStrategy", "--explain"]);
+    assert_eq!(o.status.code(), Some(0));
+    assert_eq!(o.stdout, expected);
+    let e = err(&o);
+    assert!(e.contains("RESULT: Specification is unrealizable."), "{e}");
+    assert!(e.contains("goal on line 24"), "{e}");
+}

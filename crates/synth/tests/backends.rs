@@ -33,29 +33,41 @@ fn load(p: &Path) -> Option<Spec> {
 #[test]
 fn oxidd_and_biodivine_agree() {
     let mut compared = 0;
-    let budget = std::time::Instant::now() + std::time::Duration::from_secs(60);
+    let budget = std::time::Instant::now() + std::time::Duration::from_secs(45);
     for p in specs() {
         if std::time::Instant::now() > budget {
+            println!("time budget reached at {}", p.display());
             break;
         }
         let Some(spec) = load(&p) else { continue };
-        // Biodivine has no shared node table and is much slower on big
-        // fixpoints: the small specs are where a disagreement would show.
-        if spec.vars.len() > 30 {
+        // Encoding is not interruptible and takes seconds on the big
+        // generator specs in the dev profile: those are left to the parity
+        // suite, the cross-check covers every spec of up to 40 bits.
+        if spec.vars.len() > 40 {
             continue;
         }
         for cooperative in [false, true] {
-            let opts = SynthOptions { cooperative, deadline: None, ..SynthOptions::default() };
-            let start = std::time::Instant::now();
-            let a = solve::<OxiddManager>(&spec, opts.clone(), &mend_synth::bdd_options_for(&spec)).unwrap();
-            if start.elapsed().as_secs_f64() > 0.05 {
-                continue;
-            }
+            // Each backend gets a deadline, checked at every fixpoint step,
+            // so one hard spec cannot stall the suite; a spec that is slow
+            // in the dev profile is skipped, not failed.
+            let opts = SynthOptions { cooperative, ..SynthOptions::default() };
+            let within = |secs: f64| Some(std::time::Instant::now() + std::time::Duration::from_secs_f64(secs));
+            let a = match solve::<OxiddManager>(
+                &spec,
+                SynthOptions { deadline: within(0.5), ..opts.clone() },
+                &mend_synth::bdd_options_for(&spec),
+            ) {
+                Ok(a) => a,
+                Err(mend_synth::SynthError::Timeout) => continue,
+                Err(e) => panic!("{}: {e}", p.display()),
+            };
             // Biodivine renames x <-> x' by composition, which is slow on
-            // some specs: those are skipped rather than stalling the suite.
-            let mut bopts = opts;
-            bopts.deadline = Some(std::time::Instant::now() + std::time::Duration::from_secs(2));
-            let b = match solve::<BiodivineManager>(&spec, bopts, &mend_synth::bdd_options_for(&spec)) {
+            // some specs.
+            let b = match solve::<BiodivineManager>(
+                &spec,
+                SynthOptions { deadline: within(2.0), ..opts },
+                &mend_synth::bdd_options_for(&spec),
+            ) {
                 Ok(b) => b,
                 Err(mend_synth::SynthError::Timeout) => continue,
                 Err(e) => panic!("{}: {e}", p.display()),

@@ -1,0 +1,1 @@
+//! Skill repair (Section IV-C of the paper).

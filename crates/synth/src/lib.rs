@@ -7,9 +7,11 @@
 
 pub mod counter;
 pub mod encode;
+pub mod explain;
 pub mod fixpoint;
 pub mod order;
 pub mod strategy;
+pub mod strategy_json;
 pub mod verify;
 
 pub use encode::{slugs_order, Encoding};

@@ -1,0 +1,500 @@
+//! The abstraction of Section II-B: regions, objects, user inputs and skills,
+//! the task, and the settings later stages read (repair, grounding, the
+//! simulator and its disturbance script).
+
+use crate::error::SourceRef;
+use crate::geometry::Aabb;
+use crate::script::{Disturbance, SimSettings};
+use std::collections::{BTreeMap, BTreeSet};
+use std::fmt;
+
+/// Where objects of a region's type can be: the floor (mobile) or a table
+/// (manipulation).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum RegionType {
+    Mobile,
+    Manipulation,
+}
+
+impl RegionType {
+    pub fn name(self) -> &'static str {
+        match self {
+            RegionType::Mobile => "mobile",
+            RegionType::Manipulation => "manipulation",
+        }
+    }
+}
+
+/// How a location is grounded.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Shape {
+    /// A box in the workspace.
+    Box(Aabb),
+    /// A location attached to the robot (the end effector `ee`): an object is
+    /// there when it is within epsilon of the end effector's pose.
+    EndEffector,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Region {
+    pub name: String,
+    pub kind: RegionType,
+    pub shape: Shape,
+    /// For a table: the floor regions from which the arm reaches it (pick
+    /// and place skills start and end with the base in one of them).
+    pub reach: Vec<String>,
+    pub source: Option<SourceRef>,
+}
+
+impl Region {
+    pub fn aabb(&self) -> Option<&Aabb> {
+        match &self.shape {
+            Shape::Box(b) => Some(b),
+            Shape::EndEffector => None,
+        }
+    }
+
+    pub fn is_end_effector(&self) -> bool {
+        matches!(self.shape, Shape::EndEffector)
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Category {
+    /// The robot can change where it is (its base, what it carries).
+    Controllable,
+    /// The robot cannot (obstacles others move).
+    Uncontrollable,
+}
+
+impl Category {
+    pub fn name(self) -> &'static str {
+        match self {
+            Category::Controllable => "controllable",
+            Category::Uncontrollable => "uncontrollable",
+        }
+    }
+}
+
+/// Which regions an object lives in: mobile objects on the floor,
+/// manipulation objects on tables (and in the end effector).
+pub type ObjectType = RegionType;
+
+/// Where an object starts.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Placement {
+    /// In a named location.
+    Location(String),
+    /// At a pose, grounded through the regions' boxes.
+    Pose(Vec<f64>),
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Object {
+    pub name: String,
+    pub category: Category,
+    pub kind: ObjectType,
+    /// The locations this object can be in, in proposition order.
+    pub locations: Vec<String>,
+    pub initial: Option<Placement>,
+    pub source: Option<SourceRef>,
+}
+
+impl Object {
+    pub fn controllable(&self) -> bool {
+        self.category == Category::Controllable
+    }
+
+    /// The proposition `p_<object>_<location>`.
+    pub fn prop(&self, location: &str) -> String {
+        prop_name(&self.name, location)
+    }
+}
+
+pub fn prop_name(object: &str, location: &str) -> String {
+    format!("p_{object}_{location}")
+}
+
+/// A Boolean set from outside (a keyboard, a sensor), e.g. `empty`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct UserInput {
+    pub name: String,
+    pub initial: bool,
+    pub description: Option<String>,
+    pub source: Option<SourceRef>,
+}
+
+/// Which frame axioms a skill is subject to.
+pub type SkillType = RegionType;
+
+/// What the runtime executes for a skill.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Primitive {
+    MoveBase,
+    Pick,
+    Place,
+}
+
+impl Primitive {
+    pub fn name(self) -> &'static str {
+        match self {
+            Primitive::MoveBase => "move_base",
+            Primitive::Pick => "pick",
+            Primitive::Place => "place",
+        }
+    }
+
+    /// From mend's names or env_repair's (`movebase`, `pickup`, `dropoff`).
+    pub fn from_name(s: &str) -> Option<Primitive> {
+        match s {
+            "move_base" | "movebase" | "move" => Some(Primitive::MoveBase),
+            "pick" | "pickup" => Some(Primitive::Pick),
+            "place" | "dropoff" => Some(Primitive::Place),
+            _ => None,
+        }
+    }
+
+    pub fn skill_type(self) -> SkillType {
+        match self {
+            Primitive::MoveBase => RegionType::Mobile,
+            Primitive::Pick | Primitive::Place => RegionType::Manipulation,
+        }
+    }
+}
+
+/// A partial assignment of controllable inputs (a skill's pre- or
+/// postcondition).
+#[derive(Clone, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct State(pub BTreeMap<String, bool>);
+
+impl State {
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    pub fn set(&mut self, prop: impl Into<String>, value: bool) {
+        self.0.insert(prop.into(), value);
+    }
+
+    pub fn get(&self, prop: &str) -> Option<bool> {
+        self.0.get(prop).copied()
+    }
+
+    /// `object` in `location`, all its other locations false.
+    pub fn place(&mut self, object: &Object, location: &str) {
+        for l in &object.locations {
+            self.set(object.prop(l), l == location);
+        }
+    }
+
+    /// Whether a full input state agrees with every literal.
+    pub fn holds_in(&self, inputs: &InputState) -> bool {
+        self.0.iter().all(|(p, v)| inputs.is_true(p) == *v)
+    }
+}
+
+impl fmt::Display for State {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let trues: Vec<&str> = self.0.iter().filter(|(_, v)| **v).map(|(k, _)| k.as_str()).collect();
+        write!(f, "{{{}}}", trues.join(", "))
+    }
+}
+
+/// One intermediate state of a skill and its possible postconditions.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Step {
+    pub pre: State,
+    pub posts: Vec<State>,
+}
+
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Skill {
+    pub name: String,
+    pub kind: SkillType,
+    pub primitive: Primitive,
+    pub initial: Vec<State>,
+    pub steps: Vec<Step>,
+    pub finals: Vec<State>,
+    pub source: Option<SourceRef>,
+}
+
+impl Skill {
+    /// Whether `s` is the precondition of one of the skill's steps.
+    pub fn is_pre(&self, s: &State) -> bool {
+        self.steps.iter().any(|st| st.pre == *s)
+    }
+
+    pub fn is_final(&self, s: &State) -> bool {
+        self.finals.contains(s)
+    }
+}
+
+/// A formula written by the user, one line of the spec.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct UserFormula {
+    /// structuredslugs syntax over the spec's propositions.
+    pub formula: String,
+    /// A name for reports ("Constraint 2", "Assumption 1: stone static").
+    pub name: Option<String>,
+    pub source: Option<SourceRef>,
+}
+
+impl UserFormula {
+    pub fn new(formula: impl Into<String>) -> Self {
+        UserFormula { formula: formula.into(), name: None, source: None }
+    }
+}
+
+/// The task and the user's constraints and assumptions.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct Task {
+    /// `[SYS_LIVENESS]`.
+    pub goals: Vec<UserFormula>,
+    /// `[ENV_LIVENESS]`.
+    pub env_goals: Vec<UserFormula>,
+    /// User safety constraints, `[SYS_TRANS_HARD]`.
+    pub constraints: Vec<UserFormula>,
+    /// User environment assumptions, `[ENV_TRANS_HARD]`, one line each so a
+    /// violated one can be named.
+    pub assumptions: Vec<UserFormula>,
+    /// Skills active in the initial state (normally none).
+    pub initially_active: Vec<String>,
+    /// Constraint 1 of the paper: a region holds at most one object.
+    pub one_object_per_region: bool,
+}
+
+/// What repair may change, and env_repair's options.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RepairSettings {
+    /// New skills change mobile symbols only (else manipulation symbols only).
+    pub mobile_repair: bool,
+    /// Flip `mobile_repair` after every failed repair round.
+    pub switch_repair: bool,
+    /// Extra `[NOT_ALLOWED_REPAIR]` lines.
+    pub not_allowed: Vec<UserFormula>,
+    /// Also write the "other type must not change" line into
+    /// `[NOT_ALLOWED_REPAIR]` (env_repair adds it at repair time; its
+    /// generated spec files do not have it).
+    pub not_allowed_frame: bool,
+    pub enforce_reactive_variables: bool,
+    pub post_first: bool,
+    pub seed: u64,
+    pub max_repair_cnt: u32,
+}
+
+impl Default for RepairSettings {
+    fn default() -> Self {
+        RepairSettings {
+            mobile_repair: true,
+            switch_repair: true,
+            not_allowed: Vec::new(),
+            not_allowed_frame: true,
+            enforce_reactive_variables: true,
+            post_first: false,
+            seed: 42,
+            max_repair_cnt: 40,
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct GroundingSettings {
+    /// An object is in the end effector when it is closer than this to it.
+    pub ee_epsilon: f64,
+}
+
+impl Default for GroundingSettings {
+    fn default() -> Self {
+        GroundingSettings { ee_epsilon: 0.05 }
+    }
+}
+
+/// Everything a robotics user knows about a setting.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Scenario {
+    pub name: String,
+    pub description: Option<String>,
+    /// The file it was read from, for messages.
+    pub file: Option<String>,
+    pub regions: Vec<Region>,
+    pub objects: Vec<Object>,
+    pub user_inputs: Vec<UserInput>,
+    pub skills: Vec<Skill>,
+    pub task: Task,
+    pub repair: RepairSettings,
+    pub grounding: GroundingSettings,
+    pub simulator: SimSettings,
+    pub disturbances: Vec<Disturbance>,
+}
+
+/// One input proposition and what it stands for.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Prop {
+    pub name: String,
+    /// `Some((object, location))` for `p_<object>_<location>`, `None` for a user input.
+    pub at: Option<(String, String)>,
+    pub controllable: bool,
+    /// The object's type (user inputs: none).
+    pub kind: Option<ObjectType>,
+}
+
+impl Scenario {
+    /// An empty scenario to fill in from code.
+    pub fn new(name: impl Into<String>) -> Self {
+        Scenario {
+            name: name.into(),
+            description: None,
+            file: None,
+            regions: Vec::new(),
+            objects: Vec::new(),
+            user_inputs: Vec::new(),
+            skills: Vec::new(),
+            task: Task { one_object_per_region: true, ..Task::default() },
+            repair: RepairSettings::default(),
+            grounding: GroundingSettings::default(),
+            simulator: SimSettings::default(),
+            disturbances: Vec::new(),
+        }
+    }
+
+    pub fn region(&self, name: &str) -> Option<&Region> {
+        self.regions.iter().find(|r| r.name == name)
+    }
+
+    pub fn object(&self, name: &str) -> Option<&Object> {
+        self.objects.iter().find(|o| o.name == name)
+    }
+
+    pub fn skill(&self, name: &str) -> Option<&Skill> {
+        self.skills.iter().find(|s| s.name == name)
+    }
+
+    pub fn user_input(&self, name: &str) -> Option<&UserInput> {
+        self.user_inputs.iter().find(|u| u.name == name)
+    }
+
+    /// The robot base: the only controllable mobile object, if there is one.
+    pub fn robot(&self) -> Option<&Object> {
+        let mut it = self.objects.iter().filter(|o| o.controllable() && o.kind == RegionType::Mobile);
+        match (it.next(), it.next()) {
+            (Some(o), None) => Some(o),
+            _ => None,
+        }
+    }
+
+    /// The input propositions in `[INPUT]` order: the mobile objects'
+    /// locations, then the manipulation objects', each group in object
+    /// order, then the user inputs. Objects that share regions are declared
+    /// next to each other because the BDD variable order starts from the
+    /// declaration order, and one-object-per-region constraints between
+    /// objects declared far apart make the factory's transition relation
+    /// 100 times larger.
+    pub fn propositions(&self) -> Vec<Prop> {
+        let mut out = Vec::new();
+        let mobile = self.objects.iter().filter(|o| o.kind == RegionType::Mobile);
+        let manipulation = self.objects.iter().filter(|o| o.kind == RegionType::Manipulation);
+        for o in mobile.chain(manipulation) {
+            for l in &o.locations {
+                out.push(Prop {
+                    name: o.prop(l),
+                    at: Some((o.name.clone(), l.clone())),
+                    controllable: o.controllable(),
+                    kind: Some(o.kind),
+                });
+            }
+        }
+        for u in &self.user_inputs {
+            out.push(Prop { name: u.name.clone(), at: None, controllable: false, kind: None });
+        }
+        out
+    }
+
+    /// Which object and location a proposition names.
+    pub fn locate(&self, prop: &str) -> Option<(&Object, &str)> {
+        self.objects.iter().find_map(|o| o.locations.iter().find(|l| o.prop(l) == prop).map(|l| (o, l.as_str())))
+    }
+}
+
+/// An input state: the set of inputs that are true (all others false).
+#[derive(Clone, Debug, Default, PartialEq, Eq, Hash)]
+pub struct InputState {
+    pub true_inputs: BTreeSet<String>,
+}
+
+impl InputState {
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    pub fn from_true<I, S>(names: I) -> Self
+    where
+        I: IntoIterator<Item = S>,
+        S: Into<String>,
+    {
+        InputState { true_inputs: names.into_iter().map(Into::into).collect() }
+    }
+
+    pub fn is_true(&self, name: &str) -> bool {
+        self.true_inputs.contains(name)
+    }
+
+    pub fn set(&mut self, name: impl Into<String>, value: bool) {
+        let name = name.into();
+        if value {
+            self.true_inputs.insert(name);
+        } else {
+            self.true_inputs.remove(&name);
+        }
+    }
+}
+
+impl fmt::Display for InputState {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let v: Vec<&str> = self.true_inputs.iter().map(String::as_str).collect();
+        write!(f, "{{{}}}", v.join(", "))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn obj(name: &str, cat: Category, locations: &[&str]) -> Object {
+        Object {
+            name: name.into(),
+            category: cat,
+            kind: RegionType::Mobile,
+            locations: locations.iter().map(|s| s.to_string()).collect(),
+            initial: None,
+            source: None,
+        }
+    }
+
+    #[test]
+    fn propositions_follow_objects_then_user_inputs() {
+        let mut s = Scenario::new("t");
+        let mut cup = obj("cup", Category::Controllable, &["t"]);
+        cup.kind = RegionType::Manipulation;
+        s.objects.push(cup);
+        s.objects.push(obj("robot", Category::Controllable, &["a", "b"]));
+        s.objects.push(obj("obs", Category::Uncontrollable, &["a", "b"]));
+        s.user_inputs.push(UserInput { name: "go".into(), initial: false, description: None, source: None });
+        let names: Vec<String> = s.propositions().into_iter().map(|p| p.name).collect();
+        assert_eq!(names, ["p_robot_a", "p_robot_b", "p_obs_a", "p_obs_b", "p_cup_t", "go"]);
+        assert_eq!(s.robot().map(|o| o.name.as_str()), Some("robot"));
+        assert_eq!(s.locate("p_obs_b").map(|(o, l)| (o.name.as_str(), l)), Some(("obs", "b")));
+        assert!(s.locate("go").is_none());
+    }
+
+    #[test]
+    fn place_sets_one_location_and_clears_the_others() {
+        let o = obj("robot", Category::Controllable, &["a", "b", "c"]);
+        let mut st = State::new();
+        st.place(&o, "b");
+        assert_eq!(st.get("p_robot_b"), Some(true));
+        assert_eq!(st.get("p_robot_a"), Some(false));
+        assert_eq!(st.to_string(), "{p_robot_b}");
+        assert!(st.holds_in(&InputState::from_true(["p_robot_b", "x"])));
+        assert!(!st.holds_in(&InputState::from_true(["p_robot_a", "p_robot_b"])));
+    }
+}

@@ -4,6 +4,15 @@
 //! (Modify-Preconditions / Modify-Postconditions, minimisation, repair
 //! constraints).
 
+pub mod bench;
 pub mod monitor;
+mod program;
 pub mod relax;
 pub mod repair;
+pub mod track;
+pub mod triplet;
+
+pub use monitor::{Assumption, AssumptionId, Kind, Monitor, MonitorError, Observation, Scope};
+pub use relax::{relax, RelaxError, RelaxOptions, Relaxation};
+pub use track::{StrategyTracker, TrackError};
+pub use triplet::{Controllable, ControllableSource, Triplet, TripletError};

@@ -1,1 +1,620 @@
 //! The monitor of environment safety assumptions (Formula 1 of the paper).
+//!
+//! Each assumption `□ψ` of `[ENV_TRANS]` (skill assumptions) and
+//! `[ENV_TRANS_HARD]` (hard assumptions) is compiled once; a check packs the
+//! triplet (X, Y, X') into a few words and evaluates every ψ on it directly,
+//! which decides Definition 2 exactly (a triplet fixes every variable ψ may
+//! read, so "ψ ∧ X ∧ Y ∧ X' is unsatisfiable" is just "ψ is false here").
+
+use crate::program::{Layout, Program, Region, Root};
+use crate::track::{StrategyTracker, TrackError};
+use crate::triplet::{has_skill_assumptions, Controllable, Triplet, TripletError};
+use mend_logic::{Assignment, Compiled, Formula, Origin, Section, Spec, VarId, VarKind, VarTable};
+
+/// Which part of the environment safety an assumption belongs to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Kind {
+    /// A skill assumption (`[ENV_TRANS]` of structuredslugsplus): a skill's
+    /// postcondition; relaxed over controllable inputs (Formula 3).
+    Skill,
+    /// A hard assumption (`[ENV_TRANS_HARD]`, and all of `[ENV_TRANS]` in
+    /// Slugs' own formats); relaxed over the whole triplet (Formula 2).
+    Hard,
+}
+
+/// An assumption's place in a spec: its section and its position among
+/// that section's formulas (comments not counted).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct AssumptionId {
+    pub section: Section,
+    pub index: usize,
+}
+
+/// One environment safety assumption `□ψ`.
+#[derive(Clone, Debug)]
+pub struct Assumption {
+    pub id: AssumptionId,
+    pub kind: Kind,
+    /// The source line, for formulas read from a file.
+    pub line: Option<u32>,
+    /// As written, or printed back for generated formulas.
+    pub text: String,
+    pub formula: Formula,
+}
+
+/// Which assumptions a check looks at.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Scope {
+    /// All of them.
+    Full,
+    /// Hard assumptions only. A skill assumption states where a skill
+    /// step ends; while no controllable input has changed yet, the skill is
+    /// still on its way (the paper's execution loop stops waiting because an
+    /// uncontrollable input changed), so it has not broken its postcondition.
+    HardOnly,
+}
+
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum MonitorError {
+    #[error(transparent)]
+    Triplet(#[from] TripletError),
+    #[error(transparent)]
+    Track(#[from] TrackError),
+}
+
+/// The environment safety assumptions of every spec section that holds
+/// them, with their kind, in spec order.
+pub fn env_safety(spec: &Spec) -> Vec<Assumption> {
+    let skill_kind = if has_skill_assumptions(spec) { Kind::Skill } else { Kind::Hard };
+    let mut out = Vec::new();
+    for (section, kind) in [(Section::EnvTrans, skill_kind), (Section::EnvTransHard, Kind::Hard)] {
+        for (index, f) in spec.formulas(section).enumerate() {
+            let text = match &f.origin {
+                Origin::Source { text, .. } => text.clone(),
+                _ => mend_logic::print::formula_to_structured(&f.formula, &spec.vars),
+            };
+            out.push(Assumption {
+                id: AssumptionId { section, index },
+                kind,
+                line: f.line(),
+                text,
+                formula: f.formula.clone(),
+            });
+        }
+    }
+    out
+}
+
+#[derive(Clone, Copy, Debug)]
+enum Source {
+    Input(usize),
+    Output(usize),
+}
+
+enum Eval {
+    Fast(Root),
+    /// Large shared DAGs keep the postfix evaluator, which keeps sharing.
+    Slow(Compiled),
+}
+
+/// One-word clauses on one word of the state, as parallel arrays: a
+/// branch-free loop the compiler can vectorise.
+struct WordClauses {
+    word: usize,
+    masks: Vec<u64>,
+    vals: Vec<u64>,
+    ids: Vec<u32>,
+}
+
+/// Mutual exclusions `!(a & b)` for every pair of a set of bits of one word
+/// (an object's locations at one time point): together "at most one of
+/// these bits", one test for all of them.
+struct AtMostOne {
+    word: usize,
+    mask: u64,
+    /// Each pair's mask and its assumption.
+    members: Vec<(u64, u32)>,
+}
+
+impl WordClauses {
+    /// Takes out the complete sets of pairwise exclusions.
+    fn take_at_most_one(&mut self) -> Vec<AtMostOne> {
+        let n = self.masks.len();
+        let is_pair = |k: usize| self.vals[k] == 0 && self.masks[k].count_ones() == 2;
+        let mut parent: [u8; 64] = std::array::from_fn(|i| i as u8);
+        fn find(p: &mut [u8; 64], mut x: u8) -> u8 {
+            while p[x as usize] != x {
+                p[x as usize] = p[p[x as usize] as usize];
+                x = p[x as usize];
+            }
+            x
+        }
+        for k in (0..n).filter(|&k| is_pair(k)) {
+            let m = self.masks[k];
+            let (a, b) = (m.trailing_zeros() as u8, 63 - m.leading_zeros() as u8);
+            let (ra, rb) = (find(&mut parent, a), find(&mut parent, b));
+            parent[ra as usize] = rb;
+        }
+        let mut components: std::collections::BTreeMap<u8, (u64, Vec<usize>)> = Default::default();
+        for k in (0..n).filter(|&k| is_pair(k)) {
+            let root = find(&mut parent, self.masks[k].trailing_zeros() as u8);
+            let c = components.entry(root).or_default();
+            c.0 |= self.masks[k];
+            c.1.push(k);
+        }
+        let mut taken = vec![false; n];
+        let mut out = Vec::new();
+        for (bits, members) in components.into_values() {
+            let nb = bits.count_ones() as usize;
+            let distinct: std::collections::BTreeSet<u64> = members.iter().map(|&k| self.masks[k]).collect();
+            // Only a complete set says "at most one"; three bits with two
+            // exclusions allow two of them.
+            if nb >= 3 && distinct.len() == nb * (nb - 1) / 2 {
+                for &k in &members {
+                    taken[k] = true;
+                }
+                let members = members.iter().map(|&k| (self.masks[k], self.ids[k])).collect();
+                out.push(AtMostOne { word: self.word, mask: bits, members });
+            }
+        }
+        let keep = |v: &mut Vec<u64>| {
+            let mut k = 0;
+            v.retain(|_| {
+                k += 1;
+                !taken[k - 1]
+            });
+        };
+        keep(&mut self.masks);
+        keep(&mut self.vals);
+        let mut k = 0;
+        self.ids.retain(|_| {
+            k += 1;
+            !taken[k - 1]
+        });
+        out
+    }
+}
+
+/// Assumptions of one kind, sorted by how they are evaluated.
+#[derive(Default)]
+struct Group {
+    at_most_one: Vec<AtMostOne>,
+    /// One-word clauses (most assumptions: mutual exclusion, static
+    /// obstacles), grouped by word.
+    words: Vec<WordClauses>,
+    /// The other compiled shapes.
+    roots: Vec<(Root, u32)>,
+    slow: Vec<u32>,
+}
+
+impl Group {
+    fn add(&mut self, eval: &Eval, i: u32) {
+        match eval {
+            Eval::Fast(Root::Clause(t)) => {
+                let word = t.word as usize;
+                let wc = match self.words.iter().position(|w| w.word == word) {
+                    Some(k) => &mut self.words[k],
+                    None => {
+                        self.words.push(WordClauses { word, masks: Vec::new(), vals: Vec::new(), ids: Vec::new() });
+                        let last = self.words.len() - 1;
+                        &mut self.words[last]
+                    }
+                };
+                wc.masks.push(t.mask);
+                wc.vals.push(t.val);
+                wc.ids.push(i);
+            }
+            Eval::Fast(root) => self.roots.push((*root, i)),
+            Eval::Slow(_) => self.slow.push(i),
+        }
+    }
+
+    fn finish(&mut self) {
+        for wc in &mut self.words {
+            let amo = wc.take_at_most_one();
+            self.at_most_one.extend(amo);
+        }
+        self.words.retain(|w| !w.ids.is_empty());
+    }
+}
+
+/// What one observed step tells: the violated assumptions (the set I), the
+/// strategy node it leads to (none: it leaves the strategy), and the hard
+/// assumptions X' breaks on its own.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Observation {
+    pub triplet: Triplet,
+    pub scope: Scope,
+    pub violated: Vec<AssumptionId>,
+    pub successor: Option<usize>,
+    pub impossible: Vec<AssumptionId>,
+    /// The rank of the node the step started from (the goal pursued).
+    pub rank: usize,
+}
+
+/// The compiled monitor of one spec.
+pub struct Monitor {
+    vars: VarTable,
+    inputs: Vec<VarId>,
+    outputs: Vec<VarId>,
+    layout: Layout,
+    /// Where each variable's values come from, in variable order (the
+    /// order of the packed state).
+    sources: Vec<Source>,
+    program: Program,
+    assumptions: Vec<Assumption>,
+    evals: Vec<Eval>,
+    hard: Group,
+    skill: Group,
+    /// Hard assumptions over inputs at one time point only: invariants of a
+    /// single input state.
+    invariants: Vec<u32>,
+    /// Controllable inputs, as a mask over the changed region.
+    controllable_mask: Vec<u64>,
+    controllable: Controllable,
+    any_slow: bool,
+}
+
+/// Packed states of up to this many words (128 variables) live on the
+/// stack.
+const STACK_WORDS: usize = 8;
+
+impl Monitor {
+    /// Compiles a spec's environment safety assumptions, with the
+    /// controllable inputs inferred ([`Controllable::infer`]).
+    pub fn new(spec: &Spec) -> Self {
+        Self::with_controllable(spec, Controllable::infer(spec))
+    }
+
+    pub fn with_controllable(spec: &Spec, controllable: Controllable) -> Self {
+        let layout = Layout::new(spec.vars.len());
+        let assumptions = env_safety(spec);
+        let mut program = Program::default();
+        let mut evals = Vec::with_capacity(assumptions.len());
+        let (mut hard, mut skill) = (Group::default(), Group::default());
+        let mut invariants = Vec::new();
+        let mut any_slow = false;
+        for (i, a) in assumptions.iter().enumerate() {
+            let i = i as u32;
+            let lowered = if a.formula.has_int() { a.formula.lower(&spec.vars) } else { a.formula.clone() };
+            let eval = match program.compile(&lowered, layout) {
+                Some(root) => Eval::Fast(root),
+                None => {
+                    any_slow = true;
+                    Eval::Slow(Compiled::new(&a.formula))
+                }
+            };
+            let group = if a.kind == Kind::Hard { &mut hard } else { &mut skill };
+            group.add(&eval, i);
+            evals.push(eval);
+            if a.kind == Kind::Hard && is_state_invariant(&a.formula, &spec.vars) {
+                invariants.push(i);
+            }
+        }
+        hard.finish();
+        skill.finish();
+        let mut controllable_mask = vec![0u64; layout.total_words()];
+        for v in controllable.vars() {
+            if (v.0 as usize) < spec.vars.len() {
+                let (w, bit) = layout.position(Region::Changed, v.0);
+                controllable_mask[w] |= 1 << bit;
+            }
+        }
+        let inputs = spec.vars.of_kind(VarKind::Input);
+        let outputs = spec.vars.of_kind(VarKind::Output);
+        let pos = crate::triplet::kind_positions(&spec.vars);
+        let sources = spec
+            .vars
+            .bools()
+            .map(|(id, v)| match v.kind {
+                VarKind::Input => Source::Input(pos[id.0 as usize]),
+                VarKind::Output => Source::Output(pos[id.0 as usize]),
+            })
+            .collect();
+        Monitor {
+            vars: spec.vars.clone(),
+            sources,
+            inputs,
+            outputs,
+            layout,
+            program,
+            assumptions,
+            evals,
+            hard,
+            skill,
+            invariants,
+            controllable_mask,
+            controllable,
+            any_slow,
+        }
+    }
+
+    pub fn vars(&self) -> &VarTable {
+        &self.vars
+    }
+
+    pub fn controllable(&self) -> &Controllable {
+        &self.controllable
+    }
+
+    /// Every monitored assumption, in spec order.
+    pub fn assumptions(&self) -> &[Assumption] {
+        &self.assumptions
+    }
+
+    pub fn assumption(&self, id: AssumptionId) -> Option<&Assumption> {
+        self.assumptions.binary_search_by_key(&id, |a| a.id).ok().map(|i| &self.assumptions[i])
+    }
+
+    /// [`Scope::HardOnly`] when no controllable input changed from X to X'.
+    pub fn scope_for(&self, t: &Triplet) -> Scope {
+        let changed = self
+            .inputs
+            .iter()
+            .enumerate()
+            .any(|(i, v)| self.controllable.contains(*v) && t.x.get(i) != t.x_next.get(i));
+        if changed {
+            Scope::Full
+        } else {
+            Scope::HardOnly
+        }
+    }
+
+    /// The set I of Formula 1: the assumptions the triplet violates, in spec
+    /// order, under the scope the triplet implies ([`Monitor::scope_for`]).
+    pub fn check(&self, t: &Triplet) -> Result<Vec<AssumptionId>, MonitorError> {
+        let mut out = Vec::new();
+        self.check_into(t, None, &mut out)?;
+        Ok(out)
+    }
+
+    pub fn check_scope(&self, t: &Triplet, scope: Scope) -> Result<Vec<AssumptionId>, MonitorError> {
+        let mut out = Vec::new();
+        self.check_into(t, Some(scope), &mut out)?;
+        Ok(out)
+    }
+
+    /// The allocation-free check: clears `out` and fills it with I. `None`
+    /// picks the scope from the triplet. Returns the scope used.
+    pub fn check_into(
+        &self,
+        t: &Triplet,
+        scope: Option<Scope>,
+        out: &mut Vec<AssumptionId>,
+    ) -> Result<Scope, MonitorError> {
+        t.check_shape_fast(self.inputs.len(), self.outputs.len())?;
+        out.clear();
+        let n = self.layout.total_words();
+        let mut stack = [0u64; STACK_WORDS];
+        let mut heap = Vec::new();
+        let s: &mut [u64] = if n <= STACK_WORDS {
+            &mut stack[..n]
+        } else {
+            heap.resize(n, 0);
+            &mut heap
+        };
+        self.pack(&t.x, &t.y, &t.x_next, s);
+        let scope = scope.unwrap_or_else(|| {
+            let changed = s.iter().zip(&self.controllable_mask).any(|(w, m)| w & m != 0);
+            if changed {
+                Scope::Full
+            } else {
+                Scope::HardOnly
+            }
+        });
+        let assignment = if self.any_slow { Some(self.assignment(&t.x, &t.y, &t.x_next)) } else { None };
+        self.run_group(&self.hard, s, assignment.as_ref(), out);
+        if scope == Scope::Full {
+            self.run_group(&self.skill, s, assignment.as_ref(), out);
+        }
+        if out.len() > 1 {
+            out.sort_unstable();
+        }
+        Ok(scope)
+    }
+
+    /// The hard assumptions that X' violates by itself: invariants of one
+    /// input state (an object in two places, two objects in the end
+    /// effector, ...), whatever X and Y were. Such an X' is one the
+    /// abstraction calls impossible, which hints at a sensing or grounding
+    /// fault rather than a surprising environment.
+    pub fn impossible(&self, x_next: &[bool]) -> Result<Vec<AssumptionId>, MonitorError> {
+        let t = Triplet { x: x_next.to_vec(), y: vec![false; self.outputs.len()], x_next: x_next.to_vec() };
+        t.check_shape_fast(self.inputs.len(), self.outputs.len())?;
+        let mut s = vec![0u64; self.layout.total_words()];
+        self.pack(&t.x, &t.y, &t.x_next, &mut s);
+        let assignment = if self.any_slow { Some(self.assignment(&t.x, &t.y, &t.x_next)) } else { None };
+        Ok(self
+            .invariants
+            .iter()
+            .filter(|&&i| !self.holds(i, &s, assignment.as_ref()))
+            .map(|&i| self.assumptions[i as usize].id)
+            .collect())
+    }
+
+    /// Everything one step at a strategy node tells (see [`Observation`]).
+    /// `scope: None` picks it from the triplet.
+    pub fn observe(
+        &self,
+        tracker: &StrategyTracker<'_>,
+        node: usize,
+        x_next: &[bool],
+        scope: Option<Scope>,
+    ) -> Result<Observation, MonitorError> {
+        let triplet = tracker.triplet(node, x_next)?;
+        let mut violated = Vec::new();
+        let scope = self.check_into(&triplet, scope, &mut violated)?;
+        Ok(Observation {
+            successor: tracker.successor(node, x_next)?,
+            impossible: self.impossible(x_next)?,
+            rank: tracker.rank(node)?,
+            triplet,
+            scope,
+            violated,
+        })
+    }
+
+    fn run_group(&self, g: &Group, s: &[u64], a: Option<&Assignment>, out: &mut Vec<AssumptionId>) {
+        for amo in &g.at_most_one {
+            let x = s[amo.word] & amo.mask;
+            if x & x.wrapping_sub(1) != 0 {
+                for &(m, i) in &amo.members {
+                    if s[amo.word] & m == m {
+                        out.push(self.assumptions[i as usize].id);
+                    }
+                }
+            }
+        }
+        for wc in &g.words {
+            let sw = s[wc.word];
+            let broken = |(m, v): (&u64, &u64)| !(sw ^ v) & m == 0;
+            // Violations are rare: find out whether there is one without
+            // branching, and only then which.
+            if wc.masks.iter().zip(&wc.vals).fold(false, |acc, mv| acc | broken(mv)) {
+                for (mv, &i) in wc.masks.iter().zip(&wc.vals).zip(&wc.ids) {
+                    if broken(mv) {
+                        out.push(self.assumptions[i as usize].id);
+                    }
+                }
+            }
+        }
+        for &(root, i) in &g.roots {
+            if !self.program.eval_root(root, s) {
+                out.push(self.assumptions[i as usize].id);
+            }
+        }
+        for &i in &g.slow {
+            if !self.holds(i, s, a) {
+                out.push(self.assumptions[i as usize].id);
+            }
+        }
+    }
+
+    fn holds(&self, i: u32, s: &[u64], a: Option<&Assignment>) -> bool {
+        match &self.evals[i as usize] {
+            Eval::Fast(root) => self.program.eval_root(*root, s),
+            // `any_slow` guarantees the assignment is there; without it the
+            // formula cannot be evaluated, and "holds" keeps I free of
+            // guesses.
+            Eval::Slow(c) => a.is_none_or(|a| c.eval(&self.vars, a)),
+        }
+    }
+
+    /// The triplet in the layout's order, sixteen variables per word,
+    /// accumulated in a register (the shapes were checked by the caller).
+    fn pack(&self, x: &[bool], y: &[bool], x_next: &[bool], s: &mut [u64]) {
+        s.fill(0);
+        for (w, chunk) in s.iter_mut().zip(self.sources.chunks(16)) {
+            let mut acc = 0u64;
+            for (j, src) in chunk.iter().enumerate() {
+                let slot = match *src {
+                    Source::Input(i) => u64::from(x[i]) | u64::from(x_next[i]) << 1,
+                    Source::Output(i) => u64::from(y[i]),
+                };
+                acc |= slot << (4 * j);
+            }
+            *w = acc;
+        }
+        Layout::fill_changed(s);
+    }
+
+    fn assignment(&self, x: &[bool], y: &[bool], x_next: &[bool]) -> Assignment {
+        let mut a = Assignment::new(self.vars.len());
+        for (i, &v) in self.inputs.iter().enumerate() {
+            a.set_var(v, 0, x[i]);
+            a.set_var(v, 1, x_next[i]);
+        }
+        for (i, &v) in self.outputs.iter().enumerate() {
+            a.set_var(v, 0, y[i]);
+        }
+        a
+    }
+}
+
+/// A formula over inputs at a single time point (all unprimed or all
+/// primed): a property of one input state.
+fn is_state_invariant(f: &Formula, vars: &VarTable) -> bool {
+    let lits = f.lits(vars);
+    !lits.is_empty()
+        && lits.iter().all(|l| vars.kind(l.var) == VarKind::Input)
+        && lits.iter().all(|l| l.primes == lits[0].primes)
+}
+
+impl Triplet {
+    #[inline]
+    fn check_shape_fast(&self, ni: usize, no: usize) -> Result<(), TripletError> {
+        if self.x.len() != ni {
+            return Err(TripletError::Length { what: "inputs in x", got: self.x.len(), expected: ni });
+        }
+        if self.y.len() != no {
+            return Err(TripletError::Length { what: "outputs in y", got: self.y.len(), expected: no });
+        }
+        if self.x_next.len() != ni {
+            return Err(TripletError::Length { what: "inputs in x_next", got: self.x_next.len(), expected: ni });
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mend_logic::Format;
+
+    const SPEC: &str = "[INPUT]\na\nb\nc\n[OUTPUT]\ns\n[ENV_TRANS]\ns & a -> b' & !a'\n\
+        [ENV_TRANS_HARD]\nc -> c'\n!(a & b)\n!(a' & b')\n!s -> (a <-> a') & (b <-> b')\n";
+
+    fn monitor() -> (Spec, Monitor) {
+        let spec = mend_logic::parse_str("t", SPEC, Format::StructuredSlugsPlus).unwrap();
+        let m = Monitor::new(&spec);
+        (spec, m)
+    }
+
+    fn t(spec: &Spec, x: &[&str], y: &[&str], xn: &[&str]) -> Triplet {
+        Triplet::from_true_names(&spec.vars, x, y, xn).unwrap()
+    }
+
+    #[test]
+    fn finds_exactly_the_violated_assumptions() {
+        let (spec, m) = monitor();
+        let hard = |index| AssumptionId { section: Section::EnvTransHard, index };
+        let skill = AssumptionId { section: Section::EnvTrans, index: 0 };
+        assert_eq!(m.check(&t(&spec, &["a", "c"], &["s"], &["b", "c"])).unwrap(), vec![]);
+        assert_eq!(m.check(&t(&spec, &["a", "c"], &["s"], &["b"])).unwrap(), vec![hard(0)]);
+        // The skill ended elsewhere: a controllable input changed, so the
+        // skill assumption is checked.
+        assert_eq!(m.check(&t(&spec, &["a"], &["s"], &[])).unwrap(), vec![skill]);
+        // Nothing controllable changed: the skill is still running.
+        assert_eq!(m.check(&t(&spec, &["a", "c"], &["s"], &["a"])).unwrap(), vec![hard(0)]);
+        assert_eq!(m.check_scope(&t(&spec, &["a", "c"], &["s"], &["a"]), Scope::Full).unwrap(), vec![skill, hard(0)]);
+        assert_eq!(m.check(&t(&spec, &["a"], &[], &["b"])).unwrap(), vec![hard(3)]);
+        assert_eq!(m.assumption(hard(3)).unwrap().line, Some(13));
+    }
+
+    #[test]
+    fn reports_impossible_next_states() {
+        let (spec, m) = monitor();
+        let x_next = t(&spec, &[], &[], &["a", "b"]).x_next;
+        let ids: Vec<usize> = m.impossible(&x_next).unwrap().iter().map(|id| id.index).collect();
+        assert_eq!(ids, [1, 2]);
+        assert!(m.impossible(&[true]).is_err());
+    }
+
+    #[test]
+    fn rejects_triplets_of_the_wrong_shape() {
+        let (_, m) = monitor();
+        let bad = Triplet { x: vec![false; 2], y: vec![false], x_next: vec![false; 3] };
+        assert!(matches!(m.check(&bad), Err(MonitorError::Triplet(TripletError::Length { .. }))));
+    }
+
+    #[test]
+    fn slugs_formats_have_hard_assumptions_only() {
+        let spec =
+            mend_logic::parse_str("t", "[INPUT]\na\n[OUTPUT]\ns\n[ENV_TRANS]\na -> a'\n", Format::StructuredSlugs)
+                .unwrap();
+        let m = Monitor::new(&spec);
+        assert_eq!(m.assumptions()[0].kind, Kind::Hard);
+        let tr = Triplet { x: vec![true], y: vec![false], x_next: vec![false] };
+        assert_eq!(m.check(&tr).unwrap().len(), 1);
+    }
+}

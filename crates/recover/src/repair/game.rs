@@ -1,0 +1,438 @@
+//! The repair game on one BDD manager: the spec is encoded once with spare
+//! output variables ("slots") for the skills repair may add, so editing a
+//! skill only rebuilds its few formulas, never the encoding.
+//!
+//! The game is env_repair's, not Slugs': the controllable predecessor also
+//! demands that the environment have a legal move, the outer fixpoint
+//! updates Z after every goal, and it stops at the first goal that cannot
+//! be reached at all (that goal is what repair works on).
+
+use super::context::SkillContext;
+use super::skills::{add_skills, env_lines, sys_lines, Addition, CState, Shape};
+use super::RepairError;
+use mend_bdd::{BddManager, BddOptions};
+use mend_logic::{Formula, Section, Spec, VarId, VarKind};
+use mend_synth::{Encoding, OrderChoice, Semantics};
+use std::collections::{BTreeSet, HashMap};
+
+/// A spare output for a new skill of one type.
+#[derive(Clone, Debug)]
+pub(crate) struct Slot {
+    pub var: VarId,
+    pub type_idx: usize,
+}
+
+/// A new skill under construction in a slot.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub(crate) struct Draft {
+    pub template: VarId,
+    pub shape: Shape,
+}
+
+pub(crate) type Drafts = Vec<Option<Draft>>;
+
+/// Result of the repair game.
+pub(crate) struct GameResult<B> {
+    pub z: B,
+    /// The first goal no state can reach (env_repair's "need repair").
+    pub failed_goal: Option<usize>,
+}
+
+pub(crate) struct Game<M: BddManager> {
+    pub enc: Encoding<M>,
+    pub spec: Spec,
+    pub ctx: SkillContext,
+    pub slots: Vec<Slot>,
+    pub originals: Vec<VarId>,
+    pub outputs: Vec<VarId>,
+    /// BDD variables of the controllable inputs, per copy (x, x', x'').
+    pub c: [Vec<u32>; 3],
+    pub y0: Vec<u32>,
+    pub env_hard: M::Bdd,
+    pub sys_hard: M::Bdd,
+    env_nh0: M::Bdd,
+    sys_nh0: M::Bdd,
+    pub cc: M::Bdd,
+    pub nar: M::Bdd,
+    pub goals: Vec<M::Bdd>,
+    pub env_goals: Vec<M::Bdd>,
+    pub init: M::Bdd,
+    /// x -> x', x' -> x'' on inputs.
+    pub up: M::Renaming,
+    /// x' -> x'' on inputs.
+    pub one_two: M::Renaming,
+    /// x -> x'' on inputs.
+    pub zero_two: M::Renaming,
+    /// x -> x'' on inputs, y -> y' on outputs.
+    pub state_to_two: M::Renaming,
+    pub original_shapes: Vec<Shape>,
+}
+
+impl<M: BddManager> Game<M> {
+    /// Encodes `spec` with `slots_per_type` spare skills per type. `cc` and
+    /// `nar` are the repair constraints over (x, x') (the caller has already
+    /// dropped the lines it replaces by the repair type's own).
+    pub fn new(
+        spec: &Spec,
+        ctx: &SkillContext,
+        slots_per_type: usize,
+        cc: &[Formula],
+        nar: &[Formula],
+        bdd: &BddOptions,
+    ) -> Result<Self, RepairError> {
+        let empty = Shape::default();
+        let mut names = Vec::new();
+        let mut plan = Vec::new();
+        for (t, ty) in ctx.types.iter().enumerate() {
+            let Some(template) = ty.skills.first() else { continue };
+            for k in 0..slots_per_type {
+                names.push(format!("mend_repair_slot_{t}_{k}"));
+                plan.push((t, *template));
+            }
+        }
+        let adds: Vec<Addition> =
+            names.iter().zip(&plan).map(|(n, (_, tpl))| Addition { name: n, template: *tpl, shape: &empty }).collect();
+        let (aug, slot_vars) = add_skills(spec, ctx, &adds)?;
+        let aug = aug.lowered();
+        let enc: Encoding<M> = Encoding::new(&aug, bdd, &OrderChoice::Heuristic)?;
+        let slots: Vec<Slot> = slot_vars.iter().zip(&plan).map(|(v, (t, _))| Slot { var: *v, type_idx: *t }).collect();
+        let originals = spec.vars.of_kind(VarKind::Output);
+        let outputs = aug.vars.of_kind(VarKind::Output);
+        let bv = |v: VarId, p: u8| enc.bdd_var(mend_logic::Lit { var: v, primes: p });
+        let c = [0u8, 1, 2].map(|p| ctx.controllable.iter().map(|v| bv(*v, p)).collect::<Vec<u32>>());
+        let y0 = outputs.iter().map(|v| bv(*v, 0)).collect();
+        let mut memo = HashMap::new();
+        let m = &enc.mgr;
+        let mut conj = |fs: &mut dyn Iterator<Item = &Formula>| -> Result<M::Bdd, RepairError> {
+            let mut acc = m.tt();
+            for f in fs {
+                let b = enc.formula(f, &mut memo)?;
+                acc = m.and(&acc, &b)?;
+            }
+            Ok(acc)
+        };
+        let lowered_orig = spec.lowered();
+        let env_hard = conj(&mut aug.formulas(Section::EnvTransHard).map(|f| &f.formula))?;
+        let sys_hard = conj(&mut aug.formulas(Section::SysTransHard).map(|f| &f.formula))?;
+        let env_nh0 = conj(&mut lowered_orig.formulas(Section::EnvTrans).map(|f| &f.formula))?;
+        let sys_nh0 = conj(&mut lowered_orig.formulas(Section::SysTrans).map(|f| &f.formula))?;
+        let cc_b = conj(&mut cc.iter())?;
+        let nar_b = conj(&mut nar.iter())?;
+        let init = m.and(&enc.init_env, &enc.init_sys)?;
+        let inputs = aug.vars.of_kind(VarKind::Input);
+        let ren = |pairs: Vec<(u32, u32)>| m.renaming(&pairs);
+        let up = ren(inputs.iter().flat_map(|v| [(bv(*v, 0), bv(*v, 1)), (bv(*v, 1), bv(*v, 2))]).collect())?;
+        let one_two = ren(inputs.iter().map(|v| (bv(*v, 1), bv(*v, 2))).collect())?;
+        let zero_two = ren(inputs.iter().map(|v| (bv(*v, 0), bv(*v, 2))).collect())?;
+        let state_to_two = ren(inputs
+            .iter()
+            .map(|v| (bv(*v, 0), bv(*v, 2)))
+            .chain(outputs.iter().map(|v| (bv(*v, 0), bv(*v, 1))))
+            .collect())?;
+        let goals = enc.sys_goals.clone();
+        let env_goals = enc.env_goals.clone();
+        let mut g = Game {
+            spec: aug,
+            ctx: ctx.clone(),
+            slots,
+            originals,
+            outputs,
+            c,
+            y0,
+            env_hard,
+            sys_hard,
+            env_nh0,
+            sys_nh0,
+            cc: cc_b,
+            nar: nar_b,
+            goals,
+            env_goals,
+            init,
+            up,
+            one_two,
+            zero_two,
+            state_to_two,
+            original_shapes: Vec::new(),
+            enc,
+        };
+        g.original_shapes = g.originals.clone().iter().map(|s| g.extract_shape(*s)).collect::<Result<_, _>>()?;
+        Ok(g)
+    }
+
+    pub fn m(&self) -> &M {
+        &self.enc.mgr
+    }
+
+    pub fn var(&self, v: VarId, primes: u8) -> u32 {
+        self.enc.bdd_var(mend_logic::Lit { var: v, primes })
+    }
+
+    /// `skill` on, every other output off.
+    pub fn only(&self, skill: VarId, primes: u8) -> Result<M::Bdd, RepairError> {
+        let lits: Vec<(u32, bool)> = self.outputs.iter().map(|o| (self.var(*o, primes), *o == skill)).collect();
+        Ok(self.m().cube(&lits)?)
+    }
+
+    pub fn none_active(&self, primes: u8) -> Result<M::Bdd, RepairError> {
+        let lits: Vec<(u32, bool)> = self.outputs.iter().map(|o| (self.var(*o, primes), false)).collect();
+        Ok(self.m().cube(&lits)?)
+    }
+
+    pub fn cstate(&self, s: &CState, copy: usize) -> Result<M::Bdd, RepairError> {
+        let lits: Vec<(u32, bool)> = self.c[copy].iter().copied().zip(s.0.iter().copied()).collect();
+        Ok(self.m().cube(&lits)?)
+    }
+
+    /// `forall/exists` helper: quantifies every variable not in `keep`.
+    pub fn project(&self, f: &M::Bdd, keep: &[u32]) -> Result<M::Bdd, RepairError> {
+        let keep: BTreeSet<u32> = keep.iter().copied().collect();
+        let drop: Vec<u32> = (0..self.m().num_vars()).filter(|v| !keep.contains(v)).collect();
+        let vs = self.m().varset(&drop)?;
+        Ok(self.m().exists(f, &vs)?)
+    }
+
+    /// All assignments of `vars` extending to a model of `f`, smallest
+    /// first in the order of `vars` (never in hash or BDD level order), at
+    /// most `cap`.
+    pub fn minterms(&self, f: &M::Bdd, vars: &[u32], cap: usize) -> Result<Vec<Vec<bool>>, RepairError> {
+        let m = self.m();
+        let mut rest = f.clone();
+        let mut out = Vec::new();
+        while out.len() < cap {
+            let Some(vals) = m.cube_values(&rest, vars)? else { break };
+            let lits: Vec<(u32, bool)> = vars.iter().copied().zip(vals.iter().copied()).collect();
+            let c = m.cube(&lits)?;
+            rest = m.and(&rest, &m.not(&c)?)?;
+            out.push(vals);
+        }
+        Ok(out)
+    }
+
+    fn formula_bdd(&self, fs: &[Formula]) -> Result<M::Bdd, RepairError> {
+        let mut memo = HashMap::new();
+        let mut acc = self.m().tt();
+        for f in fs {
+            let b = self.enc.formula(f, &mut memo)?;
+            acc = self.m().and(&acc, &b)?;
+        }
+        Ok(acc)
+    }
+
+    /// The full environment and system transition relations with the
+    /// drafts in their slots (an empty slot can never be selected).
+    pub fn transitions(&self, drafts: &Drafts) -> Result<(M::Bdd, M::Bdd), RepairError> {
+        let (env, sys_nh) = self.skill_relations(drafts)?;
+        let m = self.m();
+        Ok((m.and(&env, &self.env_hard)?, m.and(&sys_nh, &self.sys_hard)?))
+    }
+
+    /// The skill parts only: the skill assumptions and the skills' system
+    /// lines, without the hard constraints.
+    pub fn skill_relations(&self, drafts: &Drafts) -> Result<(M::Bdd, M::Bdd), RepairError> {
+        let m = self.m();
+        let mut env = self.env_nh0.clone();
+        let mut sys = self.sys_nh0.clone();
+        let empty = Shape::default();
+        for (slot, d) in self.slots.iter().zip(drafts) {
+            let shape = d.as_ref().map_or(&empty, |d| &d.shape);
+            env = m.and(&env, &self.formula_bdd(&env_lines(&self.ctx, slot.var, shape))?)?;
+            sys = m.and(&sys, &self.formula_bdd(&sys_lines(&self.ctx, slot.var, shape))?)?;
+        }
+        Ok((env, sys))
+    }
+
+    /// States where the environment has a legal move.
+    pub fn env_moves(&self, tenv: &M::Bdd) -> Result<M::Bdd, RepairError> {
+        Ok(self.m().exists(tenv, &self.enc.post_in)?)
+    }
+
+    /// cox(S) = [forall x'. T_env -> exists y'. T_sys & S'] & [exists x'. T_env].
+    pub fn cox(&self, tenv: &M::Bdd, tsys: &M::Bdd, moves: &M::Bdd, s: &M::Bdd) -> Result<M::Bdd, RepairError> {
+        let m = self.m();
+        let sp = self.enc.swap(s)?;
+        let some = m.and_exists(tsys, &sp, &self.enc.post_out)?;
+        let all = m.imp_forall(tenv, &some, &self.enc.post_in)?;
+        Ok(m.and(&all, moves)?)
+    }
+
+    /// The GR(1) fixpoint of env_repair (see the module comment).
+    pub fn solve(&self, tenv: &M::Bdd, tsys: &M::Bdd) -> Result<GameResult<M::Bdd>, RepairError> {
+        let m = self.m();
+        let moves = self.env_moves(tenv)?;
+        let not_a: Vec<M::Bdd> = self.env_goals.iter().map(|a| m.not(a)).collect::<Result<_, _>>()?;
+        let mut z = m.tt();
+        loop {
+            let z_start = z.clone();
+            for (j, goal) in self.goals.iter().enumerate() {
+                let live = m.and(goal, &self.cox(tenv, tsys, &moves, &z)?)?;
+                if m.is_false(&live) {
+                    return Ok(GameResult { z, failed_goal: Some(j) });
+                }
+                let mut y = m.ff();
+                loop {
+                    let start = m.or(&live, &self.cox(tenv, tsys, &moves, &y)?)?;
+                    let mut next = m.ff();
+                    for na in &not_a {
+                        let mut x = z.clone();
+                        loop {
+                            let stay = m.and(na, &self.cox(tenv, tsys, &moves, &x)?)?;
+                            let xn = m.or(&start, &stay)?;
+                            if xn == x {
+                                break;
+                            }
+                            x = xn;
+                        }
+                        next = m.or(&next, &x)?;
+                    }
+                    if next == y {
+                        break;
+                    }
+                    y = next;
+                }
+                z = y;
+            }
+            if z == z_start {
+                return Ok(GameResult { z, failed_goal: None });
+            }
+        }
+    }
+
+    /// Least fixpoint of W | cox(W) from `z`.
+    pub fn attractor(&self, tenv: &M::Bdd, tsys: &M::Bdd, z: &M::Bdd) -> Result<M::Bdd, RepairError> {
+        let m = self.m();
+        let moves = self.env_moves(tenv)?;
+        let mut w = z.clone();
+        loop {
+            let next = m.or(&w, &self.cox(tenv, tsys, &moves, &w)?)?;
+            if next == w {
+                return Ok(w);
+            }
+            w = next;
+        }
+    }
+
+    /// Whether every admissible initial input has a winning start in `z`.
+    pub fn covers_init(&self, z: &M::Bdd) -> Result<bool, RepairError> {
+        Ok(self.enc.check_initial(z, Semantics::Standard)?)
+    }
+
+    /// Slugs' cooperative realizability (what the recovery pipeline
+    /// resynthesizes with) of the relations, on this manager.
+    pub fn cooperative(&mut self, tenv: &M::Bdd, tsys: &M::Bdd) -> Result<bool, RepairError> {
+        let env = std::mem::replace(&mut self.enc.safety_env, tenv.clone());
+        let sys = std::mem::replace(&mut self.enc.safety_sys, tsys.clone());
+        let sol = self.enc.solve_cooperative();
+        self.enc.safety_env = env;
+        self.enc.safety_sys = sys;
+        let sol = sol?;
+        Ok(self.enc.check_initial(&sol.winning, Semantics::Standard)?)
+    }
+
+    fn to_cstate(v: Vec<bool>) -> CState {
+        CState(v)
+    }
+
+    /// An existing skill as an explicit graph: where its assumption
+    /// constrains the next state, the outcomes it allows (within the hard
+    /// assumptions, so frame axioms fix what it does not move), and where it
+    /// can be selected while no skill runs.
+    fn extract_shape(&self, skill: VarId) -> Result<Shape, RepairError> {
+        let m = self.m();
+        let ys = self.only(skill, 0)?;
+        let base = m.and(&ys, &self.env_hard)?;
+        let constrained = m.and(&base, &m.not(&self.env_nh0)?)?;
+        let pres = self.minterms(&self.project(&constrained, &self.c[0])?, &self.c[0], usize::MAX)?;
+        let allowed = m.and(&base, &self.env_nh0)?;
+        let sel = m.and(&m.and(&self.none_active(0)?, &self.only(skill, 1)?)?, &self.sys_nh0)?;
+        let selectable = self.project(&sel, &self.c[1])?;
+        let mut shape = Shape::default();
+        for p in pres {
+            let p = Self::to_cstate(p);
+            let from = m.and(&allowed, &self.cstate(&p, 0)?)?;
+            let posts = self.minterms(&self.project(&from, &self.c[1])?, &self.c[1], usize::MAX)?;
+            if posts.is_empty() {
+                continue;
+            }
+            if !m.is_false(&m.and(&selectable, &self.cstate(&p, 1)?)?) {
+                shape.init.insert(p.clone());
+            }
+            shape.trans.insert(p, posts.into_iter().map(Self::to_cstate).collect());
+        }
+        Ok(shape)
+    }
+
+    /// The shape a skill (original or slot) has under `drafts`.
+    pub fn shape_of<'a>(&'a self, skill: VarId, drafts: &'a Drafts) -> Option<&'a Shape> {
+        if let Some(i) = self.originals.iter().position(|o| *o == skill) {
+            return Some(&self.original_shapes[i]);
+        }
+        let i = self.slots.iter().position(|s| s.var == skill)?;
+        drafts[i].as_ref().map(|d| &d.shape)
+    }
+
+    /// Skills that may be edited in a repair of type `t`: originals of the
+    /// type while a slot of the type is free, and the drafts of the type.
+    pub fn modifiable(&self, t: usize, drafts: &Drafts) -> Vec<VarId> {
+        let free = self.slots.iter().zip(drafts).any(|(s, d)| s.type_idx == t && d.is_none());
+        let mut out: Vec<VarId> = if free {
+            self.originals.iter().copied().filter(|o| self.ctx.type_of(*o) == Some(t)).collect()
+        } else {
+            Vec::new()
+        };
+        out.extend(self.slots.iter().zip(drafts).filter(|(s, d)| s.type_idx == t && d.is_some()).map(|(s, _)| s.var));
+        out
+    }
+
+    /// `/\ (v_a <-> v_b)` over controllable inputs outside type `t`'s
+    /// symbols (`None`: all controllable inputs).
+    pub fn stays(&self, t: Option<usize>, a: usize, b: usize) -> Result<M::Bdd, RepairError> {
+        let m = self.m();
+        let mut acc = m.tt();
+        for (i, v) in self.ctx.controllable.iter().enumerate() {
+            if t.is_some_and(|t| self.ctx.types[t].symbols.contains(v)) {
+                continue;
+            }
+            let e = m.iff(&m.var(self.c[a][i])?, &m.var(self.c[b][i])?)?;
+            acc = m.and(&acc, &e)?;
+        }
+        Ok(acc)
+    }
+
+    /// Decodes the active output of a candidate.
+    pub fn active(&self, ys: &[bool]) -> Option<VarId> {
+        let mut on = self.outputs.iter().zip(ys).filter(|(_, b)| **b).map(|(o, _)| *o);
+        let first = on.next()?;
+        on.next().is_none().then_some(first)
+    }
+
+    /// The text of a formula of the original spec.
+    pub fn text(&self, f: &Formula) -> String {
+        mend_logic::print::formula_to_structured(f, &self.spec.vars)
+    }
+
+    /// Satisfying states of `f` over (x, y) as lists of true inputs.
+    pub fn example_states(&self, f: &M::Bdd, cap: usize) -> Result<Vec<Vec<String>>, RepairError> {
+        let inputs = self.spec.vars.of_kind(VarKind::Input);
+        let vars: Vec<u32> = inputs.iter().map(|v| self.var(*v, 0)).collect();
+        let states = self.minterms(&self.project(f, &vars)?, &vars, cap)?;
+        Ok(states
+            .into_iter()
+            .map(|s| {
+                inputs.iter().zip(s).filter(|(_, b)| *b).map(|(v, _)| self.spec.vars.name(*v).to_string()).collect()
+            })
+            .collect())
+    }
+
+    /// Whether some transition of `shape` breaks `[NOT_ALLOWED_REPAIR]`
+    /// for every value of the uncontrollable inputs.
+    pub fn breaks_nar(&self, shape: &Shape) -> Result<bool, RepairError> {
+        let m = self.m();
+        for (p, q) in shape.transitions() {
+            let t = m.and(&self.cstate(p, 0)?, &self.cstate(q, 1)?)?;
+            if m.is_false(&m.and(&t, &self.nar)?) {
+                return Ok(true);
+            }
+        }
+        Ok(false)
+    }
+}

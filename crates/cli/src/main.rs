@@ -1,7 +1,10 @@
 //! The `mend` command line.
 
 mod diag;
+mod recover_cmd;
+mod repair_cmd;
 mod synth_cmd;
+mod world_cmd;
 
 use clap::{Parser, Subcommand, ValueEnum};
 use mend_logic::Format;
@@ -61,8 +64,18 @@ enum Command {
     Synth(synth_cmd::SynthArgs),
     /// Check that a strategy (Slugs' JSON) wins a spec, independently of the solver.
     Verify(synth_cmd::VerifyArgs),
-    /// Solve every spec in folders or files and print a table.
+    /// Solve every spec in folders or files and print a table (`mend bench monitor`: time the monitor).
     Bench(synth_cmd::BenchArgs),
+    /// Check an observed step (X, Y, X') against the environment safety assumptions.
+    Monitor(recover_cmd::MonitorArgs),
+    /// Relax the assumptions an observed step violates (Formulas 2-4) and write the new spec.
+    Relax(recover_cmd::RelaxArgs),
+    /// Find new skills that make an unrealizable spec realizable, and write the spec with them.
+    Repair(repair_cmd::RepairArgs),
+    /// Generate the spec of a scenario (`*.toml`) or an env_repair `files.json`.
+    Compile(world_cmd::CompileArgs),
+    /// Map object poses to the input state (inverse grounding).
+    Ground(world_cmd::GroundArgs),
 }
 
 fn main() -> miette::Result<()> {
@@ -77,7 +90,15 @@ fn main() -> miette::Result<()> {
             Ok(())
         }
         Command::Synth(args) => synth_cmd::run(args),
+        Command::Bench(args) if args.paths.len() == 1 && args.paths[0].as_os_str() == "monitor" => {
+            recover_cmd::bench_monitor(args.spec.as_deref())
+        }
         Command::Bench(args) => synth_cmd::bench(args),
+        Command::Monitor(args) => recover_cmd::monitor(args),
+        Command::Relax(args) => recover_cmd::relax_cmd(args),
+        Command::Repair(args) => repair_cmd::run(args),
+        Command::Compile(args) => world_cmd::compile(args),
+        Command::Ground(args) => world_cmd::ground(args),
         Command::Verify(args) => synth_cmd::verify(args),
         Command::Convert { file, to, format, output } => {
             let spec = diag::load_spec(&file, format.map(Into::into))?;

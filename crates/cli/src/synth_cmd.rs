@@ -154,9 +154,12 @@ pub struct BenchArgs {
     /// Only specs whose path contains this text.
     #[arg(long)]
     pub filter: Option<String>,
-    /// Give up on a spec after this many seconds (checked between fixpoint steps).
+    /// Stop a spec after this many seconds (each spec runs in its own process, killed at the limit).
     #[arg(long, default_value_t = 60.0)]
     pub timeout: f64,
+    /// With `mend bench monitor`: the spec whose monitor is timed.
+    #[arg(long, value_name = "FILE")]
+    pub spec: Option<PathBuf>,
 }
 
 fn collect_specs(p: &Path, out: &mut Vec<PathBuf>) {
@@ -186,10 +189,8 @@ pub fn bench(args: BenchArgs) -> miette::Result<()> {
         specs.retain(|p| p.display().to_string().contains(f.as_str()));
     }
     println!("{:<60} {:>6} {:>13} {:>9} {:>11}", "spec", "vars", "verdict", "seconds", "peak nodes");
-    let options = SynthOptions { cooperative: args.cooperative, ..SynthOptions::default() };
+    let exe = std::env::current_exe().map_err(|e| miette::miette!("cannot find the mend binary: {e}"))?;
     for p in specs {
-        let mut options = options.clone();
-        options.deadline = Some(Instant::now() + std::time::Duration::from_secs_f64(args.timeout));
         let name = p.display().to_string();
         let short = if name.len() > 60 { format!("...{}", &name[name.len() - 57..]) } else { name.clone() };
         let spec = match diag::load_spec(&p, None) {
@@ -199,23 +200,69 @@ pub fn bench(args: BenchArgs) -> miette::Result<()> {
                 continue;
             }
         };
-        let start = Instant::now();
-        let result = solve::<OxiddManager>(&spec, options, &mend_synth::bdd_options_for(&spec));
-        let (verdict, peak) = match result {
-            Ok(mut s) => {
-                if s.realizable && args.explicit_strategy {
-                    let _ = s.strategy();
-                }
-                (if s.realizable { "realizable" } else { "unrealizable" }.to_string(), s.enc.mgr.peak_nodes())
-            }
-            Err(mend_synth::SynthError::Timeout) => ("TIMEOUT".to_string(), 0),
-            Err(e) => (format!("error: {e}"), 0),
-        };
-        let secs = start.elapsed().as_secs_f64();
-        println!("{short:<60} {:>6} {:>13} {:>9.3} {:>11}", spec.vars.len(), verdict, secs, peak);
+        let run = bench_one(&exe, &p, &args)?;
+        println!("{short:<60} {:>6} {:>13} {:>9.3} {:>11}", spec.vars.len(), run.verdict, run.seconds, run.peak);
         let _ = std::io::stdout().flush();
     }
     Ok(())
+}
+
+struct BenchRun {
+    verdict: String,
+    seconds: f64,
+    peak: u64,
+}
+
+/// Solves one spec in a child `mend synth`, killed at the timeout. A
+/// deadline inside the solver is only checked between fixpoint steps, and
+/// one step of a large spec can run for minutes; a child process also gives
+/// every spec a fresh node store, so one spec's memory never slows the next.
+fn bench_one(exe: &Path, spec: &Path, args: &BenchArgs) -> miette::Result<BenchRun> {
+    use std::process::{Command, Stdio};
+    let mut cmd = Command::new(exe);
+    cmd.arg("synth").arg("--timings");
+    if args.cooperative {
+        cmd.arg("--cooperativeGR1Strategy");
+    }
+    if args.explicit_strategy {
+        cmd.arg("--explicitStrategy");
+    }
+    cmd.arg(spec).stdin(Stdio::null()).stdout(Stdio::null()).stderr(Stdio::piped());
+    let start = Instant::now();
+    let mut child = cmd.spawn().map_err(|e| miette::miette!("cannot run {}: {e}", exe.display()))?;
+    let limit = std::time::Duration::from_secs_f64(args.timeout.max(0.0));
+    let status = loop {
+        if let Some(status) = child.try_wait().map_err(|e| miette::miette!("waiting for mend synth: {e}"))? {
+            break Some(status);
+        }
+        if start.elapsed() > limit {
+            let _ = child.kill();
+            let _ = child.wait();
+            break None;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    };
+    let seconds = start.elapsed().as_secs_f64();
+    let mut stderr = String::new();
+    if let Some(mut e) = child.stderr.take() {
+        use std::io::Read;
+        let _ = e.read_to_string(&mut stderr);
+    }
+    let peak = stderr
+        .lines()
+        .find_map(|l| l.trim().strip_prefix("peak BDD nodes"))
+        .and_then(|n| n.trim().parse().ok())
+        .unwrap_or(0);
+    let verdict = match status {
+        None => "TIMEOUT".to_string(),
+        Some(_) if stderr.contains("RESULT: Specification is realizable.") => "realizable".to_string(),
+        Some(_) if stderr.contains("RESULT: Specification is unrealizable.") => "unrealizable".to_string(),
+        Some(_) => {
+            let why = stderr.lines().find(|l| !l.trim().is_empty()).unwrap_or("no output").trim().to_string();
+            format!("error: {why}")
+        }
+    };
+    Ok(BenchRun { verdict, seconds, peak })
 }
 
 #[derive(clap::Args)]

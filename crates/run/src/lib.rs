@@ -1,3 +1,24 @@
 //! mend-run: the execution loop (Algorithm 1) against a `Robot` trait, the
-//! JSON-lines event log and the HTML report. Nothing is implemented yet: see
-//! the execution-loop issue.
+//! JSON-lines event log and the HTML report.
+//!
+//! * [`events`]: the [`Event`]s of a run, plain data so a log does not
+//!   depend on other crates' types;
+//! * [`log`]: writing a log ([`EventLog`], one flushed line per event),
+//!   reading it back ([`read_log`], tolerating a line cut short by a crash),
+//!   [`write_atomically`] for the repaired spec, and what `--resume` needs
+//!   ([`ResumePoint`]);
+//! * [`timeline`]: the text timeline `mend run` and `mend replay` print;
+//! * [`report`]: the self-contained HTML report ([`render_report`]).
+
+pub mod events;
+pub mod log;
+pub mod report;
+pub mod timeline;
+
+pub use events::{Event, EventKind, NewSkillRecord, ViolatedAssumption, LOG_FORMAT};
+pub use log::{
+    parse_log, read_log, write_atomically, EventLog, LastStep, LogContents, LogError, ParseError, ResumeError,
+    ResumePoint,
+};
+pub use report::render_report;
+pub use timeline::{format_timeline, format_timeline_with, TimelineOptions};

@@ -1,0 +1,296 @@
+//! The events of a run, as written to the JSON-lines log.
+//!
+//! Every line is one [`Event`]: the run's clock `t` (seconds of simulated or
+//! robot time since the run started) and an `event` tag naming one of the
+//! [`EventKind`] variants, with that variant's fields beside them:
+//!
+//! ```json
+//! {"t":14.0,"event":"violation","x":["p_base_x4"],"y":["pick3"],"x_next":["p_base_x4"],"violated":[...]}
+//! ```
+//!
+//! Fields are plain strings, numbers and lists, so a log stays readable by
+//! later versions of mend and by other tools whatever the other crates'
+//! types become; the execution loop converts its own types into them.
+//! Recovery stage times (`ms`) are wall-clock milliseconds, unlike `t`.
+
+use serde::{Deserialize, Serialize};
+
+/// The version of the log format written into `run_started`; bump it when
+/// a field changes meaning.
+pub const LOG_FORMAT: u32 = 1;
+
+/// One line of the log.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Event {
+    /// Run time in seconds.
+    pub t: f64,
+    #[serde(flatten)]
+    pub kind: EventKind,
+}
+
+impl Event {
+    pub fn new(t: f64, kind: EventKind) -> Event {
+        Event { t, kind }
+    }
+
+    /// The `event` tag of this event's kind.
+    pub fn name(&self) -> &'static str {
+        self.kind.name()
+    }
+}
+
+/// An environment safety assumption the monitor found violated.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ViolatedAssumption {
+    /// The spec section, as written in the spec file (`ENV_TRANS_HARD`).
+    pub section: String,
+    /// The line in the spec file, when the formula came from one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub line: Option<u32>,
+    /// The formula as written.
+    pub text: String,
+    /// The user's name for it, when the scenario gives one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+}
+
+/// A skill repair added.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct NewSkillRecord {
+    pub name: String,
+    /// `mobile` or `manipulation`.
+    pub skill_type: String,
+    /// `move_base`, `pick`, `place`.
+    pub primitive: String,
+    /// One readable step per transition: `base: x2 -> x4`, `block: ee -> t0`.
+    pub path: Vec<String>,
+    /// The existing skill it was derived from.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub derived_from: Option<String>,
+}
+
+/// What happened. The serialized tag is the variant's name in snake case.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "event", rename_all = "snake_case")]
+pub enum EventKind {
+    RunStarted {
+        /// The scenario's name.
+        scenario: String,
+        /// The scenario file, as given on the command line (replay loads
+        /// it from there when no other is named).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        scenario_file: Option<String>,
+        /// The spec the run starts from.
+        spec: String,
+        seed: u64,
+        /// [`LOG_FORMAT`] of the writer.
+        #[serde(default = "default_format")]
+        format: u32,
+    },
+    /// One observed step of Algorithm 1: the inputs that are true after it,
+    /// the outputs (skills) the strategy chose, and the strategy node.
+    StepObserved {
+        step: u64,
+        inputs: Vec<String>,
+        outputs: Vec<String>,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        node: Option<u64>,
+    },
+    SkillStarted {
+        skill: String,
+        primitive: String,
+        /// For a base move: the regions it goes through, in order.
+        #[serde(default, skip_serializing_if = "Vec::is_empty")]
+        path: Vec<String>,
+        /// For a pick or place: the object and where it goes.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        object: Option<String>,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        target: Option<String>,
+    },
+    SkillFinished {
+        skill: String,
+    },
+    SkillFailed {
+        skill: String,
+        reason: String,
+    },
+    /// Where an object is. The loop writes one for the robot base when it
+    /// enters a region and at least every few steps while it moves (the
+    /// report joins them into the robot's path), and one for any other
+    /// object when it moves; nothing while everything stands still.
+    Pose {
+        object: String,
+        position: Vec<f64>,
+        /// The region the position grounds to, when it grounds to one.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        region: Option<String>,
+    },
+    /// A scripted disturbance fired.
+    Disturbance {
+        name: String,
+        /// Readable effects: `move stone -> t3`, `set empty = true`.
+        effects: Vec<String>,
+    },
+    /// The monitor found the triplet `(x, y, x_next)` violating assumptions.
+    Violation {
+        /// The inputs true before the step.
+        x: Vec<String>,
+        /// The outputs true during it.
+        y: Vec<String>,
+        /// The inputs true after it.
+        x_next: Vec<String>,
+        violated: Vec<ViolatedAssumption>,
+        /// The skill whose execution it interrupted.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        interrupted: Option<String>,
+    },
+    Relaxation {
+        /// The relaxed formulas, as printed back.
+        relaxed: Vec<String>,
+        ms: f64,
+    },
+    /// The realizability check of the relaxed spec.
+    Realizability {
+        realizable: bool,
+        ms: f64,
+    },
+    Repair {
+        new_skills: Vec<NewSkillRecord>,
+        ms: f64,
+    },
+    Resynthesis {
+        ms: f64,
+        /// Nodes of the new explicit strategy.
+        nodes: u64,
+    },
+    /// The wall time of each stage of one recovery; a stage that did not run
+    /// (no repair needed) is absent.
+    RecoveryTimings {
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        relax_ms: Option<f64>,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        realizability_ms: Option<f64>,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        repair_ms: Option<f64>,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        resynthesis_ms: Option<f64>,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        verify_ms: Option<f64>,
+    },
+    Unrecoverable {
+        reason: String,
+    },
+    /// The current spec (with every repair so far) was written atomically;
+    /// `mend run --resume` starts from the last one.
+    SpecWritten {
+        path: String,
+    },
+    RunFinished {
+        /// `ok`, `unrecoverable`, `timeout`, `error`, `interrupted`.
+        status: String,
+        /// Completed cycles of the task (every system goal met once).
+        cycles: u64,
+    },
+}
+
+fn default_format() -> u32 {
+    LOG_FORMAT
+}
+
+impl EventKind {
+    /// The `event` tag.
+    pub fn name(&self) -> &'static str {
+        match self {
+            EventKind::RunStarted { .. } => "run_started",
+            EventKind::StepObserved { .. } => "step_observed",
+            EventKind::SkillStarted { .. } => "skill_started",
+            EventKind::SkillFinished { .. } => "skill_finished",
+            EventKind::SkillFailed { .. } => "skill_failed",
+            EventKind::Pose { .. } => "pose",
+            EventKind::Disturbance { .. } => "disturbance",
+            EventKind::Violation { .. } => "violation",
+            EventKind::Relaxation { .. } => "relaxation",
+            EventKind::Realizability { .. } => "realizability",
+            EventKind::Repair { .. } => "repair",
+            EventKind::Resynthesis { .. } => "resynthesis",
+            EventKind::RecoveryTimings { .. } => "recovery_timings",
+            EventKind::Unrecoverable { .. } => "unrecoverable",
+            EventKind::SpecWritten { .. } => "spec_written",
+            EventKind::RunFinished { .. } => "run_finished",
+        }
+    }
+
+    /// Whether this event is one stage of a recovery (it follows a
+    /// violation and belongs to it).
+    pub fn is_recovery_stage(&self) -> bool {
+        matches!(
+            self,
+            EventKind::Relaxation { .. }
+                | EventKind::Realizability { .. }
+                | EventKind::Repair { .. }
+                | EventKind::Resynthesis { .. }
+                | EventKind::RecoveryTimings { .. }
+                | EventKind::Unrecoverable { .. }
+                | EventKind::SpecWritten { .. }
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_tag_and_time_sit_beside_the_fields() {
+        let e = Event::new(
+            12.5,
+            EventKind::SkillStarted {
+                skill: "move2".into(),
+                primitive: "move_base".into(),
+                path: vec!["x4".into(), "x2".into(), "x0".into()],
+                object: None,
+                target: None,
+            },
+        );
+        let json = serde_json::to_string(&e).unwrap();
+        assert_eq!(
+            json,
+            r#"{"t":12.5,"event":"skill_started","skill":"move2","primitive":"move_base","path":["x4","x2","x0"]}"#
+        );
+        assert_eq!(serde_json::from_str::<Event>(&json).unwrap(), e);
+        assert_eq!(e.name(), "skill_started");
+    }
+
+    #[test]
+    fn optional_fields_may_be_left_out_when_reading() {
+        let e: Event =
+            serde_json::from_str(r#"{"t":0,"event":"run_started","scenario":"f","spec":"f.s","seed":3}"#).unwrap();
+        assert_eq!(
+            e.kind,
+            EventKind::RunStarted {
+                scenario: "f".into(),
+                scenario_file: None,
+                spec: "f.s".into(),
+                seed: 3,
+                format: LOG_FORMAT
+            }
+        );
+        let e: Event = serde_json::from_str(r#"{"t":1,"event":"recovery_timings","relax_ms":0.4}"#).unwrap();
+        assert!(matches!(e.kind, EventKind::RecoveryTimings { relax_ms: Some(_), repair_ms: None, .. }));
+    }
+
+    #[test]
+    fn unknown_tags_and_missing_fields_are_rejected() {
+        assert!(serde_json::from_str::<Event>(r#"{"t":1,"event":"teleport"}"#).is_err());
+        assert!(serde_json::from_str::<Event>(r#"{"t":1,"event":"skill_finished"}"#).is_err());
+        assert!(serde_json::from_str::<Event>(r#"{"event":"skill_finished","skill":"a"}"#).is_err());
+    }
+
+    #[test]
+    fn recovery_stages_are_the_events_after_a_violation() {
+        assert!(EventKind::Relaxation { relaxed: vec![], ms: 0.1 }.is_recovery_stage());
+        assert!(EventKind::SpecWritten { path: "s".into() }.is_recovery_stage());
+        assert!(!EventKind::SkillFinished { skill: "a".into() }.is_recovery_stage());
+    }
+}

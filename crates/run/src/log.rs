@@ -1,0 +1,494 @@
+//! The JSON-lines event log: writing one event per line, reading a log back,
+//! writing the repaired spec atomically, and what a resumed run needs.
+//!
+//! # Resuming
+//!
+//! A run that crashed or was stopped is resumed from its log
+//! ([`ResumePoint::from_events`]). It needs:
+//!
+//! * the spec to start from: the path of the last `spec_written` (it holds
+//!   every relaxation and repair so far), else the `spec` of `run_started`;
+//! * the scenario file and seed of `run_started`;
+//! * the last `step_observed`: the state the robot was last seen in (the
+//!   loop grounds the world again, but compares with it) and the strategy
+//!   node, which is only meaningful for the strategy that was current then,
+//!   so it is dropped when a spec was written after that step;
+//! * the run time `t` of the last event, so the resumed log's clock goes on;
+//! * the number of recoveries so far, so new skill names do not collide.
+//!
+//! [`EventLog::resume`] reopens the log for appending after cutting off a
+//! half-written last line, so the resumed log stays readable.
+
+use crate::events::{Event, EventKind};
+use std::fs::{File, OpenOptions};
+use std::io::{Read, Seek, SeekFrom, Write};
+use std::path::{Path, PathBuf};
+
+#[derive(Debug, thiserror::Error)]
+pub enum LogError {
+    #[error("{}: {source}", path.display())]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("cannot write event: {0}")]
+    Write(#[source] std::io::Error),
+    #[error("cannot encode event: {0}")]
+    Encode(#[source] serde_json::Error),
+    #[error("{}:{line}: {message}", path.display())]
+    Malformed { path: PathBuf, line: usize, message: String },
+}
+
+/// A line of a log that is not an event.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("line {line}: {message}")]
+pub struct ParseError {
+    /// 1-based.
+    pub line: usize,
+    pub message: String,
+}
+
+/// Writes events, one JSON object per line, flushing after each so a crash
+/// loses at most the event being written.
+pub struct EventLog<W: Write = File> {
+    out: W,
+    written: usize,
+}
+
+impl EventLog<File> {
+    /// Creates (or empties) the log file.
+    pub fn create(path: &Path) -> Result<Self, LogError> {
+        let file = File::create(path).map_err(|source| LogError::Io { path: path.into(), source })?;
+        Ok(EventLog::new(file))
+    }
+
+    /// Opens an existing log to append to, first cutting off a last line
+    /// that has no newline (an event cut short by a crash), so that the
+    /// next event starts on a line of its own.
+    pub fn resume(path: &Path) -> Result<Self, LogError> {
+        let io = |source| LogError::Io { path: path.into(), source };
+        let mut file = OpenOptions::new().read(true).write(true).open(path).map_err(io)?;
+        let mut bytes = Vec::new();
+        file.read_to_end(&mut bytes).map_err(io)?;
+        let keep = bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+        file.set_len(keep as u64).map_err(io)?;
+        file.seek(SeekFrom::End(0)).map_err(io)?;
+        Ok(EventLog::new(file))
+    }
+}
+
+impl<W: Write> EventLog<W> {
+    pub fn new(out: W) -> Self {
+        EventLog { out, written: 0 }
+    }
+
+    /// Writes one event as one line and flushes.
+    pub fn write(&mut self, event: &Event) -> Result<(), LogError> {
+        let mut line = serde_json::to_string(event).map_err(LogError::Encode)?;
+        line.push('\n');
+        // One write_all of the whole line: a crash leaves at most this line
+        // incomplete, which the reader tolerates at the end of a log.
+        self.out.write_all(line.as_bytes()).map_err(LogError::Write)?;
+        self.out.flush().map_err(LogError::Write)?;
+        self.written += 1;
+        Ok(())
+    }
+
+    /// Writes `Event { t, kind }`.
+    pub fn emit(&mut self, t: f64, kind: EventKind) -> Result<(), LogError> {
+        self.write(&Event::new(t, kind))
+    }
+
+    /// Events written through this writer.
+    pub fn written(&self) -> usize {
+        self.written
+    }
+
+    pub fn into_inner(self) -> W {
+        self.out
+    }
+}
+
+/// The events of a log, and the incomplete last line if there was one.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct LogContents {
+    pub events: Vec<Event>,
+    /// A last line without a newline that is not an event: the run was cut
+    /// off while writing it. It is left out of `events`.
+    pub truncated: Option<ParseError>,
+}
+
+/// Parses a log's text. Blank lines are skipped. A malformed line is an
+/// error, except for a last line with no newline, which a crash leaves
+/// behind and which is reported in [`LogContents::truncated`].
+pub fn parse_log(text: &str) -> Result<LogContents, ParseError> {
+    let mut out = LogContents::default();
+    let ends_with_newline = text.ends_with('\n');
+    let lines: Vec<&str> = text.split('\n').collect();
+    // `split` yields an empty piece after a final newline; it is not a line.
+    let count = if ends_with_newline { lines.len() - 1 } else { lines.len() };
+    for (i, raw) in lines.iter().take(count).enumerate() {
+        let line = raw.trim_end_matches('\r');
+        if line.trim().is_empty() {
+            continue;
+        }
+        match serde_json::from_str::<Event>(line) {
+            Ok(e) => out.events.push(e),
+            Err(e) => {
+                let err = ParseError { line: i + 1, message: e.to_string() };
+                if i + 1 == count && !ends_with_newline {
+                    out.truncated = Some(err);
+                } else {
+                    return Err(err);
+                }
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// Reads and parses a log file.
+pub fn read_log(path: &Path) -> Result<LogContents, LogError> {
+    let text = std::fs::read_to_string(path).map_err(|source| LogError::Io { path: path.into(), source })?;
+    parse_log(&text).map_err(|e| LogError::Malformed { path: path.into(), line: e.line, message: e.message })
+}
+
+/// Writes `text` to `path` through a temporary file in the same folder and a
+/// rename, so `path` holds either its old content or all of `text`, never
+/// part of it (a rename within one file system is atomic).
+pub fn write_atomically(path: &Path, text: &str) -> Result<(), LogError> {
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "spec".into());
+    let tmp = path.with_file_name(format!(".{name}.{}.tmp", std::process::id()));
+    let result = (|| {
+        let mut f = File::create(&tmp)?;
+        f.write_all(text.as_bytes())?;
+        // Data on disk before the rename, so a power cut cannot leave the
+        // new name pointing at an empty file.
+        f.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    result.map_err(|source| {
+        let _ = std::fs::remove_file(&tmp);
+        LogError::Io { path: path.into(), source }
+    })
+}
+
+/// The last observed step.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LastStep {
+    pub t: f64,
+    pub step: u64,
+    pub inputs: Vec<String>,
+    pub outputs: Vec<String>,
+    /// `None` when the step had none or a spec was written after it.
+    pub node: Option<u64>,
+}
+
+/// Where a logged run stopped (see the module documentation).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ResumePoint {
+    pub scenario: String,
+    pub scenario_file: Option<String>,
+    pub seed: u64,
+    /// The spec to load: the last one written, else the original.
+    pub spec: String,
+    /// Whether `spec` comes from a `spec_written` (a repaired spec).
+    pub repaired: bool,
+    pub last_step: Option<LastStep>,
+    /// Run time of the last event.
+    pub t: f64,
+    pub recoveries: usize,
+    /// Names of every skill added by repair so far.
+    pub new_skills: Vec<String>,
+    /// `Some(status)` when the log ends with `run_finished`.
+    pub finished: Option<String>,
+}
+
+#[derive(Debug, PartialEq, Eq, thiserror::Error)]
+pub enum ResumeError {
+    #[error("the log has no run_started event")]
+    NoRunStarted,
+    #[error("the log holds more than one run (a second run_started at event {0})")]
+    SeveralRuns(usize),
+}
+
+impl ResumePoint {
+    pub fn from_events(events: &[Event]) -> Result<ResumePoint, ResumeError> {
+        let mut point: Option<ResumePoint> = None;
+        for (i, e) in events.iter().enumerate() {
+            if let EventKind::RunStarted { scenario, scenario_file, spec, seed, .. } = &e.kind {
+                if point.is_some() {
+                    return Err(ResumeError::SeveralRuns(i + 1));
+                }
+                point = Some(ResumePoint {
+                    scenario: scenario.clone(),
+                    scenario_file: scenario_file.clone(),
+                    seed: *seed,
+                    spec: spec.clone(),
+                    repaired: false,
+                    last_step: None,
+                    t: e.t,
+                    recoveries: 0,
+                    new_skills: Vec::new(),
+                    finished: None,
+                });
+                continue;
+            }
+            let Some(p) = point.as_mut() else { return Err(ResumeError::NoRunStarted) };
+            p.t = e.t;
+            match &e.kind {
+                EventKind::StepObserved { step, inputs, outputs, node } => {
+                    p.last_step = Some(LastStep {
+                        t: e.t,
+                        step: *step,
+                        inputs: inputs.clone(),
+                        outputs: outputs.clone(),
+                        node: *node,
+                    });
+                }
+                EventKind::SpecWritten { path } => {
+                    p.spec = path.clone();
+                    p.repaired = true;
+                    if let Some(s) = p.last_step.as_mut() {
+                        s.node = None;
+                    }
+                }
+                EventKind::Violation { .. } => p.recoveries += 1,
+                EventKind::Repair { new_skills, .. } => p.new_skills.extend(new_skills.iter().map(|s| s.name.clone())),
+                EventKind::RunFinished { status, .. } => p.finished = Some(status.clone()),
+                _ => {}
+            }
+        }
+        point.ok_or(ResumeError::NoRunStarted)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::events::{NewSkillRecord, ViolatedAssumption};
+
+    fn tmp_dir(name: &str) -> PathBuf {
+        let d = std::env::temp_dir().join(format!("mend-run-log-{}-{name}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        d
+    }
+
+    fn sample() -> Vec<Event> {
+        vec![
+            Event::new(
+                0.0,
+                EventKind::RunStarted {
+                    scenario: "factory".into(),
+                    scenario_file: Some("examples/factory.toml".into()),
+                    spec: "run/factory.structuredslugsplus".into(),
+                    seed: 1,
+                    format: crate::events::LOG_FORMAT,
+                },
+            ),
+            Event::new(
+                0.1,
+                EventKind::StepObserved {
+                    step: 1,
+                    inputs: vec!["p_base_x4".into(), "empty".into()],
+                    outputs: vec![],
+                    node: Some(7),
+                },
+            ),
+            Event::new(0.2, EventKind::Pose { object: "base".into(), position: vec![-0.95, -0.05], region: None }),
+            Event::new(
+                14.0,
+                EventKind::Violation {
+                    x: vec!["p_stone_t0".into()],
+                    y: vec!["pick3".into()],
+                    x_next: vec!["p_stone_t3".into()],
+                    violated: vec![ViolatedAssumption {
+                        section: "ENV_TRANS_HARD".into(),
+                        line: Some(57),
+                        text: "p_stone_t0 -> p_stone_t0'".into(),
+                        name: Some("Assumption 1 \"static\" <stone>".into()),
+                    }],
+                    interrupted: Some("pick3".into()),
+                },
+            ),
+            Event::new(
+                14.0,
+                EventKind::Repair {
+                    new_skills: vec![NewSkillRecord {
+                        name: "place4".into(),
+                        skill_type: "manipulation".into(),
+                        primitive: "place".into(),
+                        path: vec!["block: ee -> t0".into()],
+                        derived_from: Some("place3".into()),
+                    }],
+                    ms: 12.25,
+                },
+            ),
+            Event::new(14.0, EventKind::SpecWritten { path: "run/factory.1.structuredslugsplus".into() }),
+            Event::new(20.0, EventKind::RunFinished { status: "ok".into(), cycles: 2 }),
+        ]
+    }
+
+    #[test]
+    fn events_round_trip_through_a_log_file() {
+        let dir = tmp_dir("roundtrip");
+        let path = dir.join("run.jsonl");
+        let mut log = EventLog::create(&path).unwrap();
+        for e in sample() {
+            log.write(&e).unwrap();
+        }
+        assert_eq!(log.written(), sample().len());
+        let text = std::fs::read_to_string(&path).unwrap();
+        assert_eq!(text.lines().count(), sample().len(), "one event per line");
+        let back = read_log(&path).unwrap();
+        assert_eq!(back.events, sample());
+        assert_eq!(back.truncated, None);
+    }
+
+    #[test]
+    fn each_event_is_flushed_as_it_is_written() {
+        // A writer that records what reached it through flush only.
+        struct Sink {
+            pending: Vec<u8>,
+            flushed: Vec<u8>,
+        }
+        impl Write for Sink {
+            fn write(&mut self, b: &[u8]) -> std::io::Result<usize> {
+                self.pending.extend_from_slice(b);
+                Ok(b.len())
+            }
+            fn flush(&mut self) -> std::io::Result<()> {
+                self.flushed.append(&mut self.pending);
+                Ok(())
+            }
+        }
+        let mut log = EventLog::new(Sink { pending: vec![], flushed: vec![] });
+        log.emit(1.0, EventKind::SkillFinished { skill: "a".into() }).unwrap();
+        let sink = log.into_inner();
+        assert!(sink.pending.is_empty());
+        assert_eq!(
+            String::from_utf8(sink.flushed).unwrap(),
+            "{\"t\":1.0,\"event\":\"skill_finished\",\"skill\":\"a\"}\n"
+        );
+    }
+
+    #[test]
+    fn a_malformed_line_is_an_error_with_its_line_number() {
+        let good = serde_json::to_string(&sample()[1]).unwrap();
+        let text = format!("{good}\n\n{{\"t\":1,\"event\":\"nope\"}}\n{good}\n");
+        let err = parse_log(&text).unwrap_err();
+        assert_eq!(err.line, 3);
+        assert!(err.message.contains("nope"), "{}", err.message);
+        // A bad last line that does end with a newline was written whole: not a crash.
+        let err = parse_log(&format!("{good}\nnot json\n")).unwrap_err();
+        assert_eq!(err.line, 2);
+        let dir = tmp_dir("malformed");
+        let path = dir.join("bad.jsonl");
+        std::fs::write(&path, format!("{good}\n{{\"t\":\n{good}\n")).unwrap();
+        let e = read_log(&path).unwrap_err().to_string();
+        assert!(e.starts_with(&format!("{}:2: ", path.display())), "{e}");
+    }
+
+    #[test]
+    fn a_truncated_last_line_is_tolerated_and_reported() {
+        let lines: Vec<String> = sample().iter().map(|e| serde_json::to_string(e).unwrap()).collect();
+        let cut = &lines[3][..lines[3].len() / 2];
+        let text = format!("{}\n{}\n{cut}", lines[0], lines[1]);
+        let got = parse_log(&text).unwrap();
+        assert_eq!(got.events, sample()[..2].to_vec());
+        assert_eq!(got.truncated.map(|t| t.line), Some(3));
+        // A complete last event without its newline is kept.
+        let got = parse_log(&format!("{}\n{}", lines[0], lines[1])).unwrap();
+        assert_eq!(got.events.len(), 2);
+        assert_eq!(got.truncated, None);
+        assert_eq!(parse_log("").unwrap(), LogContents::default());
+    }
+
+    #[test]
+    fn resuming_a_log_cuts_the_partial_line_and_appends() {
+        let dir = tmp_dir("resume");
+        let path = dir.join("run.jsonl");
+        let first = serde_json::to_string(&sample()[0]).unwrap();
+        std::fs::write(&path, format!("{first}\n{{\"t\":3,\"ev")).unwrap();
+        let mut log = EventLog::resume(&path).unwrap();
+        log.write(&sample()[1]).unwrap();
+        drop(log);
+        let got = read_log(&path).unwrap();
+        assert_eq!(got.events, sample()[..2].to_vec());
+        assert_eq!(got.truncated, None);
+    }
+
+    #[test]
+    fn atomic_write_leaves_the_old_or_the_new_content() {
+        let dir = tmp_dir("atomic");
+        let path = dir.join("spec.structuredslugsplus");
+        write_atomically(&path, "old\n").unwrap();
+        write_atomically(&path, "new\n").unwrap();
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), "new\n");
+        let names: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).collect();
+        assert_eq!(names.len(), 1, "no temporary file left: {names:?}");
+        // A failed write (the target is a folder, so the rename fails) keeps
+        // what was there and removes the temporary file.
+        let folder = dir.join("taken");
+        std::fs::create_dir(&folder).unwrap();
+        std::fs::write(folder.join("inside"), "x").unwrap();
+        assert!(write_atomically(&folder, "new").is_err());
+        assert_eq!(std::fs::read_to_string(folder.join("inside")).unwrap(), "x");
+        let names: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).collect();
+        assert_eq!(names.len(), 2, "{names:?}");
+        // A missing folder is an error naming the path.
+        let e = write_atomically(&dir.join("no/such/spec"), "x").unwrap_err();
+        assert!(e.to_string().contains("no/such/spec"), "{e}");
+    }
+
+    #[test]
+    fn a_concurrent_reader_sees_only_whole_versions() {
+        let dir = tmp_dir("atomic-race");
+        let path = dir.join("spec");
+        let (a, b) = ("a".repeat(1 << 16), "b".repeat(1 << 16));
+        write_atomically(&path, &a).unwrap();
+        let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+        let reader = {
+            let (path, stop, a, b) = (path.clone(), stop.clone(), a.clone(), b.clone());
+            std::thread::spawn(move || {
+                let mut reads = 0;
+                while !stop.load(std::sync::atomic::Ordering::Relaxed) {
+                    let got = std::fs::read_to_string(&path).unwrap();
+                    assert!(got == a || got == b, "a partial spec of {} bytes", got.len());
+                    reads += 1;
+                }
+                reads
+            })
+        };
+        for i in 0..20 {
+            write_atomically(&path, if i % 2 == 0 { &b } else { &a }).unwrap();
+        }
+        stop.store(true, std::sync::atomic::Ordering::Relaxed);
+        assert!(reader.join().unwrap() > 0);
+    }
+
+    #[test]
+    fn the_resume_point_is_the_last_spec_and_step() {
+        let p = ResumePoint::from_events(&sample()).unwrap();
+        assert_eq!(p.spec, "run/factory.1.structuredslugsplus");
+        assert!(p.repaired);
+        assert_eq!(p.scenario_file.as_deref(), Some("examples/factory.toml"));
+        let step = p.last_step.unwrap();
+        assert_eq!(step.step, 1);
+        assert_eq!(step.node, None, "node of the old strategy dropped after spec_written");
+        assert_eq!(p.recoveries, 1);
+        assert_eq!(p.new_skills, ["place4"]);
+        assert_eq!(p.finished.as_deref(), Some("ok"));
+        assert_eq!(p.t, 20.0);
+        // Before any recovery: the original spec and the node are kept.
+        let p = ResumePoint::from_events(&sample()[..3]).unwrap();
+        assert_eq!(p.spec, "run/factory.structuredslugsplus");
+        assert!(!p.repaired);
+        assert_eq!(p.last_step.and_then(|s| s.node), Some(7));
+        assert_eq!(ResumePoint::from_events(&sample()[1..]), Err(ResumeError::NoRunStarted));
+        let twice = [sample(), sample()].concat();
+        assert_eq!(ResumePoint::from_events(&twice), Err(ResumeError::SeveralRuns(8)));
+    }
+}

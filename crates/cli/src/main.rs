@@ -2,7 +2,9 @@
 
 mod diag;
 mod recover_cmd;
+mod recovery_cmd;
 mod repair_cmd;
+mod replay_cmd;
 mod synth_cmd;
 mod world_cmd;
 
@@ -72,10 +74,14 @@ enum Command {
     Relax(recover_cmd::RelaxArgs),
     /// Find new skills that make an unrealizable spec realizable, and write the spec with them.
     Repair(repair_cmd::RepairArgs),
+    /// Recover from an observed violation: relax, repair if needed, resynthesize (`mend bench recovery`: time the paper's cases).
+    Recover(recovery_cmd::RecoverArgs),
     /// Generate the spec of a scenario (`*.toml`) or an env_repair `files.json`.
     Compile(world_cmd::CompileArgs),
     /// Map object poses to the input state (inverse grounding).
     Ground(world_cmd::GroundArgs),
+    /// Print the timeline of a logged run (`--report OUT.html`: rebuild its report).
+    Replay(replay_cmd::ReplayArgs),
 }
 
 fn main() -> miette::Result<()> {
@@ -93,12 +99,17 @@ fn main() -> miette::Result<()> {
         Command::Bench(args) if args.paths.len() == 1 && args.paths[0].as_os_str() == "monitor" => {
             recover_cmd::bench_monitor(args.spec.as_deref())
         }
+        Command::Bench(args) if args.paths.len() == 1 && args.paths[0].as_os_str() == "recovery" => {
+            recovery_cmd::bench_recovery()
+        }
         Command::Bench(args) => synth_cmd::bench(args),
         Command::Monitor(args) => recover_cmd::monitor(args),
         Command::Relax(args) => recover_cmd::relax_cmd(args),
         Command::Repair(args) => repair_cmd::run(args),
+        Command::Recover(args) => recovery_cmd::recover(args),
         Command::Compile(args) => world_cmd::compile(args),
         Command::Ground(args) => world_cmd::ground(args),
+        Command::Replay(args) => replay_cmd::run(args),
         Command::Verify(args) => synth_cmd::verify(args),
         Command::Convert { file, to, format, output } => {
             let spec = diag::load_spec(&file, format.map(Into::into))?;

@@ -37,7 +37,7 @@ pub struct RepairArgs {
 }
 
 /// Accepts a step when each of its moves is listed.
-struct Listed(BTreeSet<String>);
+pub(crate) struct Listed(pub(crate) BTreeSet<String>);
 
 impl Feasibility for Listed {
     fn feasible(&mut self, _: &NewSkill, step: &Step) -> bool {
@@ -45,14 +45,31 @@ impl Feasibility for Listed {
     }
 }
 
-fn normalize(line: &str) -> String {
+/// A feasible-transitions file: one move per line, `#` comments.
+pub(crate) fn parse_moves(text: &str) -> BTreeSet<String> {
+    text.lines().map(str::trim).filter(|l| !l.is_empty() && !l.starts_with('#')).map(normalize).collect()
+}
+
+pub(crate) fn normalize(line: &str) -> String {
     line.split_whitespace().collect::<Vec<_>>().join(" ")
 }
 
 /// A spinner that appears only once a repair has run for a second.
-struct Bar {
+pub(crate) struct Bar {
     start: Instant,
     bar: Option<indicatif::ProgressBar>,
+}
+
+impl Bar {
+    pub(crate) fn new() -> Self {
+        Bar { start: Instant::now(), bar: None }
+    }
+
+    pub(crate) fn finish(&mut self) {
+        if let Some(b) = self.bar.take() {
+            b.finish_and_clear();
+        }
+    }
 }
 
 impl Progress for Bar {
@@ -74,6 +91,7 @@ impl Progress for Bar {
             ProgressEvent::Feasibility { round, rejected } => {
                 format!("round {round}: {rejected} infeasible transition(s)")
             }
+            ProgressEvent::ShortestPaths { max_len } => format!("trying one-skill paths of up to {max_len} steps"),
             ProgressEvent::Verifying => "resynthesizing the repaired spec".to_string(),
         };
         b.set_message(msg);
@@ -93,9 +111,7 @@ pub fn run(args: RepairArgs) -> miette::Result<()> {
         Some(path) => {
             let text =
                 std::fs::read_to_string(path).map_err(|e| miette::miette!("cannot read {}: {e}", path.display()))?;
-            let moves =
-                text.lines().map(str::trim).filter(|l| !l.is_empty() && !l.starts_with('#')).map(normalize).collect();
-            repair(&spec, &opts, &mut Listed(moves), &mut bar)
+            repair(&spec, &opts, &mut Listed(parse_moves(&text)), &mut bar)
         }
         None => repair(&spec, &opts, &mut mend_recover::repair::AcceptAll, &mut bar),
     };

@@ -16,3 +16,5 @@ pub use monitor::{Assumption, AssumptionId, Kind, Monitor, MonitorError, Observa
 pub use relax::{relax, RelaxError, RelaxOptions, Relaxation};
 pub use track::{StrategyTracker, TrackError};
 pub use triplet::{Controllable, ControllableSource, Triplet, TripletError};
+pub mod recovery;
+pub use recovery::{Recovered, Recovery, RecoveryConfig, RecoveryError, RecoveryOutcome, RecoveryTimings};

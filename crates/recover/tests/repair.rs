@@ -132,12 +132,15 @@ impl mend_recover::repair::Feasibility for Avoid {
 #[test]
 fn infeasible_transitions_become_repair_constraints() {
     let spec = load("benchmarks/robot-repair/nine_squares/nine_squares_a.structuredslugs");
-    let plain = repaired(&spec, &RepairOptions::default()).0;
+    // The edit attempts alone: the breadth-first paths ask the hook before
+    // proposing a step, so they never need a second round.
+    let opts = RepairOptions { shortest_path_len: 0, ..Default::default() };
+    let plain = repaired(&spec, &opts).0;
     // Forbid entering the second waypoint of the first answer (its first
     // step is skill0's own, which repair copies and never re-checks).
     let waypoint = plain[0].steps[1].post.clone();
     let mut hook = Avoid(waypoint.clone(), 0);
-    let out = repair(&spec, &RepairOptions::default(), &mut hook, &mut NoProgress).unwrap();
+    let out = repair(&spec, &opts, &mut hook, &mut NoProgress).unwrap();
     let RepairOutcome::Repaired { skills, spec: out, stats } = out else { panic!("unrecoverable") };
     assert!(hook.1 > 0 && stats.rejected_transitions > 0 && stats.feasibility_rounds > 1);
     assert_eq!(skills.len(), 1);

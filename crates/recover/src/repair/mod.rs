@@ -24,6 +24,7 @@
 //!
 //! Library code never prints: progress goes to a [`Progress`].
 
+mod bridge;
 pub mod context;
 mod game;
 mod minimize;
@@ -35,7 +36,7 @@ pub use skills::{CState, Shape};
 
 use game::{Drafts, Game};
 use mend_bdd::{BddManager, BddOptions, OxiddManager};
-use mend_logic::{Formula, Origin, Section, Spec, VarKind};
+use mend_logic::{Formula, Origin, Section, Spec};
 use mend_synth::SynthError;
 use modify::{Kind, Sets};
 use rand::SeedableRng;
@@ -87,6 +88,11 @@ pub struct RepairOptions {
     pub candidate_cap: usize,
     /// BDD settings; `None`: sized for the spec.
     pub bdd: Option<BddOptions>,
+    /// Longest one-skill path tried breadth first before the attempts
+    /// (0: none; see `bridge`).
+    pub shortest_path_len: usize,
+    /// Realizability checks the breadth-first search may spend.
+    pub shortest_path_checks: usize,
     /// Stop starting attempts after this instant (the best found so far is
     /// returned; with none, [`RepairError::Timeout`]).
     pub deadline: Option<Instant>,
@@ -105,6 +111,8 @@ impl Default for RepairOptions {
             switch_types: true,
             max_feasibility_rounds: 10,
             candidate_cap: 4096,
+            shortest_path_len: 3,
+            shortest_path_checks: 600,
             bdd: None,
             deadline: None,
         }
@@ -262,10 +270,26 @@ impl Feasibility for AcceptAll {
 /// What repair is doing, for progress bars.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum ProgressEvent {
-    Attempt { round: usize, attempt: usize, of: usize },
-    Modification { attempt: usize, count: usize },
-    Minimizing { attempt: usize },
-    Feasibility { round: usize, rejected: usize },
+    Attempt {
+        round: usize,
+        attempt: usize,
+        of: usize,
+    },
+    Modification {
+        attempt: usize,
+        count: usize,
+    },
+    Minimizing {
+        attempt: usize,
+    },
+    Feasibility {
+        round: usize,
+        rejected: usize,
+    },
+    /// Trying one-skill paths of up to `max_len` transitions.
+    ShortestPaths {
+        max_len: usize,
+    },
     Verifying,
 }
 
@@ -305,7 +329,7 @@ pub fn repair_with<M: BddManager>(
     let mut work = spec.clone();
     for round in 0..opts.max_feasibility_rounds.max(1) {
         stats.feasibility_rounds = round + 1;
-        let out = search::<M>(&work, &ctx, opts, progress, &mut stats, round)?;
+        let out = search::<M>(&work, &ctx, opts, feasibility, progress, &mut stats, round)?;
         let (skills, repaired) = match out {
             Search::Done(skills, spec) => (skills, spec),
             Search::Unrecoverable(reason) => {
@@ -407,6 +431,7 @@ fn search<M: BddManager>(
     spec: &Spec,
     ctx: &SkillContext,
     opts: &RepairOptions,
+    feasibility: &mut dyn Feasibility,
     progress: &mut dyn Progress,
     stats: &mut RepairStats,
     round: usize,
@@ -437,7 +462,39 @@ fn search<M: BddManager>(
         return Err(RepairError::Context("no skill type has a skill to derive new skills from".into()));
     }
     let mut best: Option<Solution> = None;
-    let attempts = opts.attempts.max(1);
+    if opts.shortest_path_len > 0 {
+        progress.event(&ProgressEvent::ShortestPaths { max_len: opts.shortest_path_len });
+        let limits = bridge::Limits {
+            max_len: opts.shortest_path_len,
+            max_checks: opts.shortest_path_checks,
+            max_starts: opts.candidate_cap,
+        };
+        let mut check = bridge::hook_check(feasibility, |template, shape| {
+            let d = game::Draft { template, shape: shape.clone() };
+            describe_skill(spec, ctx, "candidate", &d)
+        });
+        let found = bridge::shortest_paths(
+            &mut game,
+            &types,
+            &limits,
+            opts.max_new_skills,
+            &mut check,
+            &mut stats.realizability_checks,
+        )?;
+        if let Some(found) = found {
+            let drafts = minimize::minimize(&mut game, found, &mut stats.realizability_checks)?;
+            let skills = drafts.iter().flatten().count();
+            let transitions = drafts.iter().flatten().map(|d| d.shape.num_transitions()).sum();
+            stats.successful_attempts += 1;
+            best = Some(Solution { drafts, skills, transitions, attempt: 0 });
+        }
+    }
+    // A one-skill path is as small as the edit search gets (it only finds
+    // one-skill answers with at least as many transitions). Several paths
+    // are chosen greedily, one goal at a time, and in practice the edit
+    // attempts did not beat them (Violation 3 of the paper), so the
+    // attempts run only when the paths found nothing.
+    let attempts = if best.is_some() { 0 } else { opts.attempts.max(1) };
     for attempt in 0..attempts {
         if opts.deadline.is_some_and(|d| Instant::now() > d) {
             break;
@@ -556,52 +613,73 @@ fn run_attempt<M: BddManager>(
     Ok(None)
 }
 
-/// The repaired spec and the skills in words. New skills are named
-/// `skill{k}`, k counting up from the number of existing outputs.
+/// The repaired spec and the skills in words. A new skill is named after
+/// the skill it derives from with the next free number (`place3` gives
+/// `place4`, as in the paper), so names never collide with existing
+/// outputs, including the new skills of earlier recoveries.
 fn finish<M: BddManager>(
     spec: &Spec,
     ctx: &SkillContext,
     game: &Game<M>,
     drafts: &Drafts,
 ) -> Result<(Vec<NewSkill>, Spec), RepairError> {
-    let mut names = Vec::new();
-    let mut k = spec.vars.of_kind(VarKind::Output).len();
-    for _ in drafts.iter().flatten() {
-        while spec.vars.lookup(&format!("skill{k}")).is_some() || names.contains(&format!("skill{k}")) {
-            k += 1;
-        }
-        names.push(format!("skill{k}"));
-        k += 1;
-    }
+    let mut names: Vec<String> = Vec::new();
     let ds: Vec<&game::Draft> = drafts.iter().flatten().collect();
+    for d in &ds {
+        names.push(fresh_name(spec, spec.vars.name(d.template), &names));
+    }
     let adds: Vec<skills::Addition> = ds
         .iter()
         .zip(&names)
         .map(|(d, n)| skills::Addition { name: n, template: d.template, shape: &d.shape })
         .collect();
     let (out, _) = skills::add_skills(spec, ctx, &adds)?;
-    let mut result = Vec::new();
-    for (d, name) in ds.iter().zip(&names) {
-        let type_name = ctx.type_of(d.template).map_or("any", |t| ctx.types[t].name.as_str()).to_string();
-        let st = |s: &CState| State(skills::state_literals(spec, ctx, s));
-        let steps = path_order(&d.shape)
-            .into_iter()
-            .map(|(p, q)| Step { pre: st(p), post: st(q), description: skills::describe_step(spec, ctx, p, q) })
-            .collect();
-        result.push(NewSkill {
-            name: name.clone(),
-            primitive: skills::primitive(spec, ctx, &d.shape, &type_name),
-            skill_type: type_name,
-            derived_from: spec.vars.name(d.template).to_string(),
-            initial_preconditions: d.shape.init.iter().map(st).collect(),
-            intermediate_states: d.shape.trans.iter().map(|(p, qs)| (st(p), qs.iter().map(st).collect())).collect(),
-            final_postconditions: d.shape.finals().iter().map(st).collect(),
-            steps,
-            shape: d.shape.clone(),
-        });
-    }
+    let result = ds.iter().zip(&names).map(|(d, name)| describe_skill(spec, ctx, name, d)).collect();
     let _ = game;
     Ok((result, out))
+}
+
+/// `stem{k}` for the template's stem (its name without trailing digits,
+/// `skill` if nothing is left), k the smallest number above every used one
+/// of that stem.
+fn fresh_name(spec: &Spec, template: &str, taken: &[String]) -> String {
+    let stem = template.trim_end_matches(|c: char| c.is_ascii_digit());
+    let stem =
+        if stem.is_empty() || !stem.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') { "skill" } else { stem };
+    let number = |n: &str| n.strip_prefix(stem).and_then(|k| k.parse::<u64>().ok());
+    let used = spec
+        .vars
+        .bools()
+        .map(|(id, _)| spec.vars.name(id).to_string())
+        .chain(taken.iter().cloned())
+        .filter_map(|n| number(&n))
+        .max();
+    let mut k = used.map_or(1, |k| k + 1);
+    while spec.vars.lookup(&format!("{stem}{k}")).is_some() || taken.contains(&format!("{stem}{k}")) {
+        k += 1;
+    }
+    format!("{stem}{k}")
+}
+
+/// A draft in words.
+fn describe_skill(spec: &Spec, ctx: &SkillContext, name: &str, d: &game::Draft) -> NewSkill {
+    let type_name = ctx.type_of(d.template).map_or("any", |t| ctx.types[t].name.as_str()).to_string();
+    let st = |s: &CState| State(skills::state_literals(spec, ctx, s));
+    let steps = path_order(&d.shape)
+        .into_iter()
+        .map(|(p, q)| Step { pre: st(p), post: st(q), description: skills::describe_step(spec, ctx, p, q) })
+        .collect();
+    NewSkill {
+        name: name.to_string(),
+        primitive: skills::primitive(spec, ctx, &d.shape, &type_name),
+        skill_type: type_name,
+        derived_from: spec.vars.name(d.template).to_string(),
+        initial_preconditions: d.shape.init.iter().map(st).collect(),
+        intermediate_states: d.shape.trans.iter().map(|(p, qs)| (st(p), qs.iter().map(st).collect())).collect(),
+        final_postconditions: d.shape.finals().iter().map(st).collect(),
+        steps,
+        shape: d.shape.clone(),
+    }
 }
 
 /// The transitions from the initial preconditions on, breadth first, so a

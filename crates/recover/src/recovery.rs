@@ -1,0 +1,284 @@
+//! One recovery from an assumption violation (lines 11-18 of the paper's
+//! Algorithm 1): monitor (unless the violated set is given), relax,
+//! check realizability, repair if needed, add the new skills, resynthesize
+//! and check the strategy. This is what the run loop calls on every
+//! violation, so it takes the current spec and the observed step and hands
+//! back the next spec and strategy, with each stage's wall time.
+
+use crate::monitor::{AssumptionId, Monitor, MonitorError};
+use crate::relax::{relax, RelaxError, RelaxOptions, Relaxation};
+use crate::repair::{
+    repair, Feasibility, NewSkill, Progress, RepairError, RepairOptions, RepairOutcome, RepairStats, SkillContext,
+    Unrecoverable,
+};
+use crate::triplet::{Controllable, Triplet};
+use mend_logic::{Spec, VarKind};
+use mend_synth::{Strategy, SynthError, SynthOptions};
+use std::time::{Duration, Instant};
+
+#[derive(Debug, thiserror::Error)]
+pub enum RecoveryError {
+    #[error(transparent)]
+    Monitor(#[from] MonitorError),
+    #[error(transparent)]
+    Relax(#[from] RelaxError),
+    #[error(transparent)]
+    Repair(#[from] RepairError),
+    #[error(transparent)]
+    Synth(#[from] SynthError),
+    #[error("the strategy of the recovered spec fails the independent check: {0}")]
+    Verify(String),
+    #[error("the observed step violates no environment safety assumption: nothing to recover from")]
+    NoViolation,
+    #[error("the recovered spec is unrealizable although {0} said it is realizable")]
+    Inconsistent(&'static str),
+}
+
+/// Everything a recovery is configured with; one per run.
+#[derive(Clone, Debug)]
+pub struct RecoveryConfig {
+    /// Synthesis settings for the realizability check and the
+    /// resynthesis (cooperative, as env_repair runs Slugs, by default).
+    pub synth: SynthOptions,
+    /// The controllable inputs (Formula 3 and the monitor's scope);
+    /// `None`: inferred from the skill assumptions.
+    pub controllable: Option<Controllable>,
+    pub repair: RepairOptions,
+    /// Run `mend_synth::verify` on the new strategy (cooperative checks
+    /// when the semantics is cooperative).
+    pub verify: bool,
+    /// Repair first with the skill type whose symbols share a location
+    /// with an uncontrollable input the step changed (env_repair repairs
+    /// with manipulation skills when an uncontrollable manipulation object
+    /// moved), unless `repair.prefer_type` is set.
+    pub prefer_type_from_step: bool,
+}
+
+impl Default for RecoveryConfig {
+    fn default() -> Self {
+        RecoveryConfig {
+            synth: SynthOptions { cooperative: true, ..Default::default() },
+            controllable: None,
+            repair: RepairOptions::default(),
+            verify: true,
+            prefer_type_from_step: true,
+        }
+    }
+}
+
+/// Wall time of each stage (zero for stages that did not run).
+#[derive(Clone, Debug, Default, PartialEq, Eq, serde::Serialize)]
+pub struct RecoveryTimings {
+    pub monitor: Duration,
+    pub relax: Duration,
+    pub realizability: Duration,
+    pub repair: Duration,
+    pub resynthesis: Duration,
+    pub verify: Duration,
+}
+
+impl RecoveryTimings {
+    pub fn total(&self) -> Duration {
+        self.monitor + self.relax + self.realizability + self.repair + self.resynthesis + self.verify
+    }
+}
+
+#[derive(Clone, Debug)]
+pub enum RecoveryOutcome {
+    /// Relaxation alone kept the spec realizable.
+    Relaxed,
+    /// New skills were added.
+    Repaired { skills: Vec<NewSkill>, stats: RepairStats },
+    /// No skill can help; the run must stop and tell the user why.
+    Unrecoverable { reason: Unrecoverable, stats: RepairStats },
+}
+
+/// The result of one recovery.
+#[derive(Debug)]
+pub struct Recovered {
+    pub outcome: RecoveryOutcome,
+    /// The violated set I, and each assumption's text.
+    pub violated: Vec<AssumptionId>,
+    pub violated_text: Vec<String>,
+    pub relaxation: Relaxation,
+    /// The spec to run next and its strategy (`None` when unrecoverable).
+    pub spec: Option<Spec>,
+    pub strategy: Option<Strategy>,
+    pub timings: RecoveryTimings,
+}
+
+impl Recovered {
+    pub fn is_recovered(&self) -> bool {
+        !matches!(self.outcome, RecoveryOutcome::Unrecoverable { .. })
+    }
+}
+
+/// The recovery pipeline with one configuration.
+#[derive(Clone, Debug, Default)]
+pub struct Recovery {
+    pub config: RecoveryConfig,
+}
+
+impl Recovery {
+    pub fn new(config: RecoveryConfig) -> Self {
+        Recovery { config }
+    }
+
+    /// Recovers from the step `triplet` observed while running `spec`'s
+    /// strategy at a node of rank `rank` (the goal pursued; `None` keeps
+    /// the goal order). `violated: None` runs the monitor.
+    pub fn recover(
+        &self,
+        spec: &Spec,
+        triplet: &Triplet,
+        rank: Option<usize>,
+        violated: Option<&[AssumptionId]>,
+        feasibility: &mut dyn Feasibility,
+        progress: &mut dyn Progress,
+    ) -> Result<Recovered, RecoveryError> {
+        let mut timings = RecoveryTimings::default();
+        let ctrl = self.config.controllable.clone().unwrap_or_else(|| Controllable::infer(spec));
+        let t = Instant::now();
+        let monitor = Monitor::with_controllable(spec, ctrl.clone());
+        let violated = match violated {
+            Some(v) => v.to_vec(),
+            None => monitor.check(triplet)?,
+        };
+        timings.monitor = t.elapsed();
+        if violated.is_empty() {
+            return Err(RecoveryError::NoViolation);
+        }
+        let violated_text =
+            violated.iter().map(|id| monitor.assumption(*id).map_or_else(String::new, |a| a.text.clone())).collect();
+
+        let t = Instant::now();
+        let relaxation = relax(spec, &violated, triplet, &ctrl, &RelaxOptions { rank })?;
+        timings.relax = t.elapsed();
+
+        let t = Instant::now();
+        let realizable = self.solve(&relaxation.spec)?.realizable;
+        timings.realizability = t.elapsed();
+        let (outcome, next) = if realizable {
+            (RecoveryOutcome::Relaxed, relaxation.spec.clone())
+        } else {
+            let mut opts = self.config.repair.clone();
+            if opts.prefer_type.is_none() && self.config.prefer_type_from_step {
+                opts.prefer_type = preferred_type(&relaxation.spec, &opts, triplet, &ctrl)?;
+            }
+            let t = Instant::now();
+            let out = repair(&relaxation.spec, &opts, feasibility, progress)?;
+            timings.repair = t.elapsed();
+            match out {
+                RepairOutcome::Repaired { skills, spec, stats } => (RecoveryOutcome::Repaired { skills, stats }, *spec),
+                RepairOutcome::Unrecoverable { reason, stats } => {
+                    return Ok(Recovered {
+                        outcome: RecoveryOutcome::Unrecoverable { reason, stats },
+                        violated,
+                        violated_text,
+                        relaxation,
+                        spec: None,
+                        strategy: None,
+                        timings,
+                    });
+                }
+            }
+        };
+
+        let t = Instant::now();
+        let mut solved = self.solve(&next)?;
+        if !solved.realizable {
+            return Err(RecoveryError::Inconsistent(match outcome {
+                RecoveryOutcome::Relaxed => "the realizability check",
+                _ => "repair",
+            }));
+        }
+        let strategy = solved.strategy()?;
+        timings.resynthesis = t.elapsed();
+        if self.config.verify {
+            let t = Instant::now();
+            let vopts = mend_synth::verify::VerifyOptions {
+                semantics: self.config.synth.semantics,
+                cooperative: self.config.synth.cooperative,
+                ..Default::default()
+            };
+            mend_synth::verify::verify(&next, &strategy, &vopts).map_err(|e| RecoveryError::Verify(e.to_string()))?;
+            timings.verify = t.elapsed();
+        }
+        Ok(Recovered {
+            outcome,
+            violated,
+            violated_text,
+            relaxation,
+            spec: Some(next),
+            strategy: Some(strategy),
+            timings,
+        })
+    }
+
+    fn solve(&self, spec: &Spec) -> Result<mend_synth::Solved<mend_bdd::OxiddManager>, SynthError> {
+        mend_synth::solve::<mend_bdd::OxiddManager>(spec, self.config.synth.clone(), &mend_synth::bdd_options_for(spec))
+    }
+}
+
+/// The skill type whose symbols name a location (`p_<object>_<location>`)
+/// where an uncontrollable input changed in the step.
+fn preferred_type(
+    spec: &Spec,
+    opts: &RepairOptions,
+    t: &Triplet,
+    ctrl: &Controllable,
+) -> Result<Option<String>, RepairError> {
+    let ctx = match &opts.context {
+        Some(c) => c.clone(),
+        None => SkillContext::derive(spec)?,
+    };
+    let location = |n: &str| n.rsplit_once('_').map(|(_, l)| l.to_string());
+    let inputs = spec.vars.of_kind(VarKind::Input);
+    let changed: Vec<String> = inputs
+        .iter()
+        .zip(t.x.iter().zip(&t.x_next))
+        .filter(|(v, (a, b))| a != b && !ctrl.contains(**v))
+        .filter_map(|(v, _)| location(spec.vars.name(*v)))
+        .collect();
+    Ok(ctx
+        .types
+        .iter()
+        .find(|ty| ty.symbols.iter().any(|s| location(spec.vars.name(*s)).is_some_and(|l| changed.contains(&l))))
+        .map(|ty| ty.name.clone()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn timings_add_up() {
+        let t = RecoveryTimings {
+            relax: Duration::from_millis(2),
+            repair: Duration::from_millis(5),
+            resynthesis: Duration::from_millis(3),
+            ..Default::default()
+        };
+        assert_eq!(t.total(), Duration::from_millis(10));
+    }
+
+    #[test]
+    fn the_stone_leaving_a_table_prefers_manipulation_repair() {
+        let text = include_str!("../../../tests/data/fixtures/env_repair/three_violations/spec.structuredslugsplus");
+        let spec = mend_logic::parse_str("f", text, mend_logic::Format::StructuredSlugsPlus).unwrap();
+        let ctrl = Controllable::infer(&spec);
+        let names: Vec<&str> = spec.vars.of_kind(VarKind::Input).iter().map(|v| spec.vars.name(*v)).collect();
+        let stone: Vec<&str> = names.iter().copied().filter(|n| n.starts_with("p_plate_")).collect();
+        assert!(stone.len() >= 2, "{names:?}");
+        let mut t = Triplet::empty(&spec.vars);
+        let idx = |n: &str| names.iter().position(|x| *x == n).unwrap();
+        t.x[idx(stone[0])] = true;
+        t.x_next[idx(stone[1])] = true;
+        let got = preferred_type(&spec, &RepairOptions::default(), &t, &ctrl).unwrap();
+        assert_eq!(got.as_deref(), Some("manipulation"));
+        // A user input has no location: no preference.
+        let mut u = Triplet::empty(&spec.vars);
+        u.x_next[idx("empty")] = true;
+        assert_eq!(preferred_type(&spec, &RepairOptions::default(), &u, &ctrl).unwrap(), None);
+    }
+}

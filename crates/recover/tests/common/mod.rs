@@ -1,0 +1,86 @@
+//! Shared by the paper-case tests: the scenarios, their controllable
+//! inputs, and a feasibility hook that stands in for the motion planner.
+
+#![allow(dead_code)]
+
+use mend_logic::Spec;
+use mend_recover::repair::{Feasibility, NewSkill, Step};
+use mend_recover::{Controllable, Triplet};
+use mend_world::{RegionType, Scenario};
+use std::path::PathBuf;
+
+pub fn root(rel: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..").join(rel)
+}
+
+pub struct World {
+    pub scenario: Scenario,
+    pub spec: Spec,
+}
+
+pub fn world(name: &str) -> World {
+    let scenario = mend_world::load_scenario(&root(&format!("examples/{name}.toml"))).expect("scenario loads");
+    let spec = mend_world::compile(&scenario).expect("scenario compiles").spec;
+    World { scenario, spec }
+}
+
+pub fn controllable(w: &World, spec: &Spec) -> Controllable {
+    let names: Vec<String> = w.scenario.propositions().into_iter().filter(|p| p.controllable).map(|p| p.name).collect();
+    Controllable::from_names(&spec.vars, &names).expect("scenario names are spec inputs")
+}
+
+pub fn triplet(spec: &Spec, file: &str) -> Triplet {
+    let text = std::fs::read_to_string(root(&format!("tests/data/recover/{file}"))).expect("test data");
+    Triplet::from_json(&spec.vars, &text).expect("triplet")
+}
+
+/// What a motion planner would answer, from the scenario's geometry: the
+/// base moves between touching floor regions; the arm moves an object
+/// between the end effector and a table reachable from where the base
+/// stands (never table to table, never through the base moving).
+pub struct Reach<'a>(pub &'a Scenario);
+
+impl Reach<'_> {
+    fn location<'s>(&self, s: &'s mend_recover::repair::State, object: &str) -> Option<&'s str> {
+        s.true_inputs().into_iter().find_map(|n| match self.0.locate(n) {
+            Some((o, l)) if o.name == object => Some(&n[n.len() - l.len()..]),
+            _ => None,
+        })
+    }
+}
+
+impl Feasibility for Reach<'_> {
+    fn feasible(&mut self, _: &NewSkill, step: &Step) -> bool {
+        let sc = self.0;
+        let Some(base) = sc.robot().map(|o| o.name.clone()) else { return true };
+        let Some(base_at) = self.location(&step.pre, &base) else { return false };
+        let mut moved = 0;
+        for o in sc.objects.iter().filter(|o| o.controllable()) {
+            let (Some(a), Some(b)) = (self.location(&step.pre, &o.name), self.location(&step.post, &o.name)) else {
+                return false;
+            };
+            if a == b {
+                continue;
+            }
+            moved += 1;
+            let region = |n: &str| sc.region(n);
+            let ok = if o.kind == RegionType::Mobile {
+                match (region(a).and_then(|r| r.aabb()), region(b).and_then(|r| r.aabb())) {
+                    (Some(p), Some(q)) => p.adjacent(q),
+                    _ => false,
+                }
+            } else {
+                let table = match (region(a), region(b)) {
+                    (Some(p), Some(q)) if p.is_end_effector() && !q.is_end_effector() => q,
+                    (Some(p), Some(q)) if q.is_end_effector() && !p.is_end_effector() => p,
+                    _ => return false,
+                };
+                table.reach.iter().any(|r| r == base_at)
+            };
+            if !ok {
+                return false;
+            }
+        }
+        moved == 1
+    }
+}

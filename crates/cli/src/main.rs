@@ -5,6 +5,7 @@ mod recover_cmd;
 mod recovery_cmd;
 mod repair_cmd;
 mod replay_cmd;
+mod run_cmd;
 mod synth_cmd;
 mod world_cmd;
 
@@ -82,6 +83,8 @@ enum Command {
     Ground(world_cmd::GroundArgs),
     /// Print the timeline of a logged run (`--report OUT.html`: rebuild its report).
     Replay(replay_cmd::ReplayArgs),
+    /// Run a scenario on the simulator: execute, monitor, recover, resume (exit 2: unrecoverable).
+    Run(run_cmd::RunArgs),
 }
 
 fn main() -> miette::Result<()> {
@@ -110,6 +113,13 @@ fn main() -> miette::Result<()> {
         Command::Compile(args) => world_cmd::compile(args),
         Command::Ground(args) => world_cmd::ground(args),
         Command::Replay(args) => replay_cmd::run(args),
+        Command::Run(args) => {
+            let code = run_cmd::run(args)?;
+            if code != 0 {
+                std::process::exit(code);
+            }
+            Ok(())
+        }
         Command::Verify(args) => synth_cmd::verify(args),
         Command::Convert { file, to, format, output } => {
             let spec = diag::load_spec(&file, format.map(Into::into))?;

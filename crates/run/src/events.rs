@@ -181,6 +181,12 @@ pub enum EventKind {
     Unrecoverable {
         reason: String,
     },
+    /// A reading the loop did not act on (a sensor dropout, a one-step
+    /// flicker, a failed skill being retried): logged so a run can be
+    /// understood, not acted on.
+    ReadingSkipped {
+        reason: String,
+    },
     /// The current spec (with every repair so far) was written atomically;
     /// `mend run --resume` starts from the last one.
     SpecWritten {
@@ -216,6 +222,7 @@ impl EventKind {
             EventKind::Resynthesis { .. } => "resynthesis",
             EventKind::RecoveryTimings { .. } => "recovery_timings",
             EventKind::Unrecoverable { .. } => "unrecoverable",
+            EventKind::ReadingSkipped { .. } => "reading_skipped",
             EventKind::SpecWritten { .. } => "spec_written",
             EventKind::RunFinished { .. } => "run_finished",
         }

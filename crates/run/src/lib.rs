@@ -8,11 +8,18 @@
 //!   [`write_atomically`] for the repaired spec, and what `--resume` needs
 //!   ([`ResumePoint`]);
 //! * [`timeline`]: the text timeline `mend run` and `mend replay` print;
-//! * [`report`]: the self-contained HTML report ([`render_report`]).
+//! * [`report`]: the self-contained HTML report ([`render_report`]);
+//! * [`runner`]: the loop itself ([`run`]) against a [`Robot`], with
+//!   [`SimRobot`] over the simulator and [`feasible`] for repair's
+//!   physical-feasibility hook.
 
 pub mod events;
+pub mod feasible;
 pub mod log;
 pub mod report;
+pub mod robot;
+pub mod runner;
+pub mod sim_robot;
 pub mod timeline;
 
 pub use events::{Event, EventKind, NewSkillRecord, ViolatedAssumption, LOG_FORMAT};
@@ -21,4 +28,7 @@ pub use log::{
     ResumePoint,
 };
 pub use report::render_report;
+pub use robot::{ReadingError, Robot, RobotError, SkillStatus};
+pub use runner::{run, RunError, RunOptions, RunStatus, RunSummary};
+pub use sim_robot::SimRobot;
 pub use timeline::{format_timeline, format_timeline_with, TimelineOptions};

@@ -180,6 +180,7 @@ pub fn describe(e: &Event) -> Vec<String> {
             vec![format!("recovery took {} ({})", format_ms(total), parts.join(", "))]
         }
         EventKind::Unrecoverable { reason } => vec![format!("UNRECOVERABLE: {reason}")],
+        EventKind::ReadingSkipped { reason } => vec![format!("reading skipped: {reason}")],
         EventKind::SpecWritten { path } => vec![format!("spec written to {path}")],
         EventKind::RunFinished { status, cycles } => {
             vec![format!("run finished: {status}, {cycles} cycle{} completed", if *cycles == 1 { "" } else { "s" })]

@@ -1,0 +1,77 @@
+//! `mend run` end to end: the timeline, the log, the report, exit codes.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn mend(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_mend"))
+        .args(args)
+        .current_dir(repo())
+        .env("NO_COLOR", "1")
+        .output()
+        .expect("mend runs")
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("mend-run-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+#[test]
+fn example1_runs_recovers_and_writes_log_report_and_spec() {
+    let log = tmp("e1.jsonl");
+    let report = tmp("e1.html");
+    let o = mend(&[
+        "run",
+        "examples/example1.toml",
+        "--cycles",
+        "1",
+        "--log",
+        log.to_str().unwrap(),
+        "--report",
+        report.to_str().unwrap(),
+    ]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{out}\n{}", String::from_utf8_lossy(&o.stderr));
+    assert!(out.contains("VIOLATION: p_obs_wlkwy -> p_obs_wlkwy'"), "{out}");
+    assert!(out.contains("new skill move2: robot: assm -> wlkwy, robot: wlkwy -> load"), "{out}");
+    assert!(out.contains("run finished: ok, 1 cycle completed"), "{out}");
+    let contents = mend_run::read_log(&log).unwrap();
+    assert!(contents.truncated.is_none());
+    let spec = contents
+        .events
+        .iter()
+        .find_map(|e| match &e.kind {
+            mend_run::EventKind::SpecWritten { path } => Some(PathBuf::from(path)),
+            _ => None,
+        })
+        .expect("the repaired spec is written");
+    let text = std::fs::read_to_string(spec).unwrap();
+    assert!(text.contains("move2"), "the written spec holds the new skill");
+    let html = std::fs::read_to_string(&report).unwrap();
+    assert!(html.contains("<svg") && html.contains("move2"));
+    // The log replays to the same story.
+    let o = mend(&["replay", log.to_str().unwrap()]);
+    assert!(o.status.success());
+    assert!(String::from_utf8_lossy(&o.stdout).contains("VIOLATION: p_obs_wlkwy -> p_obs_wlkwy'"));
+}
+
+#[test]
+fn an_unrecoverable_run_exits_with_2_and_says_why() {
+    let o = mend(&["run", "tests/data/run/example1_unrecoverable.toml"]);
+    assert_eq!(o.status.code(), Some(2));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(out.contains("UNRECOVERABLE: the current state {p_robot_assm, p_obs_assm} already violates"), "{out}");
+}
+
+#[test]
+fn a_missing_scenario_is_an_error() {
+    let o = mend(&["run", "examples/no_such.toml"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("no_such.toml"));
+}

@@ -1,0 +1,159 @@
+//! [`Robot`] over mend-sim's kinematic simulator: what `mend run` drives by
+//! default, and the model of what a real robot adapter must do.
+
+use crate::events::EventKind;
+use crate::robot::{ReadingError, Robot, RobotError, SkillStatus};
+use mend_sim::{Action, Applied, SimEvent, SimOptions, Simulator, SkillState, TransitionChecker};
+use mend_world::{inverse_ground, InputState, Scenario, Skill, State};
+
+pub struct SimRobot {
+    sim: Simulator,
+    checker: Option<TransitionChecker>,
+    /// The base's pose is logged on every region change and at least this
+    /// often while it moves, so the report can draw the path.
+    pose_every: u64,
+    since_pose: u64,
+    /// Simulator events of `execute`/`stop`, reported with the next advance.
+    pending: Vec<SimEvent>,
+}
+
+impl SimRobot {
+    pub fn new(scenario: &Scenario, options: SimOptions) -> Result<SimRobot, mend_sim::SimError> {
+        let sim = Simulator::new(scenario, options)?;
+        // Without floor regions there is nothing to plan; the loop then
+        // judges transitions from the scenario's geometry alone.
+        let checker = sim.transition_checker().ok();
+        Ok(SimRobot { sim, checker, pose_every: 5, since_pose: 0, pending: Vec::new() })
+    }
+
+    pub fn simulator(&self) -> &Simulator {
+        &self.sim
+    }
+
+    pub fn simulator_mut(&mut self) -> &mut Simulator {
+        &mut self.sim
+    }
+
+    /// The base's current pose as a log event.
+    pub fn base_pose(&self) -> Option<EventKind> {
+        let robot = self.sim.scenario().robot()?;
+        let p = self.sim.base_point()?;
+        Some(EventKind::Pose {
+            object: robot.name.clone(),
+            position: vec![p[0], p[1]],
+            region: self.sim.base_region().map(str::to_string),
+        })
+    }
+
+    fn convert(&mut self, events: Vec<SimEvent>) -> Vec<EventKind> {
+        let mut out = Vec::new();
+        for e in events {
+            match e.kind {
+                mend_sim::EventKind::SkillStarted { skill, action } => {
+                    let (primitive, path, object, target) = match action {
+                        Action::Drive { regions } => ("move_base", regions, None, None),
+                        Action::Pick { object, from } => ("pick", Vec::new(), Some(object), Some(from)),
+                        Action::Place { object, on } => ("place", Vec::new(), Some(object), Some(on)),
+                    };
+                    out.push(EventKind::SkillStarted { skill, primitive: primitive.into(), path, object, target });
+                }
+                mend_sim::EventKind::SkillFinished { skill } => out.push(EventKind::SkillFinished { skill }),
+                mend_sim::EventKind::SkillFailed { skill, reason } => {
+                    out.push(EventKind::SkillFailed { skill, reason: reason.to_string() })
+                }
+                mend_sim::EventKind::SkillStopped { skill } => {
+                    out.push(EventKind::SkillFailed { skill, reason: "stopped".into() })
+                }
+                mend_sim::EventKind::BaseEntered { .. } => {
+                    self.since_pose = 0;
+                    out.extend(self.base_pose());
+                }
+                mend_sim::EventKind::DisturbanceFired { name, effects, .. } => {
+                    let mut moved = Vec::new();
+                    let effects = effects
+                        .into_iter()
+                        .map(|a| match a {
+                            Applied::Moved { object, pose, region } => {
+                                let text = format!("move {object} -> {}", region.as_deref().unwrap_or("?"));
+                                moved.push(EventKind::Pose { object, position: pose, region });
+                                text
+                            }
+                            Applied::Set { input, value } => format!("set {input} = {value}"),
+                        })
+                        .collect();
+                    out.push(EventKind::Disturbance { name, effects });
+                    out.extend(moved);
+                }
+                mend_sim::EventKind::Picked { .. }
+                | mend_sim::EventKind::Placed { .. }
+                | mend_sim::EventKind::BaseLeft { .. }
+                | mend_sim::EventKind::Replanned { .. }
+                | mend_sim::EventKind::TimeLimit => {}
+            }
+        }
+        out
+    }
+}
+
+impl Robot for SimRobot {
+    fn inputs(&mut self) -> Result<InputState, ReadingError> {
+        if let Some(first) = self.sim.missing().first() {
+            return Err(ReadingError::Missing(first.clone()));
+        }
+        inverse_ground(self.sim.scenario(), self.sim.poses()).map_err(|e| ReadingError::Ungroundable(e.to_string()))
+    }
+
+    fn execute(&mut self, skill: &Skill) -> Result<(), RobotError> {
+        let events = self.sim.start_skill(skill).map_err(|e| RobotError(e.to_string()))?;
+        // Start events are reported with the next advance; a skill that
+        // cannot start fails at once and shows up in `finished()`.
+        self.pending.extend(events);
+        Ok(())
+    }
+
+    fn finished(&self) -> SkillStatus {
+        match self.sim.skill_state() {
+            SkillState::Idle | SkillState::Stopped { .. } => SkillStatus::Idle,
+            SkillState::Running { skill } => SkillStatus::Running(skill.clone()),
+            SkillState::Finished { skill } => SkillStatus::Finished(skill.clone()),
+            SkillState::Failed { skill, reason } => {
+                SkillStatus::Failed { skill: skill.clone(), reason: reason.to_string() }
+            }
+        }
+    }
+
+    fn stop(&mut self) {
+        let e = self.sim.stop();
+        self.pending.extend(e);
+    }
+
+    fn advance(&mut self) -> Vec<EventKind> {
+        let mut events = std::mem::take(&mut self.pending);
+        events.extend(self.sim.step());
+        let mut out = self.convert(events);
+        if self.sim.is_running() {
+            self.since_pose += 1;
+            if self.since_pose >= self.pose_every {
+                self.since_pose = 0;
+                out.extend(self.base_pose());
+            }
+        }
+        out
+    }
+
+    fn now(&self) -> f64 {
+        self.sim.time()
+    }
+
+    fn transition_feasible(&mut self, pre: &State, post: &State) -> Option<bool> {
+        let checker = self.checker.as_mut()?;
+        let now = self.sim.grounded();
+        checker.set_obstacles_from_state(&now);
+        match checker.check_step(pre, post) {
+            Ok(Some(f)) => Some(f.feasible),
+            // Not a base move: the planner has nothing to say.
+            Ok(None) => None,
+            Err(_) => Some(false),
+        }
+    }
+}

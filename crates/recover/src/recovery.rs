@@ -52,6 +52,9 @@ pub struct RecoveryConfig {
     /// with manipulation skills when an uncontrollable manipulation object
     /// moved), unless `repair.prefer_type` is set.
     pub prefer_type_from_step: bool,
+    /// BDD settings of the realizability check and the resynthesis (one
+    /// synthesis each); `None`: [`one_shot_bdd_options`].
+    pub bdd: Option<mend_bdd::BddOptions>,
 }
 
 impl Default for RecoveryConfig {
@@ -62,6 +65,7 @@ impl Default for RecoveryConfig {
             repair: RepairOptions::default(),
             verify: true,
             prefer_type_from_step: true,
+            bdd: None,
         }
     }
 }
@@ -155,32 +159,70 @@ impl Recovery {
         let relaxation = relax(spec, &violated, triplet, &ctrl, &RelaxOptions { rank })?;
         timings.relax = t.elapsed();
 
+        let mut opts = self.config.repair.clone();
+        // The resynthesis below checks the repaired spec.
+        opts.verify = false;
+        // Repair answers "realizable already" with the check this one
+        // would make (cooperative, standard semantics), on the manager it
+        // then repairs with: one encoding instead of two.
+        let synth = &self.config.synth;
+        let ask_repair = synth.cooperative && synth.semantics == mend_synth::Semantics::Standard;
         let t = Instant::now();
-        let realizable = self.solve(&relaxation.spec)?.realizable;
+        let realizable = if ask_repair { None } else { Some(self.solve(&relaxation.spec)?.realizable) };
         timings.realizability = t.elapsed();
-        let (outcome, next) = if realizable {
-            (RecoveryOutcome::Relaxed, relaxation.spec.clone())
+        let repaired = if realizable == Some(true) {
+            None
         } else {
-            let mut opts = self.config.repair.clone();
-            if opts.prefer_type.is_none() && self.config.prefer_type_from_step {
-                opts.prefer_type = preferred_type(&relaxation.spec, &opts, triplet, &ctrl)?;
-            }
             let t = Instant::now();
-            let out = repair(&relaxation.spec, &opts, feasibility, progress)?;
-            timings.repair = t.elapsed();
-            match out {
-                RepairOutcome::Repaired { skills, spec, stats } => (RecoveryOutcome::Repaired { skills, stats }, *spec),
-                RepairOutcome::Unrecoverable { reason, stats } => {
-                    return Ok(Recovered {
-                        outcome: RecoveryOutcome::Unrecoverable { reason, stats },
-                        violated,
-                        violated_text,
-                        relaxation,
-                        spec: None,
-                        strategy: None,
-                        timings,
-                    });
+            let mut attempt = || -> Result<RepairOutcome, RepairError> {
+                if opts.prefer_type.is_none() && self.config.prefer_type_from_step {
+                    opts.prefer_type = preferred_type(&relaxation.spec, &opts, triplet, &ctrl)?;
                 }
+                repair(&relaxation.spec, &opts, feasibility, progress)
+            };
+            match (attempt(), realizable) {
+                (Ok(out), _) => {
+                    timings.repair = t.elapsed();
+                    if let (None, RepairOutcome::Repaired { stats, .. } | RepairOutcome::Unrecoverable { stats, .. }) =
+                        (realizable, &out)
+                    {
+                        timings.realizability = stats.first_check;
+                        timings.repair = timings.repair.saturating_sub(stats.first_check);
+                    }
+                    Some(out)
+                }
+                // Repair could not start (no skill context, a constraint it
+                // cannot read): a realizable spec needs none, as before.
+                (Err(e), None) => {
+                    let t = Instant::now();
+                    let ok = self.solve(&relaxation.spec)?.realizable;
+                    timings.realizability = t.elapsed();
+                    if !ok {
+                        return Err(e.into());
+                    }
+                    None
+                }
+                (Err(e), Some(_)) => return Err(e.into()),
+            }
+        };
+        let (outcome, next) = match repaired {
+            None => (RecoveryOutcome::Relaxed, relaxation.spec.clone()),
+            Some(RepairOutcome::Repaired { skills, spec, .. }) if skills.is_empty() => {
+                (RecoveryOutcome::Relaxed, *spec)
+            }
+            Some(RepairOutcome::Repaired { skills, spec, stats }) => {
+                (RecoveryOutcome::Repaired { skills, stats }, *spec)
+            }
+            Some(RepairOutcome::Unrecoverable { reason, stats }) => {
+                return Ok(Recovered {
+                    outcome: RecoveryOutcome::Unrecoverable { reason, stats },
+                    violated,
+                    violated_text,
+                    relaxation,
+                    spec: None,
+                    strategy: None,
+                    timings,
+                });
             }
         };
 
@@ -201,7 +243,12 @@ impl Recovery {
                 cooperative: self.config.synth.cooperative,
                 ..Default::default()
             };
-            mend_synth::verify::verify(&next, &strategy, &vopts).map_err(|e| RecoveryError::Verify(e.to_string()))?;
+            // The checker is independent of the fixpoints; the encoding of
+            // the spec into BDDs is the same either way, so it reuses the
+            // resynthesis' manager instead of building another.
+            solved.enc.deadline = None;
+            mend_synth::verify::verify_encoded(&next, &strategy, &vopts, solved.enc)
+                .map_err(|e| RecoveryError::Verify(e.to_string()))?;
             timings.verify = t.elapsed();
         }
         Ok(Recovered {
@@ -216,8 +263,20 @@ impl Recovery {
     }
 
     fn solve(&self, spec: &Spec) -> Result<mend_synth::Solved<mend_bdd::OxiddManager>, SynthError> {
-        mend_synth::solve::<mend_bdd::OxiddManager>(spec, self.config.synth.clone(), &mend_synth::bdd_options_for(spec))
+        let bdd = self.config.bdd.clone().unwrap_or_else(|| one_shot_bdd_options(spec));
+        mend_synth::solve::<mend_bdd::OxiddManager>(spec, self.config.synth.clone(), &bdd)
     }
+}
+
+/// BDD settings for one synthesis of a recovered spec: sized for the spec,
+/// with the apply cache at most 2^16 entries. A robot task's fixpoint is
+/// short (tens of milliseconds), and initialising a 2^22-entry cache took
+/// longer than the whole synthesis with a small one (the paper's factory:
+/// 140 ms against 60 ms).
+pub fn one_shot_bdd_options(spec: &Spec) -> mend_bdd::BddOptions {
+    let opts = mend_synth::bdd_options_for(spec);
+    let entries = opts.apply_cache_capacity.min(1 << 16);
+    opts.with_apply_cache(entries)
 }
 
 /// The skill type whose symbols name a location (`p_<object>_<location>`)

@@ -121,12 +121,11 @@ impl<M: BddManager> Encoding<M> {
         let mut memo = HashMap::new();
         let conj =
             |enc: &Encoding<M>, memo: &mut HashMap<*const Node, M::Bdd>, s: Section| -> Result<M::Bdd, SynthError> {
-                let mut acc = enc.mgr.tt();
+                let mut parts = Vec::new();
                 for f in lowered.slugs_view(s) {
-                    let b = enc.formula(&f.formula, memo)?;
-                    acc = enc.mgr.and(&acc, &b)?;
+                    parts.push(enc.formula(&f.formula, memo)?);
                 }
-                Ok(acc)
+                enc.conjoin(parts)
             };
         enc.init_env = conj(&enc, &mut memo, Section::EnvInit)?;
         enc.init_sys = conj(&enc, &mut memo, Section::SysInit)?;
@@ -148,6 +147,26 @@ impl<M: BddManager> Encoding<M> {
             }
         }
         Ok(enc)
+    }
+
+    /// The conjunction of many small BDDs, as a balanced tree: conjoining
+    /// them one by one drags an intermediate product through constraints
+    /// that are unrelated to each other (the factory's system relation
+    /// peaked at 8x its final size that way). The result is the same BDD
+    /// either way.
+    pub fn conjoin(&self, mut parts: Vec<M::Bdd>) -> Result<M::Bdd, SynthError> {
+        while parts.len() > 1 {
+            let mut next = Vec::with_capacity(parts.len().div_ceil(2));
+            for pair in parts.chunks(2) {
+                next.push(match pair {
+                    [a, b] => self.mgr.and(a, b)?,
+                    [a] => a.clone(),
+                    _ => self.mgr.tt(),
+                });
+            }
+            parts = next;
+        }
+        Ok(parts.pop().unwrap_or_else(|| self.mgr.tt()))
     }
 
     /// Spec variable names from the top BDD level down (one per variable;

@@ -24,7 +24,7 @@ impl<M: BddManager> Encoding<M> {
     /// Collects garbage between outer iterations, but only once the store
     /// holds enough dead nodes to matter: a collection also clears the
     /// apply cache, which small specs would pay for on every pass.
-    fn collect_garbage(&self) {
+    pub(crate) fn collect_garbage(&self) {
         if self.mgr.live_nodes() > 1 << 22 {
             self.mgr.gc();
         }
@@ -59,7 +59,7 @@ impl<M: BddManager> Encoding<M> {
         }
     }
 
-    fn check_deadline(&self) -> Result<(), SynthError> {
+    pub(crate) fn check_deadline(&self) -> Result<(), SynthError> {
         if let Some(d) = self.deadline {
             if std::time::Instant::now() > d {
                 return Err(SynthError::Timeout);
@@ -90,7 +90,7 @@ impl<M: BddManager> Encoding<M> {
     /// Runs `step` until its result equals the previous value (Slugs'
     /// `BFFixedPoint`: the last, confirming pass also runs the body).
     /// Gives up with [`SynthError::Timeout`] once the deadline has passed.
-    fn fixpoint<B: PartialEq + Clone>(
+    pub(crate) fn fixpoint<B: PartialEq + Clone>(
         &self,
         start: B,
         mut step: impl FnMut(&B) -> Result<B, SynthError>,

@@ -6,6 +6,7 @@
 //! in Slugs' JSON and text layouts.
 
 pub mod counter;
+pub mod decide;
 pub mod encode;
 pub mod explain;
 pub mod fixpoint;
@@ -14,6 +15,7 @@ pub mod strategy;
 pub mod strategy_json;
 pub mod verify;
 
+pub use decide::Decision;
 pub use encode::{slugs_order, Encoding};
 pub use fixpoint::Solution;
 pub use order::{OrderChoice, OrderError};

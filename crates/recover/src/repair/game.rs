@@ -66,6 +66,8 @@ pub(crate) struct Game<M: BddManager> {
     /// x -> x'' on inputs, y -> y' on outputs.
     pub state_to_two: M::Renaming,
     pub original_shapes: Vec<Shape>,
+    /// The system goal the last failed cooperative check stopped at.
+    last_failed_goal: Option<usize>,
 }
 
 impl<M: BddManager> Game<M> {
@@ -104,12 +106,11 @@ impl<M: BddManager> Game<M> {
         let mut memo = HashMap::new();
         let m = &enc.mgr;
         let mut conj = |fs: &mut dyn Iterator<Item = &Formula>| -> Result<M::Bdd, RepairError> {
-            let mut acc = m.tt();
+            let mut parts = Vec::new();
             for f in fs {
-                let b = enc.formula(f, &mut memo)?;
-                acc = m.and(&acc, &b)?;
+                parts.push(enc.formula(f, &mut memo)?);
             }
-            Ok(acc)
+            Ok(enc.conjoin(parts)?)
         };
         let lowered_orig = spec.lowered();
         let env_hard = conj(&mut aug.formulas(Section::EnvTransHard).map(|f| &f.formula))?;
@@ -153,6 +154,7 @@ impl<M: BddManager> Game<M> {
             zero_two,
             state_to_two,
             original_shapes: Vec::new(),
+            last_failed_goal: None,
             enc,
         };
         g.original_shapes = g.originals.clone().iter().map(|s| g.extract_shape(*s)).collect::<Result<_, _>>()?;
@@ -317,15 +319,20 @@ impl<M: BddManager> Game<M> {
     }
 
     /// Slugs' cooperative realizability (what the recovery pipeline
-    /// resynthesizes with) of the relations, on this manager.
+    /// resynthesizes with) of the relations, on this manager. Candidates
+    /// that fail mostly fail on the same goal, so the goal that failed last
+    /// is tried first (this changes only how soon a "no" is known).
     pub fn cooperative(&mut self, tenv: &M::Bdd, tsys: &M::Bdd) -> Result<bool, RepairError> {
         let env = std::mem::replace(&mut self.enc.safety_env, tenv.clone());
         let sys = std::mem::replace(&mut self.enc.safety_sys, tsys.clone());
-        let sol = self.enc.solve_cooperative();
+        let d = self.enc.decide_cooperative(Semantics::Standard, self.last_failed_goal);
         self.enc.safety_env = env;
         self.enc.safety_sys = sys;
-        let sol = sol?;
-        Ok(self.enc.check_initial(&sol.winning, Semantics::Standard)?)
+        let d = d?;
+        if d.failed_goal.is_some() {
+            self.last_failed_goal = d.failed_goal;
+        }
+        Ok(d.realizable)
     }
 
     fn to_cstate(v: Vec<bool>) -> CState {

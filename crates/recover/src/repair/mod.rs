@@ -86,8 +86,12 @@ pub struct RepairOptions {
     pub max_feasibility_rounds: usize,
     /// Candidates listed per modification at most.
     pub candidate_cap: usize,
-    /// BDD settings; `None`: sized for the spec.
+    /// BDD settings; `None`: sized for the spec ([`game_bdd_options`]).
     pub bdd: Option<BddOptions>,
+    /// Check the answer by a full cooperative synthesis of the repaired
+    /// spec. A caller that resynthesizes it anyway (the recovery pipeline)
+    /// turns this off rather than pay for the same synthesis twice.
+    pub verify: bool,
     /// Longest one-skill path tried breadth first before the attempts
     /// (0: none; see `bridge`).
     pub shortest_path_len: usize,
@@ -114,6 +118,7 @@ impl Default for RepairOptions {
             shortest_path_len: 3,
             shortest_path_checks: 600,
             bdd: None,
+            verify: true,
             deadline: None,
         }
     }
@@ -200,6 +205,10 @@ pub struct RepairStats {
     pub rejected_transitions: usize,
     #[serde(skip)]
     pub elapsed: Duration,
+    /// Time until the spec as given was known to be (un)realizable: the
+    /// repair game's encoding and its first check.
+    #[serde(skip)]
+    pub first_check: Duration,
 }
 
 /// Why no skill can repair the spec (the paper's unrecoverable cases).
@@ -436,20 +445,28 @@ fn search<M: BddManager>(
     stats: &mut RepairStats,
     round: usize,
 ) -> Result<Search, RepairError> {
+    let start = Instant::now();
     let cc = constraints(spec, ctx, Section::ChangeCons)?;
     let nar = constraints(spec, ctx, Section::NotAllowedRepair)?;
-    let bdd = opts.bdd.clone().unwrap_or_else(|| mend_synth::bdd_options_for(spec));
+    let bdd = opts.bdd.clone().unwrap_or_else(|| game_bdd_options(spec));
     let mut game: Game<M> = Game::new(spec, ctx, opts.max_new_skills.max(1), &cc, &nar, &bdd)?;
     let empty: Drafts = vec![None; game.slots.len()];
 
+    // A realizable spec needs no repair, whatever its current state: the
+    // same answer a synthesis of the spec gives, so a caller may skip its
+    // own realizability check and ask repair.
+    stats.realizability_checks += 1;
+    let realizable = minimize::realizable(&mut game, &empty)?;
+    if round == 0 {
+        stats.first_check = start.elapsed();
+    }
+    if realizable {
+        return Ok(Search::Done(Vec::new(), spec.clone()));
+    }
     let bad = violated_now(&game, spec)?;
     if !bad.is_empty() {
         let state = game.example_states(&game.init.clone(), 1)?.into_iter().next().unwrap_or_default();
         return Ok(Search::Unrecoverable(Unrecoverable::ViolatesSafety { formulas: bad, state }));
-    }
-    stats.realizability_checks += 1;
-    if minimize::realizable(&mut game, &empty)? {
-        return Ok(Search::Done(Vec::new(), spec.clone()));
     }
     let (tenv0, tsys0) = game.transitions(&empty)?;
     let first = game.solve(&tenv0, &tsys0)?;
@@ -554,6 +571,9 @@ fn search<M: BddManager>(
     let _ = best.attempt;
     progress.event(&ProgressEvent::Verifying);
     let (skills, repaired) = finish(spec, ctx, &game, &best.drafts)?;
+    if !opts.verify {
+        return Ok(Search::Done(skills, repaired));
+    }
     stats.realizability_checks += 1;
     let solved = mend_synth::solve::<M>(
         &repaired,
@@ -566,6 +586,17 @@ fn search<M: BddManager>(
         ));
     }
     Ok(Search::Done(skills, repaired))
+}
+
+/// BDD settings for the repair game: sized for the spec, with the apply
+/// cache at most 2^20 entries. The game's one manager serves hundreds of
+/// small checks, which a cache below that slows down several times
+/// (Violation 3 of the paper: 3.6 s with 2^16, 1.1 s with 2^20), while
+/// initialising 2^22 entries costs more than it saves.
+pub fn game_bdd_options(spec: &Spec) -> BddOptions {
+    let opts = mend_synth::bdd_options_for(spec);
+    let entries = opts.apply_cache_capacity.min(1 << 20);
+    opts.with_apply_cache(entries)
 }
 
 #[allow(clippy::too_many_arguments)]

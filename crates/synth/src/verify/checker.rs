@@ -26,6 +26,13 @@ pub(super) struct Checker<'a, M: BddManager> {
 
 impl<'a, M: BddManager> Checker<'a, M> {
     pub(super) fn new(spec: &'a Spec, s: &'a Strategy, bdd: &BddOptions) -> Result<Self, VerifyError> {
+        let enc = Encoding::new(spec, bdd, &OrderChoice::default())?;
+        Self::with_encoding(spec, s, enc)
+    }
+
+    /// On an encoding of `spec` made earlier (the variable order does not
+    /// matter: the checker reads BDD variables through the encoding).
+    pub(super) fn with_encoding(spec: &'a Spec, s: &'a Strategy, enc: Encoding<M>) -> Result<Self, VerifyError> {
         let mut perm = Vec::with_capacity(s.variables.len());
         let mut seen = HashSet::new();
         for name in &s.variables {
@@ -61,7 +68,6 @@ impl<'a, M: BddManager> Checker<'a, M> {
             succ.extend_from_slice(&node.trans);
         }
         start.push(succ.len());
-        let enc = Encoding::new(spec, bdd, &OrderChoice::default())?;
         Ok(Checker { spec, s, perm, inputs, enc, start, succ })
     }
 

@@ -315,6 +315,21 @@ pub fn verify_with<M: BddManager>(
     Ok(report)
 }
 
+/// [`verify`] on an encoding of `spec` the caller already has (the one it
+/// synthesized the strategy with), which saves encoding the spec again.
+/// The encoding's transition relations must be the spec's own.
+pub fn verify_encoded<M: BddManager>(
+    spec: &Spec,
+    strategy: &Strategy,
+    opts: &VerifyOptions,
+    enc: crate::Encoding<M>,
+) -> Result<VerifyReport, VerifyError> {
+    let start = Instant::now();
+    let mut report = Checker::<M>::with_encoding(spec, strategy, enc)?.run(opts)?;
+    report.elapsed = start.elapsed();
+    Ok(report)
+}
+
 /// A section's formulas compiled for direct evaluation: their conjunction
 /// (fast path) and each one alone (to name the violated one). The
 /// transition sections include their `_HARD` parts, as Slugs sees them.

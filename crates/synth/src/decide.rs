@@ -1,0 +1,97 @@
+//! Realizability as a yes/no answer, for callers that issue many checks and
+//! need no strategy (repair's candidate search).
+//!
+//! The cooperative fixpoint is computed as in `fixpoint`, without the stored
+//! layers, and stops as soon as the answer is known to be "no": the outer
+//! iterates Z_0 = TRUE, Z_1, ... of the greatest fixpoint only shrink, and
+//! so does the conjunction of the goals' Y sets within one iteration, which
+//! contains the next iterate. The initial check is monotone in the winning
+//! set, so once a partial iterate fails it the final winning region fails it
+//! too. Almost every candidate repair is rejected, most of them after the
+//! first goal or two.
+//!
+//! The goals of one outer iteration all read the same Z, so the order in
+//! which they are computed does not change any iterate: the caller may
+//! name a goal to start with (the one that failed last time), which only
+//! changes how soon a "no" is found.
+
+use crate::encode::Encoding;
+use crate::{Semantics, SynthError};
+use mend_bdd::BddManager;
+
+/// A yes/no answer and, for "no", the system goal whose Y set made the
+/// initial check fail (`None`: the environment goals or the fixpoint).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Decision {
+    pub realizable: bool,
+    pub failed_goal: Option<usize>,
+}
+
+impl<M: BddManager> Encoding<M> {
+    /// Whether [`Encoding::solve_cooperative`] followed by
+    /// [`Encoding::check_initial`] says realizable, computed with early exit.
+    /// `first_goal` is computed first in every outer iteration (speed only).
+    pub fn decide_cooperative(&self, semantics: Semantics, first_goal: Option<usize>) -> Result<Decision, SynthError> {
+        let m = &self.mgr;
+        let env_can_move = self.swap(&m.exists(&self.safety_env, &self.post)?)?;
+        let non_dead = m.and(&self.safety_sys, &env_can_move)?;
+        let non_dead_env = m.and(&non_dead, &self.safety_env)?;
+        let n = self.sys_goals.len();
+        let mut order: Vec<usize> = (0..n).collect();
+        if let Some(f) = first_goal.filter(|f| *f < n) {
+            order.retain(|j| *j != f);
+            order.insert(0, f);
+        }
+        let no = |failed_goal| Ok(Decision { realizable: false, failed_goal });
+        let mut z = m.tt();
+        loop {
+            self.check_deadline()?;
+            let z_post = self.swap(&z)?;
+            let mut next_z = m.tt();
+            for &j in &order {
+                let mut live = m.and(&self.sys_goals[j], &z_post)?;
+                let y = self.fixpoint(m.ff(), |y| {
+                    live = m.or(&live, &self.swap(y)?)?;
+                    let mut good = y.clone();
+                    for assumption in &self.env_goals {
+                        let not_a = m.not(assumption)?;
+                        let mut found = m.tt();
+                        let x = self.fixpoint(m.tt(), |x| {
+                            self.fixpoint(m.ff(), |coop| {
+                                let stay = m.and(&self.swap(&m.and(x, coop)?)?, &not_a)?;
+                                found = m.and(&m.or(&live, &stay)?, &non_dead_env)?;
+                                Ok::<_, SynthError>(m.and_exists(&self.safety_env, &found, &self.post)?)
+                            })?;
+                            self.cox(&found)
+                        })?;
+                        good = m.or(&good, &x)?;
+                    }
+                    Ok::<_, SynthError>(good)
+                })?;
+                next_z = m.and(&next_z, &y)?;
+                if !self.check_initial(&next_z, semantics)? {
+                    return no(Some(j));
+                }
+            }
+            for assumption in &self.env_goals {
+                let next_z_post = self.swap(&next_z)?;
+                let base = m.and(&non_dead_env, &next_z)?;
+                let mut good = m.and(&m.and(assumption, &base)?, &next_z_post)?;
+                let reach = self.fixpoint(m.ff(), |reach| {
+                    let states = m.exists(&good, &self.post)?;
+                    good = m.or(&good, &m.and(&self.swap(&states)?, &base)?)?;
+                    Ok::<_, SynthError>(m.or(&states, reach)?)
+                })?;
+                next_z = m.and(&next_z, &reach)?;
+                if !self.check_initial(&next_z, semantics)? {
+                    return no(None);
+                }
+            }
+            self.collect_garbage();
+            if next_z == z {
+                return Ok(Decision { realizable: true, failed_goal: None });
+            }
+            z = next_z;
+        }
+    }
+}

@@ -7,8 +7,13 @@ use std::path::PathBuf;
 
 #[derive(Args)]
 pub struct RunArgs {
-    /// The scenario (`*.toml`).
-    pub scenario: PathBuf,
+    /// The scenario (`*.toml`); with `--resume`, the one recorded in the log by default.
+    #[arg(required_unless_present = "resume")]
+    pub scenario: Option<PathBuf>,
+    /// Go on from the run logged in LOG (after a crash): its last repaired
+    /// spec and the skills its repairs added; events are appended to LOG.
+    #[arg(long, value_name = "LOG", conflicts_with = "log")]
+    pub resume: Option<PathBuf>,
     /// Write every event as JSON lines (flushed per event).
     #[arg(long)]
     pub log: Option<PathBuf>,
@@ -35,29 +40,48 @@ pub struct RunArgs {
 
 /// Exit code 0: done; 2: unrecoverable; errors are 1 (through miette).
 pub fn run(args: RunArgs) -> miette::Result<i32> {
-    let scenario = mend_world::load(&args.scenario, None).map_err(|e| miette::miette!("{e}"))?;
+    let resumed = match &args.resume {
+        Some(log) => Some(resume_point(log)?),
+        None => None,
+    };
+    let scenario_path = match (&args.scenario, &resumed) {
+        (Some(p), _) => p.clone(),
+        (None, Some((point, _))) => PathBuf::from(
+            point
+                .scenario_file
+                .clone()
+                .ok_or_else(|| miette::miette!("the log does not record its scenario file: name the scenario"))?,
+        ),
+        (None, None) => return Err(miette::miette!("name a scenario or a log to --resume")),
+    };
+    let scenario = mend_world::load(&scenario_path, None).map_err(|e| miette::miette!("{e}"))?;
     let mut sim_options = mend_sim::SimOptions::default();
     if let Some(seed) = args.seed {
         sim_options.seed = Some(seed);
     }
     let mut robot = SimRobot::new(&scenario, sim_options).map_err(|e| miette::miette!("the simulator: {e}"))?;
-    let mut log = match &args.log {
-        Some(p) => Some(EventLog::create(p).map_err(|e| miette::miette!("{e}"))?),
-        None => None,
+    let mut log = match (&args.log, &args.resume) {
+        (Some(p), _) => Some(EventLog::create(p).map_err(|e| miette::miette!("{e}"))?),
+        (None, Some(p)) => Some(EventLog::resume(p).map_err(|e| miette::miette!("{e}"))?),
+        (None, None) => None,
     };
+    let log_path = args.log.clone().or_else(|| args.resume.clone());
     let spec_out =
-        args.spec_out.clone().or_else(|| args.log.as_ref().map(|l| l.with_extension("spec.structuredslugsplus")));
+        args.spec_out.clone().or_else(|| log_path.as_ref().map(|l| l.with_extension("spec.structuredslugsplus")));
+    // A resumed run's clock goes on from the log's last event.
+    let t0 = resumed.as_ref().map_or(0.0, |(p, _)| p.t);
     let options = RunOptions {
         until_time: args.until_time.unwrap_or(scenario.simulator.max_time),
         cycles: args.cycles,
         spec_out,
+        resume: resumed.map(|(_, r)| r),
         ..RunOptions::default()
     };
     let mut events: Vec<Event> = Vec::new();
     let mut log_error = None;
     let shown = TimelineOptions { steps: args.verbose, poses: false };
     let mut emit = |t: f64, kind: EventKind| {
-        let e = Event::new(t, kind);
+        let e = Event::new(t + t0, kind);
         let line = mend_run::format_timeline_with(std::slice::from_ref(&e), shown);
         print!("{line}");
         if let Some(l) = log.as_mut() {
@@ -67,16 +91,18 @@ pub fn run(args: RunArgs) -> miette::Result<i32> {
         }
         events.push(e);
     };
-    emit(
-        0.0,
-        EventKind::RunStarted {
-            scenario: scenario.name.clone(),
-            scenario_file: Some(args.scenario.display().to_string()),
-            spec: args.scenario.display().to_string(),
-            seed: args.seed.unwrap_or(scenario.simulator.seed),
-            format: mend_run::LOG_FORMAT,
-        },
-    );
+    if args.resume.is_none() {
+        emit(
+            0.0,
+            EventKind::RunStarted {
+                scenario: scenario.name.clone(),
+                scenario_file: Some(scenario_path.display().to_string()),
+                spec: scenario_path.display().to_string(),
+                seed: args.seed.unwrap_or(scenario.simulator.seed),
+                format: mend_run::LOG_FORMAT,
+            },
+        );
+    }
     if let Some(p) = robot.base_pose() {
         emit(0.0, p);
     }
@@ -102,4 +128,38 @@ pub fn run(args: RunArgs) -> miette::Result<i32> {
         RunStatus::Done | RunStatus::TimeLimit => 0,
         RunStatus::Unrecoverable(_) => 2,
     })
+}
+
+/// What `--resume LOG` goes on from: the last spec written and the skills
+/// the logged repairs added.
+fn resume_point(log: &std::path::Path) -> miette::Result<(mend_run::ResumePoint, mend_run::Resume)> {
+    let contents = mend_run::read_log(log).map_err(|e| miette::miette!("{e}"))?;
+    if let Some(cut) = &contents.truncated {
+        eprintln!("warning: {}: the last line was cut short ({cut}); resuming from the line before", log.display());
+    }
+    let point =
+        mend_run::ResumePoint::from_events(&contents.events).map_err(|e| miette::miette!("{}: {e}", log.display()))?;
+    if let Some(status) = &point.finished {
+        return Err(miette::miette!("{}: that run finished ({status}); there is nothing to resume", log.display()));
+    }
+    let mut skills = Vec::new();
+    for e in &contents.events {
+        if let EventKind::Repair { new_skills, .. } = &e.kind {
+            for r in new_skills {
+                let skill = mend_run::skill_from_record(r).ok_or_else(|| {
+                    miette::miette!("{}: new skill `{}` is logged without its definition", log.display(), r.name)
+                })?;
+                skills.push(skill);
+            }
+        }
+    }
+    let spec = if point.repaired {
+        crate::diag::load_spec(std::path::Path::new(&point.spec), None)?
+    } else {
+        return Err(miette::miette!(
+            "{}: no recovery was logged, so there is no repaired spec: start the run again instead",
+            log.display()
+        ));
+    };
+    Ok((point, mend_run::Resume { spec, skills }))
 }

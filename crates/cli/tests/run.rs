@@ -75,3 +75,34 @@ fn a_missing_scenario_is_an_error() {
     assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stderr).contains("no_such.toml"));
 }
+
+#[test]
+fn a_crashed_run_resumes_from_its_last_repaired_spec() {
+    let log = tmp("crash.jsonl");
+    let o = mend(&["run", "examples/example1.toml", "--cycles", "1", "--log", log.to_str().unwrap()]);
+    assert!(o.status.success());
+    // The crash: everything after the repaired spec was written is lost, the
+    // last line half-written.
+    let text = std::fs::read_to_string(&log).unwrap();
+    let keep: Vec<&str> =
+        text.lines().take_while(|l| !l.contains("\"skill_started\"") || !l.contains("move2")).collect();
+    assert!(keep.iter().any(|l| l.contains("spec_written")), "{text}");
+    std::fs::write(&log, format!("{}\n{{\"t\":1.0,\"event\":\"ski", keep.join("\n"))).unwrap();
+    let o = mend(&["run", "--resume", log.to_str().unwrap(), "--cycles", "1"]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{out}\n{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("cut short"));
+    // The new skill of the earlier repair is known and used again.
+    assert!(out.contains("skill move2 started: assm -> wlkwy -> load"), "{out}");
+    assert!(out.contains("run finished: ok"), "{out}");
+    let events = mend_run::read_log(&log).unwrap().events;
+    assert_eq!(
+        events.iter().filter(|e| matches!(e.kind, mend_run::EventKind::RunStarted { .. })).count(),
+        1,
+        "the resumed run appends to the same log"
+    );
+    // A finished run has nothing to resume.
+    let o = mend(&["run", "--resume", log.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("nothing to resume"));
+}

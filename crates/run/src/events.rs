@@ -67,6 +67,26 @@ pub struct NewSkillRecord {
     /// The existing skill it was derived from.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub derived_from: Option<String>,
+    /// Its full symbolic definition, so `mend run --resume` (or a robot
+    /// adapter) can execute it without the repair that made it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub definition: Option<SkillDefinition>,
+}
+
+/// A partial assignment of inputs, `{"p_base_x2": true, "p_base_x4": false}`.
+pub type PartialState = std::collections::BTreeMap<String, bool>;
+
+/// A skill's states as partial assignments of inputs.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SkillDefinition {
+    /// `move_base`, `pick` or `place`: how the robot executes it.
+    pub primitive: String,
+    /// `mobile` or `manipulation`.
+    pub skill_type: String,
+    pub initial: Vec<PartialState>,
+    /// Each intermediate state and the states it may lead to.
+    pub steps: Vec<(PartialState, Vec<PartialState>)>,
+    pub finals: Vec<PartialState>,
 }
 
 /// What happened. The serialized tag is the variant's name in snake case.
@@ -187,6 +207,12 @@ pub enum EventKind {
     ReadingSkipped {
         reason: String,
     },
+    /// Free text from the robot (the `events` of a JSON-lines robot's
+    /// reading), or a problem talking to it that no reading or command
+    /// result could carry (a refused stop): logged, not acted on.
+    RobotSaid {
+        text: String,
+    },
     /// The current spec (with every repair so far) was written atomically;
     /// `mend run --resume` starts from the last one.
     SpecWritten {
@@ -223,6 +249,7 @@ impl EventKind {
             EventKind::RecoveryTimings { .. } => "recovery_timings",
             EventKind::Unrecoverable { .. } => "unrecoverable",
             EventKind::ReadingSkipped { .. } => "reading_skipped",
+            EventKind::RobotSaid { .. } => "robot_said",
             EventKind::SpecWritten { .. } => "spec_written",
             EventKind::RunFinished { .. } => "run_finished",
         }

@@ -10,7 +10,8 @@
 //! * [`timeline`]: the text timeline `mend run` and `mend replay` print;
 //! * [`report`]: the self-contained HTML report ([`render_report`]);
 //! * [`runner`]: the loop itself ([`run`]) against a [`Robot`], with
-//!   [`SimRobot`] over the simulator and [`feasible`] for repair's
+//!   [`SimRobot`] over the simulator, [`StdioRobot`] for a robot speaking
+//!   JSON lines ([`stdio_robot`]) and [`feasible`] for repair's
 //!   physical-feasibility hook.
 
 pub mod events;
@@ -20,15 +21,17 @@ pub mod report;
 pub mod robot;
 pub mod runner;
 pub mod sim_robot;
+pub mod stdio_robot;
 pub mod timeline;
 
-pub use events::{Event, EventKind, NewSkillRecord, ViolatedAssumption, LOG_FORMAT};
+pub use events::{Event, EventKind, NewSkillRecord, SkillDefinition, ViolatedAssumption, LOG_FORMAT};
 pub use log::{
     parse_log, read_log, write_atomically, EventLog, LastStep, LogContents, LogError, ParseError, ResumeError,
     ResumePoint,
 };
 pub use report::render_report;
 pub use robot::{ReadingError, Robot, RobotError, SkillStatus};
-pub use runner::{run, RunError, RunOptions, RunStatus, RunSummary};
+pub use runner::{run, skill_from_record, Resume, RunError, RunOptions, RunStatus, RunSummary};
 pub use sim_robot::SimRobot;
+pub use stdio_robot::{StdioError, StdioRobot, TcpRobot};
 pub use timeline::{format_timeline, format_timeline_with, TimelineOptions};

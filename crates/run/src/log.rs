@@ -322,6 +322,7 @@ mod tests {
                         primitive: "place".into(),
                         path: vec!["block: ee -> t0".into()],
                         derived_from: Some("place3".into()),
+                        definition: None,
                     }],
                     ms: 12.25,
                 },

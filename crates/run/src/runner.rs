@@ -3,10 +3,10 @@
 //! (relax, repair, resynthesize) and go on from the current state with the
 //! goal the robot was pursuing.
 
-use crate::events::{EventKind, NewSkillRecord, ViolatedAssumption};
+use crate::events::{EventKind, NewSkillRecord, SkillDefinition, ViolatedAssumption};
 use crate::feasible::{world_state, RobotFeasibility};
 use crate::robot::{Robot, SkillStatus};
-use mend_logic::{Assignment, Section, Spec, VarKind};
+use mend_logic::{Assignment, Entry, Formula, Origin, Section, Spec, SpecFormula, VarKind};
 use mend_recover::repair::{NewSkill, NoProgress};
 use mend_recover::{Monitor, Recovery, RecoveryConfig, RecoveryOutcome, Scope, StrategyTracker, Triplet};
 use mend_synth::Strategy;
@@ -53,6 +53,15 @@ pub struct RunOptions {
     pub max_retries: u32,
     /// Consecutive failed readings tolerated before the run stops.
     pub max_bad_readings: u32,
+    /// Go on from an earlier run: its last repaired spec and the skills its
+    /// repairs added (instead of compiling the scenario afresh).
+    pub resume: Option<Resume>,
+}
+
+#[derive(Clone, Debug)]
+pub struct Resume {
+    pub spec: Spec,
+    pub skills: Vec<Skill>,
 }
 
 impl Default for RunOptions {
@@ -64,6 +73,7 @@ impl Default for RunOptions {
             recovery: RecoveryConfig::default(),
             max_retries: 2,
             max_bad_readings: 50,
+            resume: None,
         }
     }
 }
@@ -115,9 +125,15 @@ pub fn run<R: Robot>(
     emit: &mut dyn FnMut(f64, EventKind),
 ) -> Result<RunSummary, RunError> {
     let first = robot.inputs().map_err(RunError::FirstReading)?;
-    let spec = mend_world::compile_at(scenario, &first)?.spec;
-    let strategy = synthesize(&spec, &options.recovery)?;
     let mut skills: BTreeMap<String, Skill> = scenario.skills.iter().map(|s| (s.name.clone(), s.clone())).collect();
+    let spec = match &options.resume {
+        None => mend_world::compile_at(scenario, &first)?.spec,
+        Some(r) => {
+            skills.extend(r.skills.iter().map(|s| (s.name.clone(), s.clone())));
+            starting_at(&r.spec, &first)
+        }
+    };
+    let strategy = synthesize(&spec, &options.recovery)?;
     let x = bits(&spec, &first);
     let node = initial_node(&spec, &strategy, &x)?;
     let monitor = Monitor::new(&spec);
@@ -143,6 +159,9 @@ pub fn run<R: Robot>(
     let mut violations = 0;
     let mut recovery_seconds = Vec::new();
     let mut bad_readings = 0;
+    // What the sensors said last (the node's inputs lag behind while an
+    // admissible change waits for a skill's effect).
+    let mut last_reading = c.x.clone();
     let mut step = 0u64;
     let status = loop {
         if robot.now() >= options.until_time {
@@ -151,7 +170,26 @@ pub fn run<R: Robot>(
         if options.cycles.is_some_and(|n| c.cycles >= n) {
             break RunStatus::Done;
         }
-        start_wanted_skill(&mut c, robot, &skills, options, emit)?;
+        if start_wanted_skill(&mut c, robot, &skills, options, emit)? == Started::GaveUp {
+            // The skill keeps failing without its effect: the inputs stay,
+            // which its skill assumption does not allow. That violation is
+            // recovered like any other (relaxing it lets the strategy choose
+            // another way).
+            let t = tracker(&c)?;
+            let triplet = t.triplet(c.node, &last_reading)?;
+            let rank = t.rank(c.node)?;
+            drop(t);
+            let violated = c.monitor.check_scope(&triplet, Scope::Full)?;
+            if violated.is_empty() {
+                return Err(RunError::Other("a skill keeps failing and no assumption says it may not".into()));
+            }
+            violations += 1;
+            match recover(&mut c, robot, scenario, &mut skills, options, &triplet, rank, &violated, emit)? {
+                Ok(s) => recovery_seconds.push(s),
+                Err(reason) => break RunStatus::Unrecoverable(reason),
+            }
+            continue;
+        }
         for e in robot.advance() {
             emit(robot.now(), e);
         }
@@ -170,6 +208,7 @@ pub fn run<R: Robot>(
             }
         };
         let x_next = bits(&c.spec, &reading);
+        last_reading.clone_from(&x_next);
         let idle = wanted(&c)?.is_none();
         if x_next == c.x && c.pending.is_none() {
             // Nothing changed: only an idle robot moves on (the strategy
@@ -263,6 +302,29 @@ pub fn run<R: Robot>(
     Ok(RunSummary { status, cycles: c.cycles, violations, recovery_seconds, spec: c.spec })
 }
 
+/// `spec` with `[ENV_INIT]` the observed state (the robot may have moved
+/// since the spec was written).
+fn starting_at(spec: &Spec, state: &InputState) -> Spec {
+    let mut spec = spec.clone();
+    let lits: Vec<Entry> = spec
+        .vars
+        .of_kind(VarKind::Input)
+        .into_iter()
+        .map(|v| {
+            let l = Formula::lit(v, 0);
+            let formula = if state.is_true(spec.vars.name(v)) { l } else { Formula::not(l) };
+            Entry::Formula(SpecFormula { formula, origin: Origin::Generated("the observed input state".into()) })
+        })
+        .collect();
+    let entries = spec.entries_mut(Section::EnvInit);
+    entries.retain(|e| matches!(e, Entry::Formula(f) if matches!(f.origin, Origin::RangeLimit { .. })));
+    entries.insert(0, Entry::Comment("# the observed input state when the run resumed".into()));
+    for (i, e) in lits.into_iter().enumerate() {
+        entries.insert(i + 1, e);
+    }
+    spec
+}
+
 fn synthesize(spec: &Spec, config: &RecoveryConfig) -> Result<Strategy, RunError> {
     let mut solved =
         mend_synth::solve::<mend_bdd::OxiddManager>(spec, config.synth.clone(), &mend_synth::bdd_options_for(spec))?;
@@ -352,20 +414,28 @@ fn goals_met(c: &Control, y: &[bool], x_next: &[bool], y_next: &[bool]) -> Vec<S
         .collect()
 }
 
+#[derive(Debug, PartialEq, Eq)]
+enum Started {
+    /// The wanted skill runs (or nothing is wanted).
+    Fine,
+    /// The wanted skill failed every retry.
+    GaveUp,
+}
+
 fn start_wanted_skill<R: Robot>(
     c: &mut Control,
     robot: &mut R,
     skills: &BTreeMap<String, Skill>,
     options: &RunOptions,
     emit: &mut dyn FnMut(f64, EventKind),
-) -> Result<(), RunError> {
+) -> Result<Started, RunError> {
     let Some(want) = wanted(c)? else {
         c.started = None;
-        return Ok(());
+        return Ok(Started::Fine);
     };
     if c.pending.is_some() {
         // A violation may be on its way: act once it is confirmed or gone.
-        return Ok(());
+        return Ok(Started::Fine);
     }
     let status = robot.finished();
     if c.started.as_deref() == Some(want.as_str()) {
@@ -373,24 +443,24 @@ fn start_wanted_skill<R: Robot>(
         // restarted a few times (a base stopped half-way, a dropped grip).
         if let SkillStatus::Failed { .. } = status {
             if c.retries >= options.max_retries {
-                return Ok(());
+                return Ok(Started::GaveUp);
             }
             c.retries += 1;
             emit(robot.now(), EventKind::ReadingSkipped { reason: format!("retrying {want} ({})", c.retries) });
         } else {
-            return Ok(());
+            return Ok(Started::Fine);
         }
     } else if let SkillStatus::Running(_) = status {
         // The previous skill still finishes its motion (the step that
         // completed it was observed on the way).
-        return Ok(());
+        return Ok(Started::Fine);
     }
     let skill = skills
         .get(&want)
         .ok_or_else(|| RunError::Other(format!("the strategy asks for `{want}`, which no skill defines")))?;
     robot.execute(skill)?;
     c.started = Some(want);
-    Ok(())
+    Ok(Started::Fine)
 }
 
 /// One recovery; `Ok(Err(reason))` when there is none.
@@ -460,16 +530,18 @@ fn recover<R: Robot>(
         RecoveryOutcome::Relaxed => Vec::new(),
         RecoveryOutcome::Repaired { skills: new, .. } => new.clone(),
     };
+    let made: Vec<Skill> = new.iter().map(|s| world_skill(skills, s)).collect();
     if !new.is_empty() {
-        emit(now, EventKind::Repair { new_skills: new.iter().map(record).collect(), ms: ms(r.timings.repair) });
+        let records = new.iter().zip(&made).map(|(n, w)| record(n, w)).collect();
+        emit(now, EventKind::Repair { new_skills: records, ms: ms(r.timings.repair) });
     }
     let (Some(spec), Some(strategy)) = (r.spec, r.strategy) else {
         return Err(RunError::Other("recovery returned no spec".into()));
     };
     emit(now, EventKind::Resynthesis { ms: ms(r.timings.resynthesis), nodes: strategy.nodes.len() as u64 });
     emit(now, timings);
-    for s in &new {
-        skills.insert(s.name.clone(), world_skill(scenario, skills, s));
+    for s in made {
+        skills.insert(s.name.clone(), s);
     }
     if let Some(path) = &options.spec_out {
         let text = mend_logic::print(&spec, mend_logic::Format::StructuredSlugsPlus)
@@ -488,19 +560,51 @@ fn recover<R: Robot>(
     Ok(Ok(seconds))
 }
 
-fn record(s: &NewSkill) -> NewSkillRecord {
+fn record(s: &NewSkill, skill: &Skill) -> NewSkillRecord {
     NewSkillRecord {
         name: s.name.clone(),
         skill_type: s.skill_type.clone(),
         primitive: s.primitive.clone(),
         path: s.path().into_iter().map(str::to_string).collect(),
         derived_from: Some(s.derived_from.clone()),
+        definition: Some(definition(skill)),
     }
+}
+
+fn definition(skill: &Skill) -> SkillDefinition {
+    let map = |st: &mend_world::State| st.0.clone();
+    SkillDefinition {
+        primitive: skill.primitive.name().to_string(),
+        skill_type: skill.kind.name().to_string(),
+        initial: skill.initial.iter().map(map).collect(),
+        steps: skill.steps.iter().map(|s| (map(&s.pre), s.posts.iter().map(map).collect())).collect(),
+        finals: skill.finals.iter().map(map).collect(),
+    }
+}
+
+/// The skill a logged definition describes (for `--resume`).
+pub fn skill_from_record(r: &NewSkillRecord) -> Option<Skill> {
+    let d = r.definition.as_ref()?;
+    let state = |m: &std::collections::BTreeMap<String, bool>| mend_world::State(m.clone());
+    let primitive = Primitive::from_name(&d.primitive)?;
+    Some(Skill {
+        name: r.name.clone(),
+        kind: primitive.skill_type(),
+        primitive,
+        initial: d.initial.iter().map(state).collect(),
+        steps: d
+            .steps
+            .iter()
+            .map(|(pre, posts)| Step { pre: state(pre), posts: posts.iter().map(state).collect() })
+            .collect(),
+        finals: d.finals.iter().map(state).collect(),
+        source: None,
+    })
 }
 
 /// A new skill as the robot executes it: the primitive of the skill it
 /// derives from (repair copies a skill of the same type), its transitions.
-fn world_skill(scenario: &Scenario, skills: &BTreeMap<String, Skill>, s: &NewSkill) -> Skill {
+fn world_skill(skills: &BTreeMap<String, Skill>, s: &NewSkill) -> Skill {
     let base = skills.get(&s.derived_from);
     let primitive =
         base.map(|b| b.primitive).or_else(|| Primitive::from_name(&s.primitive)).unwrap_or(Primitive::MoveBase);
@@ -510,7 +614,6 @@ fn world_skill(scenario: &Scenario, skills: &BTreeMap<String, Skill>, s: &NewSki
         .iter()
         .map(|(pre, posts)| Step { pre: world_state(pre), posts: posts.iter().map(world_state).collect() })
         .collect();
-    let _ = scenario;
     Skill {
         name: s.name.clone(),
         kind,

@@ -181,6 +181,7 @@ pub fn describe(e: &Event) -> Vec<String> {
         }
         EventKind::Unrecoverable { reason } => vec![format!("UNRECOVERABLE: {reason}")],
         EventKind::ReadingSkipped { reason } => vec![format!("reading skipped: {reason}")],
+        EventKind::RobotSaid { text } => vec![format!("robot: {text}")],
         EventKind::SpecWritten { path } => vec![format!("spec written to {path}")],
         EventKind::RunFinished { status, cycles } => {
             vec![format!("run finished: {status}, {cycles} cycle{} completed", if *cycles == 1 { "" } else { "s" })]
@@ -235,6 +236,7 @@ mod tests {
                         primitive: "place".into(),
                         path: vec!["block: ee -> t0".into()],
                         derived_from: None,
+                        definition: None,
                     }],
                     ms: 12.0,
                 },
@@ -273,6 +275,7 @@ mod tests {
             primitive: "move_base".into(),
             path: vec![p.into()],
             derived_from: None,
+            definition: None,
         };
         let lines = describe(&ev(
             1.0,

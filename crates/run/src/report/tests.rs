@@ -35,6 +35,7 @@ fn new_skill(name: &str, primitive: &str, path: &[&str]) -> NewSkillRecord {
         primitive: primitive.into(),
         path: s(path),
         derived_from: None,
+        definition: None,
     }
 }
 

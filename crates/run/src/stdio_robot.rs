@@ -1,0 +1,775 @@
+//! [`Robot`] over newline-delimited JSON, so a robot written in any language
+//! (a ROS node in Python, a test script) can be driven by mend: over any
+//! [`BufRead`] + [`Write`] pair ([`StdioRobot::new`]), mend's own stdin and
+//! stdout ([`StdioRobot::stdio`]) or a TCP connection ([`TcpRobot::connect`]).
+//!
+//! # The protocol
+//!
+//! One JSON object per line, UTF-8, `\n`-terminated, in both directions.
+//! mend sends a command and waits for exactly one reply line (blank lines
+//! from the robot are skipped); the robot never speaks unasked. mend
+//! numbers the lines it receives from 1, and every error names the line.
+//!
+//! ## Commands (mend -> robot)
+//!
+//! * `{"cmd": "read"}`: give the next sensor reading. The robot replies
+//!   when a new reading is available (after its next sensor update, e.g.
+//!   10 Hz), not at once with the old one; mend's loop runs one step per
+//!   reading.
+//! * `{"cmd": "execute", "skill": "move2", "primitive": "move_base",
+//!   "regions": ["assm", "wlkwy", "load"], "definition": {...}}`: start the
+//!   skill, stopping whatever runs. What to do is spelled out from where the
+//!   robot is now:
+//!   * `"primitive": "move_base"`: `"regions"`, the floor regions to drive
+//!     through in order, the first being where the base is;
+//!   * `"primitive": "pick"`: `"object"` and `"from"` (the table it is on);
+//!   * `"primitive": "place"`: `"object"` (held) and `"on"` (a table).
+//!
+//!   `"definition"` is the skill's symbolic definition, for skills repair
+//!   creates at run time that the robot has never seen: `"initial"` (list of
+//!   states the skill may start in), `"steps"` (list of `{"pre": state,
+//!   "posts": [state, ...]}`) and `"finals"` (list of states). A state is the
+//!   list of propositions it makes true (`["p_robot_wlkwy"]`); every other
+//!   location of the same object is false in it.
+//! * `{"cmd": "stop"}`: stop the current skill where it is.
+//! * `{"cmd": "feasible", "object": "robot", "from": "assm", "to": "wlkwy",
+//!   "pre": [...], "post": [...]}`: while repairing, could `object` move from
+//!   `from` to `to` now (a motion planner's answer)? `pre`/`post` are the
+//!   whole transition as states. Only asked for transitions that move one
+//!   object and that the scenario's geometry allows.
+//! * `{"cmd": "bye", "status": "ok"}`: the run is over (`status` is `ok`,
+//!   `timeout`, `unrecoverable` or `error`). No reply; mend closes its end.
+//!
+//! ## Replies (robot -> mend)
+//!
+//! * to `execute` and `stop`: `{"ok": true}`, or `{"ok": false, "error":
+//!   "why"}` when the robot cannot do it (a refused `execute` ends the run
+//!   with that error; a refused `stop` is logged).
+//! * to `feasible`: `{"feasible": true}`, `{"feasible": false}`, or
+//!   `{"feasible": null}` when the robot cannot tell; mend then judges from
+//!   the scenario's geometry alone. `{"ok": false, ...}` counts as `null`, so
+//!   a robot may answer every command it does not implement that way.
+//! * to `read`, a reading:
+//!
+//!   ```json
+//!   {"time": 12.3,
+//!    "poses": {"objects": {"robot": [4.6, 0.9], "obs": [3.0, 1.5]}, "ee": [4.6, 0.9, 0.8], "user_inputs": {"empty": true}},
+//!    "skill": {"name": "move1", "status": "running"},
+//!    "events": ["free text for the log"]}
+//!   ```
+//!
+//!   * `time` (required): seconds since the run started, never decreasing;
+//!     it is mend's clock ([`Robot::now`]).
+//!   * `poses`: every object's position (`objects`; boxes ground the first
+//!     coordinates they have), the end effector's (`ee`, when the scenario
+//!     has one) and every user input's value. mend grounds them into
+//!     propositions itself ([`mend_world::inverse_ground`]), so the robot
+//!     reports physics, not symbols. Instead of `poses` the robot may send
+//!     `"inputs": ["p_robot_assm", "p_obs_wlkwy", ...]`, the true
+//!     propositions (each object in exactly one location). With neither,
+//!     the reading counts as a sensor dropout. Not both.
+//!   * `skill` (required): `status` is `idle` (nothing running, or stopped),
+//!     `running`, `finished` or `failed` (then `reason` says why; mend
+//!     restarts a failed skill a few times). `name` is the skill the status
+//!     is about, by default the one last sent in `execute`.
+//!   * `events` (optional): free text, logged as
+//!     [`EventKind::RobotSaid`].
+//!
+//!   A robot that cannot read its sensors this time replies `{"ok": false,
+//!   "error": "why"}`; mend logs it and asks again.
+//!
+//! Unknown fields are errors, so a misspelt field is reported instead of
+//! silently ignored. A malformed reply, a reading that does not ground (an
+//! object in no region or in two) or a dropout is a [`ReadingError`] (the
+//! loop logs it and reads again, giving up after
+//! [`crate::RunOptions::max_bad_readings`] in a row) or a [`RobotError`]
+//! (which ends the run). When the robot closes the connection, a read or
+//! write fails, a reply times out or a line exceeds 1 MiB, the connection
+//! is broken for good: a late reply would be taken for the answer to the
+//! next command, so every later command fails at once with the first error.
+
+use crate::events::EventKind;
+use crate::robot::{ReadingError, Robot, RobotError, SkillStatus};
+use mend_sim::Action;
+use mend_world::{inverse_ground, GroundingProblem, InputState, Poses, Scenario, Skill, State};
+use serde::{Deserialize, Serialize};
+use serde_json::Value;
+use std::collections::{BTreeMap, BTreeSet};
+use std::io::{BufRead, BufReader, Read, StdinLock, Stdout, Write};
+use std::net::TcpStream;
+use std::time::Duration;
+
+/// Longest line accepted from the robot: a robot that never sends a newline
+/// must not make mend buffer without bound.
+pub const MAX_LINE: usize = 1 << 20;
+
+/// The base's pose is logged on every region change and at least this often
+/// (in readings) while a skill runs, as the simulator does, so the report
+/// can draw the path.
+const POSE_EVERY: u64 = 5;
+
+/// How much of an offending line an error quotes.
+const QUOTE: usize = 160;
+
+/// Why talking to the robot failed.
+#[derive(Debug, thiserror::Error)]
+pub enum StdioError {
+    #[error("the robot closed the connection after {lines} lines, while mend waited for {waiting}")]
+    Closed { lines: u64, waiting: String },
+    #[error("the robot closed the connection in the middle of line {line}, while mend waited for {waiting}")]
+    CutShort { line: u64, waiting: String },
+    #[error("no reply from the robot within {seconds} s, while mend waited for {waiting}")]
+    Timeout { seconds: f64, waiting: String },
+    #[error("robot line {line} ({waiting}) is longer than {MAX_LINE} bytes")]
+    TooLong { line: u64, waiting: String },
+    #[error("{doing}: {source}")]
+    Io {
+        doing: String,
+        #[source]
+        source: std::io::Error,
+    },
+    /// A line that is not the reply expected; the connection stays usable.
+    #[error("robot line {line} ({waiting}): {message}; the line was `{quoted}`")]
+    Malformed { line: u64, waiting: String, message: String, quoted: String },
+    #[error("the connection to the robot is unusable after an earlier error: {0}")]
+    Broken(String),
+}
+
+/// The JSON-lines robot over a TCP connection.
+pub type TcpRobot = StdioRobot<BufReader<TcpStream>, TcpStream>;
+
+/// A [`Robot`] on the other end of a JSON-lines connection (see the module
+/// documentation for the protocol).
+pub struct StdioRobot<R, W> {
+    /// The scenario's geometry grounds the reported poses and spells out
+    /// skills as regions to drive through.
+    scenario: Scenario,
+    reader: R,
+    writer: W,
+    /// Lines received so far.
+    lines: u64,
+    reply_timeout: Option<Duration>,
+    /// Set by the first error after which replies can no longer be matched
+    /// to commands.
+    broken: Option<String>,
+    time: f64,
+    /// The last reading; `None` until the first `read`.
+    reading: Option<Result<InputState, ReadingError>>,
+    /// The last reading that grounded: where a skill starts from.
+    last_good: Option<InputState>,
+    status: SkillStatus,
+    /// The skill last sent in `execute`, which a reading's status is about
+    /// unless it names another.
+    executing: Option<String>,
+    /// A skill mend stopped: the robot reporting it failed or finished
+    /// afterwards says nothing new.
+    stopped: Option<String>,
+    /// Each object's region when its pose was last seen.
+    regions: BTreeMap<String, Option<String>>,
+    since_pose: u64,
+    /// Events of `execute`, `stop` and `transition_feasible` (which cannot
+    /// return events), reported with the next `advance`.
+    pending: Vec<EventKind>,
+}
+
+impl<R: BufRead, W: Write> StdioRobot<R, W> {
+    /// The robot that reads the robot's replies from `reader` and writes
+    /// commands to `writer`. Nothing is sent until the loop asks.
+    pub fn new(scenario: &Scenario, reader: R, writer: W) -> StdioRobot<R, W> {
+        StdioRobot {
+            scenario: scenario.clone(),
+            reader,
+            writer,
+            lines: 0,
+            reply_timeout: None,
+            broken: None,
+            time: 0.0,
+            reading: None,
+            last_good: None,
+            status: SkillStatus::Idle,
+            executing: None,
+            stopped: None,
+            regions: BTreeMap::new(),
+            since_pose: 0,
+            pending: Vec::new(),
+        }
+    }
+
+    /// Ends the session: sends `{"cmd": "bye", "status": status}` and waits
+    /// for no reply. `status` names how the run ended (`ok`, `timeout`,
+    /// `unrecoverable`, `error`); the caller sends it after [`crate::run`]
+    /// returns, because the [`Robot`] trait has no end of its own.
+    pub fn bye(&mut self, status: &str) -> Result<(), RobotError> {
+        self.send(&Command::Bye { status }, "bye").map_err(|e| RobotError(e.to_string()))
+    }
+
+    /// The reader and writer, e.g. to close a connection explicitly.
+    pub fn into_inner(self) -> (R, W) {
+        (self.reader, self.writer)
+    }
+
+    /// The number of lines received from the robot so far.
+    pub fn lines_received(&self) -> u64 {
+        self.lines
+    }
+
+    fn fail(&mut self, e: StdioError) -> StdioError {
+        if self.broken.is_none() && !matches!(e, StdioError::Malformed { .. } | StdioError::Broken(_)) {
+            self.broken = Some(e.to_string());
+        }
+        e
+    }
+
+    fn send(&mut self, command: &Command<'_>, name: &str) -> Result<(), StdioError> {
+        if let Some(why) = &self.broken {
+            return Err(StdioError::Broken(why.clone()));
+        }
+        let mut line = serde_json::to_string(command)
+            .map_err(|e| StdioError::Io { doing: format!("encoding `{name}`"), source: e.into() })?;
+        line.push('\n');
+        if let Err(source) = self.writer.write_all(line.as_bytes()).and_then(|()| self.writer.flush()) {
+            return Err(self.fail(StdioError::Io { doing: format!("sending `{name}` to the robot"), source }));
+        }
+        Ok(())
+    }
+
+    /// The next non-blank line, trimmed, with its number.
+    fn receive(&mut self, waiting: &str) -> Result<(u64, String), StdioError> {
+        if let Some(why) = &self.broken {
+            return Err(StdioError::Broken(why.clone()));
+        }
+        loop {
+            let mut buf = Vec::new();
+            let limit = MAX_LINE as u64 + 1;
+            let read = (&mut self.reader).take(limit).read_until(b'\n', &mut buf);
+            let waiting = waiting.to_string();
+            match read {
+                Err(source) => {
+                    let e = match source.kind() {
+                        std::io::ErrorKind::WouldBlock | std::io::ErrorKind::TimedOut => StdioError::Timeout {
+                            seconds: self.reply_timeout.map_or(0.0, |d| d.as_secs_f64()),
+                            waiting,
+                        },
+                        _ => StdioError::Io { doing: format!("reading {waiting}"), source },
+                    };
+                    return Err(self.fail(e));
+                }
+                Ok(0) => return Err(self.fail(StdioError::Closed { lines: self.lines, waiting })),
+                Ok(_) => {}
+            }
+            if buf.last() != Some(&b'\n') {
+                let line = self.lines + 1;
+                let e = if buf.len() > MAX_LINE {
+                    StdioError::TooLong { line, waiting }
+                } else {
+                    StdioError::CutShort { line, waiting }
+                };
+                return Err(self.fail(e));
+            }
+            self.lines += 1;
+            let line = self.lines;
+            let text = match String::from_utf8(buf) {
+                Ok(t) => t,
+                Err(e) => {
+                    let quoted = quote(&String::from_utf8_lossy(e.as_bytes()));
+                    return Err(StdioError::Malformed { line, waiting, message: "it is not UTF-8".into(), quoted });
+                }
+            };
+            let text = text.trim();
+            if !text.is_empty() {
+                return Ok((line, text.to_string()));
+            }
+        }
+    }
+
+    /// Sends `command` and returns the reply line.
+    fn request(&mut self, command: &Command<'_>, name: &str) -> Result<(u64, String), StdioError> {
+        self.send(command, name)?;
+        self.receive(&format!("the reply to `{name}`"))
+    }
+
+    /// The reply to `execute`/`stop`; `Ok(Err(reason))` when the robot refused.
+    fn acknowledge(&mut self, command: &Command<'_>, name: &str) -> Result<Result<(), String>, StdioError> {
+        let (line, text) = self.request(command, name)?;
+        let ack: Ack = parse(&text).map_err(|message| StdioError::Malformed {
+            line,
+            waiting: format!("the reply to `{name}`"),
+            message: format!("expected {{\"ok\": true}} or {{\"ok\": false, \"error\": \"...\"}}: {message}"),
+            quoted: quote(&text),
+        })?;
+        Ok(if ack.ok { Ok(()) } else { Err(ack.error.unwrap_or_else(|| "no reason given".into())) })
+    }
+
+    /// Asks for the next reading and takes it in: time, status, inputs.
+    fn read_next(&mut self) -> Vec<EventKind> {
+        let mut events = Vec::new();
+        let result = self.take_reading(&mut events);
+        if let Ok(inputs) = &result {
+            self.last_good = Some(inputs.clone());
+        }
+        self.reading = Some(result);
+        events
+    }
+
+    fn take_reading(&mut self, events: &mut Vec<EventKind>) -> Result<InputState, ReadingError> {
+        // The connection errors are not groundings gone wrong, but
+        // `Ungroundable` is the variant whose message is shown as it is.
+        let bad = |e: StdioError| ReadingError::Ungroundable(e.to_string());
+        let (line, text) = self.request(&Command::Read, "read").map_err(bad)?;
+        let waiting = "the reply to `read`";
+        let malformed = |message: String| {
+            bad(StdioError::Malformed { line, waiting: waiting.into(), message, quoted: quote(&text) })
+        };
+        let value: Value = serde_json::from_str(&text).map_err(|e| malformed(format!("it is not JSON: {e}")))?;
+        if value.get("ok").is_some() && value.get("time").is_none() {
+            let ack: Ack =
+                parse(&text).map_err(|m| malformed(format!("expected a reading or {{\"ok\": false, ...}}: {m}")))?;
+            let why = ack.error.unwrap_or_else(|| "no reason given".into());
+            return Err(ReadingError::Ungroundable(format!("robot line {line}: the robot has no reading: {why}")));
+        }
+        let reading: ReadingMsg = serde_json::from_value(value).map_err(|e| {
+            malformed(format!(
+                "expected a reading {{\"time\": seconds, \"poses\" or \"inputs\": ..., \"skill\": {{\"status\": ...}}}}: {e}"
+            ))
+        })?;
+        if !reading.time.is_finite() || reading.time < self.time {
+            return Err(malformed(format!(
+                "the time went from {} s to {} s; it must not decrease",
+                self.time, reading.time
+            )));
+        }
+        let status = self.reported_status(&reading.skill).map_err(malformed)?;
+        let grounded = match (&reading.poses, &reading.inputs) {
+            (Some(_), Some(_)) => return Err(malformed("it has both `poses` and `inputs`; send one".into())),
+            (Some(p), None) => self.ground_poses(p),
+            (None, Some(i)) => self.check_inputs(i),
+            (None, None) => {
+                Err(ReadingError::Missing(format!("any object (robot line {line} has neither `poses` nor `inputs`)")))
+            }
+        };
+        // The time and the skill's progress are news even when the poses
+        // are not usable.
+        self.time = reading.time;
+        if status != self.status {
+            match &status {
+                SkillStatus::Finished(skill) => events.push(EventKind::SkillFinished { skill: skill.clone() }),
+                SkillStatus::Failed { skill, reason } => {
+                    events.push(EventKind::SkillFailed { skill: skill.clone(), reason: reason.clone() })
+                }
+                SkillStatus::Idle | SkillStatus::Running(_) => {}
+            }
+        }
+        let running = matches!(status, SkillStatus::Running(_));
+        self.status = status;
+        events.extend(reading.events.into_iter().map(|text| EventKind::RobotSaid { text }));
+        let inputs = grounded.map_err(|e| match e {
+            ReadingError::Missing(m) => ReadingError::Missing(m),
+            ReadingError::Ungroundable(m) => ReadingError::Ungroundable(format!("robot line {line}: {m}")),
+        })?;
+        if let Some(poses) = &reading.poses {
+            self.pose_events(poses, &inputs, running, events);
+        }
+        Ok(inputs)
+    }
+
+    fn reported_status(&self, report: &SkillReport) -> Result<SkillStatus, String> {
+        let name = || {
+            report.name.clone().or_else(|| self.executing.clone()).ok_or_else(|| {
+                format!(
+                    "`skill.status` is `{}` but no `skill.name` is given and no skill was started",
+                    report.status.name()
+                )
+            })
+        };
+        let status = match report.status {
+            Reported::Idle => SkillStatus::Idle,
+            Reported::Running => SkillStatus::Running(name()?),
+            Reported::Finished => SkillStatus::Finished(name()?),
+            Reported::Failed => SkillStatus::Failed {
+                skill: name()?,
+                reason: report.reason.clone().unwrap_or_else(|| "no reason given".into()),
+            },
+        };
+        // The end of a skill mend stopped itself was logged then.
+        Ok(match &status {
+            SkillStatus::Finished(s) | SkillStatus::Failed { skill: s, .. } if self.stopped.as_deref() == Some(s) => {
+                SkillStatus::Idle
+            }
+            _ => status,
+        })
+    }
+
+    fn ground_poses(&self, poses: &Poses) -> Result<InputState, ReadingError> {
+        inverse_ground(&self.scenario, poses).map_err(|e| {
+            let missing: Vec<&str> = e
+                .problems
+                .iter()
+                .filter_map(|p| match p {
+                    GroundingProblem::MissingPose { object } => Some(object.as_str()),
+                    GroundingProblem::MissingInput { input } => Some(input.as_str()),
+                    _ => None,
+                })
+                .collect();
+            // Only absent readings: a dropout, which the loop treats as
+            // such; anything else is a reading that contradicts the scenario.
+            if missing.len() == e.problems.len() {
+                ReadingError::Missing(missing.join(", "))
+            } else {
+                ReadingError::Ungroundable(e.to_string())
+            }
+        })
+    }
+
+    fn check_inputs(&self, inputs: &[String]) -> Result<InputState, ReadingError> {
+        let known: BTreeSet<String> = self.scenario.propositions().into_iter().map(|p| p.name).collect();
+        let mut problems = Vec::new();
+        for i in inputs.iter().filter(|i| !known.contains(*i)) {
+            problems.push(format!("`{i}` is not a proposition of the scenario"));
+        }
+        let state = InputState::from_true(inputs.iter().cloned());
+        for o in &self.scenario.objects {
+            let at: Vec<&str> = o.locations.iter().filter(|l| state.is_true(&o.prop(l))).map(String::as_str).collect();
+            match at.len() {
+                1 => {}
+                0 => problems.push(format!("`{}` is in none of its locations", o.name)),
+                _ => problems.push(format!("`{}` is in {} locations at once: {}", o.name, at.len(), at.join(", "))),
+            }
+        }
+        if problems.is_empty() {
+            Ok(state)
+        } else {
+            Err(ReadingError::Ungroundable(problems.join("; ")))
+        }
+    }
+
+    fn pose_events(&mut self, poses: &Poses, inputs: &InputState, running: bool, events: &mut Vec<EventKind>) {
+        let base = self.scenario.robot().map(|o| o.name.clone());
+        let first = self.regions.is_empty();
+        self.since_pose += 1;
+        let base_due = running && self.since_pose >= POSE_EVERY;
+        for o in &self.scenario.objects {
+            let Some(position) = poses.objects.get(&o.name) else { continue };
+            let region = o.locations.iter().find(|l| inputs.is_true(&o.prop(l))).cloned();
+            let moved = self.regions.insert(o.name.clone(), region.clone()) != Some(region.clone());
+            let is_base = base.as_deref() == Some(o.name.as_str());
+            // The starting positions are the scenario's business; only
+            // changes are logged, as the simulator does.
+            if !first && (moved || (is_base && base_due)) {
+                if is_base {
+                    self.since_pose = 0;
+                }
+                events.push(EventKind::Pose { object: o.name.clone(), position: position.clone(), region });
+            }
+        }
+    }
+}
+
+impl StdioRobot<StdinLock<'static>, Stdout> {
+    /// The robot on mend's own stdin (replies) and stdout (commands), for a
+    /// robot program that starts mend as its child. Nothing else may then
+    /// write to stdout.
+    pub fn stdio(scenario: &Scenario) -> Self {
+        StdioRobot::new(scenario, std::io::stdin().lock(), std::io::stdout())
+    }
+}
+
+impl TcpRobot {
+    /// Connects to a robot listening at `addr` (`HOST:PORT`). With
+    /// `reply_timeout`, a reply that takes longer breaks the connection
+    /// (see the module documentation); a robot's `read` reply waits for its
+    /// sensors, so the timeout must exceed its sensor period.
+    pub fn connect(scenario: &Scenario, addr: &str, reply_timeout: Option<Duration>) -> Result<TcpRobot, StdioError> {
+        let io = |doing: &str| {
+            let doing = format!("{doing} {addr}");
+            move |source| StdioError::Io { doing, source }
+        };
+        let stream = TcpStream::connect(addr).map_err(io("connecting to the robot at"))?;
+        // One short line each way per step: Nagle's algorithm would hold
+        // every command back waiting for the previous reply's ACK.
+        stream.set_nodelay(true).map_err(io("configuring the connection to"))?;
+        stream.set_read_timeout(reply_timeout).map_err(io("configuring the connection to"))?;
+        let reader = BufReader::new(stream.try_clone().map_err(io("configuring the connection to"))?);
+        let mut robot = StdioRobot::new(scenario, reader, stream);
+        robot.reply_timeout = reply_timeout;
+        Ok(robot)
+    }
+}
+
+impl<R: BufRead, W: Write> Robot for StdioRobot<R, W> {
+    fn inputs(&mut self) -> Result<InputState, ReadingError> {
+        if self.reading.is_none() {
+            // The loop reads the sensors once before its first advance.
+            let events = self.read_next();
+            self.pending.extend(events);
+        }
+        match &self.reading {
+            Some(r) => r.clone(),
+            None => Err(ReadingError::Missing("the robot's first reading".into())),
+        }
+    }
+
+    fn execute(&mut self, skill: &Skill) -> Result<(), RobotError> {
+        let Some(current) = &self.last_good else {
+            return Err(RobotError(format!(
+                "cannot start `{}`: no usable reading from the robot yet, so where it starts is unknown",
+                skill.name
+            )));
+        };
+        let action = Action::from_skill(&self.scenario, skill, current).map_err(|e| RobotError(e.to_string()))?;
+        let name = format!("execute {}", skill.name);
+        let command = execute_command(skill, &action);
+        match self.acknowledge(&command, &name) {
+            Ok(Ok(())) => {}
+            Ok(Err(why)) => return Err(RobotError(format!("the robot refused to execute `{}`: {why}", skill.name))),
+            Err(e) => return Err(RobotError(e.to_string())),
+        }
+        if let SkillStatus::Running(old) = &self.status {
+            self.pending.push(EventKind::SkillFailed { skill: old.clone(), reason: "stopped".into() });
+        }
+        let (primitive, path, object, target) = match action {
+            Action::Drive { regions } => ("move_base", regions, None, None),
+            Action::Pick { object, from } => ("pick", Vec::new(), Some(object), Some(from)),
+            Action::Place { object, on } => ("place", Vec::new(), Some(object), Some(on)),
+        };
+        self.pending.push(EventKind::SkillStarted {
+            skill: skill.name.clone(),
+            primitive: primitive.into(),
+            path,
+            object,
+            target,
+        });
+        self.status = SkillStatus::Running(skill.name.clone());
+        self.executing = Some(skill.name.clone());
+        self.stopped = None;
+        self.since_pose = 0;
+        Ok(())
+    }
+
+    fn finished(&self) -> SkillStatus {
+        self.status.clone()
+    }
+
+    fn stop(&mut self) {
+        match self.acknowledge(&Command::Stop, "stop") {
+            Ok(Ok(())) => {
+                if let SkillStatus::Running(skill) = &self.status {
+                    self.pending.push(EventKind::SkillFailed { skill: skill.clone(), reason: "stopped".into() });
+                }
+                self.stopped = self.executing.clone();
+                self.status = SkillStatus::Idle;
+            }
+            Ok(Err(why)) => self.pending.push(EventKind::RobotSaid { text: format!("the robot did not stop: {why}") }),
+            // A broken connection also fails the next reading, which the
+            // loop acts on; this only logs it.
+            Err(e) => self.pending.push(EventKind::RobotSaid { text: format!("stop failed: {e}") }),
+        }
+    }
+
+    fn advance(&mut self) -> Vec<EventKind> {
+        let events = self.read_next();
+        let mut out = std::mem::take(&mut self.pending);
+        out.extend(events);
+        out
+    }
+
+    fn now(&self) -> f64 {
+        self.time
+    }
+
+    fn transition_feasible(&mut self, pre: &State, post: &State) -> Option<bool> {
+        let (object, from, to) = single_move(&self.scenario, pre, post)?;
+        let (pre, post) = (true_props(pre), true_props(post));
+        let command = Command::Feasible { object: &object, from: &from, to: &to, pre, post };
+        let name = "feasible";
+        let (line, text) = match self.request(&command, name) {
+            Ok(r) => r,
+            Err(e) => {
+                self.pending.push(EventKind::RobotSaid { text: format!("feasibility query failed: {e}") });
+                return None;
+            }
+        };
+        match feasible_reply(&text) {
+            Ok(answer) => answer,
+            Err(message) => {
+                let e = StdioError::Malformed {
+                    line,
+                    waiting: "the reply to `feasible`".into(),
+                    message: format!("expected {{\"feasible\": true | false | null}}: {message}"),
+                    quoted: quote(&text),
+                };
+                self.pending.push(EventKind::RobotSaid { text: format!("{e}; judged from the geometry instead") });
+                None
+            }
+        }
+    }
+}
+
+/// A command, serialized with its `cmd` tag first.
+#[derive(Serialize)]
+#[serde(tag = "cmd", rename_all = "snake_case")]
+enum Command<'a> {
+    Read,
+    Execute {
+        skill: &'a str,
+        primitive: &'static str,
+        #[serde(skip_serializing_if = "Option::is_none")]
+        regions: Option<Vec<String>>,
+        #[serde(skip_serializing_if = "Option::is_none")]
+        object: Option<String>,
+        #[serde(skip_serializing_if = "Option::is_none")]
+        from: Option<String>,
+        #[serde(skip_serializing_if = "Option::is_none")]
+        on: Option<String>,
+        definition: Definition<'a>,
+    },
+    Stop,
+    Feasible {
+        object: &'a str,
+        from: &'a str,
+        to: &'a str,
+        pre: Vec<&'a str>,
+        post: Vec<&'a str>,
+    },
+    Bye {
+        status: &'a str,
+    },
+}
+
+#[derive(Serialize)]
+struct Definition<'a> {
+    initial: Vec<Vec<&'a str>>,
+    steps: Vec<StepDef<'a>>,
+    finals: Vec<Vec<&'a str>>,
+}
+
+#[derive(Serialize)]
+struct StepDef<'a> {
+    pre: Vec<&'a str>,
+    posts: Vec<Vec<&'a str>>,
+}
+
+fn execute_command<'a>(skill: &'a Skill, action: &Action) -> Command<'a> {
+    let (mut regions, mut object, mut from, mut on) = (None, None, None, None);
+    match action {
+        Action::Drive { regions: r } => regions = Some(r.clone()),
+        Action::Pick { object: o, from: f } => (object, from) = (Some(o.clone()), Some(f.clone())),
+        Action::Place { object: o, on: t } => (object, on) = (Some(o.clone()), Some(t.clone())),
+    }
+    Command::Execute {
+        skill: &skill.name,
+        primitive: skill.primitive.name(),
+        regions,
+        object,
+        from,
+        on,
+        definition: Definition {
+            initial: skill.initial.iter().map(true_props).collect(),
+            steps: skill
+                .steps
+                .iter()
+                .map(|s| StepDef { pre: true_props(&s.pre), posts: s.posts.iter().map(true_props).collect() })
+                .collect(),
+            finals: skill.finals.iter().map(true_props).collect(),
+        },
+    }
+}
+
+fn true_props(s: &State) -> Vec<&str> {
+    s.0.iter().filter(|(_, v)| **v).map(|(k, _)| k.as_str()).collect()
+}
+
+/// The one object a transition moves, with where from and where to.
+fn single_move(scenario: &Scenario, pre: &State, post: &State) -> Option<(String, String, String)> {
+    let at = |o: &mend_world::Object, s: &State| {
+        let mut it = o.locations.iter().filter(|l| s.get(&o.prop(l)) == Some(true));
+        match (it.next(), it.next()) {
+            (Some(l), None) => Some(l.clone()),
+            _ => None,
+        }
+    };
+    let mut moves = scenario.objects.iter().filter_map(|o| {
+        let (a, b) = (at(o, pre)?, at(o, post)?);
+        (a != b).then(|| (o.name.clone(), a, b))
+    });
+    match (moves.next(), moves.next()) {
+        (Some(m), None) => Some(m),
+        _ => None,
+    }
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Ack {
+    ok: bool,
+    #[serde(default)]
+    error: Option<String>,
+}
+
+/// The answer to `feasible`: `{"ok": false, ...}` from a robot that does
+/// not implement the query means it cannot tell.
+fn feasible_reply(text: &str) -> Result<Option<bool>, String> {
+    let value: Value = serde_json::from_str(text).map_err(|e| format!("it is not JSON: {e}"))?;
+    if let Some(answer) = value.get("feasible") {
+        return serde_json::from_value(answer.clone()).map_err(|e| format!("`feasible`: {e}"));
+    }
+    if value.get("ok").is_some() {
+        let _: Ack = serde_json::from_value(value).map_err(|e| e.to_string())?;
+        return Ok(None);
+    }
+    Err("no field `feasible`".into())
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ReadingMsg {
+    time: f64,
+    #[serde(default)]
+    poses: Option<Poses>,
+    #[serde(default)]
+    inputs: Option<Vec<String>>,
+    skill: SkillReport,
+    #[serde(default)]
+    events: Vec<String>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SkillReport {
+    #[serde(default)]
+    name: Option<String>,
+    status: Reported,
+    #[serde(default)]
+    reason: Option<String>,
+}
+
+#[derive(Clone, Copy, Deserialize)]
+#[serde(rename_all = "snake_case")]
+enum Reported {
+    Idle,
+    Running,
+    Finished,
+    Failed,
+}
+
+impl Reported {
+    fn name(self) -> &'static str {
+        match self {
+            Reported::Idle => "idle",
+            Reported::Running => "running",
+            Reported::Finished => "finished",
+            Reported::Failed => "failed",
+        }
+    }
+}
+
+fn parse<'a, T: Deserialize<'a>>(text: &'a str) -> Result<T, String> {
+    serde_json::from_str(text).map_err(|e| e.to_string())
+}
+
+/// The start of a line, for an error message.
+fn quote(text: &str) -> String {
+    match text.char_indices().nth(QUOTE) {
+        Some((i, _)) => format!("{}...", &text[..i]),
+        None => text.to_string(),
+    }
+}

@@ -36,6 +36,11 @@ pub struct RunArgs {
     /// Also print every observed step.
     #[arg(long)]
     pub verbose: bool,
+    /// Who executes the skills: `sim` (the simulator), `stdio` (a robot
+    /// speaking JSON lines on mend's stdin/stdout; the timeline goes to
+    /// stderr) or `tcp:HOST:PORT` (mend connects to a robot listening there).
+    #[arg(long, default_value = "sim", value_name = "ROBOT")]
+    pub robot: String,
 }
 
 /// Exit code 0: done; 2: unrecoverable; errors are 1 (through miette).
@@ -59,7 +64,6 @@ pub fn run(args: RunArgs) -> miette::Result<i32> {
     if let Some(seed) = args.seed {
         sim_options.seed = Some(seed);
     }
-    let mut robot = SimRobot::new(&scenario, sim_options).map_err(|e| miette::miette!("the simulator: {e}"))?;
     let mut log = match (&args.log, &args.resume) {
         (Some(p), _) => Some(EventLog::create(p).map_err(|e| miette::miette!("{e}"))?),
         (None, Some(p)) => Some(EventLog::resume(p).map_err(|e| miette::miette!("{e}"))?),
@@ -80,10 +84,16 @@ pub fn run(args: RunArgs) -> miette::Result<i32> {
     let mut events: Vec<Event> = Vec::new();
     let mut log_error = None;
     let shown = TimelineOptions { steps: args.verbose, poses: false };
+    // A robot on stdout owns it: the timeline moves to stderr.
+    let to_stderr = args.robot == "stdio";
     let mut emit = |t: f64, kind: EventKind| {
         let e = Event::new(t + t0, kind);
         let line = mend_run::format_timeline_with(std::slice::from_ref(&e), shown);
-        print!("{line}");
+        if to_stderr {
+            eprint!("{line}");
+        } else {
+            print!("{line}");
+        }
         if let Some(l) = log.as_mut() {
             if let Err(err) = l.write(&e) {
                 log_error.get_or_insert(err);
@@ -103,10 +113,31 @@ pub fn run(args: RunArgs) -> miette::Result<i32> {
             },
         );
     }
-    if let Some(p) = robot.base_pose() {
-        emit(0.0, p);
-    }
-    let result = mend_run::run(&scenario, &mut robot, &options, &mut emit);
+    let result = match args.robot.as_str() {
+        "sim" => {
+            let mut robot = SimRobot::new(&scenario, sim_options).map_err(|e| miette::miette!("the simulator: {e}"))?;
+            if let Some(p) = robot.base_pose() {
+                emit(0.0, p);
+            }
+            mend_run::run(&scenario, &mut robot, &options, &mut emit)
+        }
+        "stdio" => {
+            let mut robot = mend_run::StdioRobot::stdio(&scenario);
+            let r = mend_run::run(&scenario, &mut robot, &options, &mut emit);
+            let _ = robot.bye(status_name(&r));
+            r
+        }
+        other => {
+            let Some(addr) = other.strip_prefix("tcp:") else {
+                return Err(miette::miette!("--robot {other}: expected `sim`, `stdio` or `tcp:HOST:PORT`"));
+            };
+            let mut robot = mend_run::TcpRobot::connect(&scenario, addr, Some(std::time::Duration::from_secs(30)))
+                .map_err(|e| miette::miette!("--robot {other}: {e}"))?;
+            let r = mend_run::run(&scenario, &mut robot, &options, &mut emit);
+            let _ = robot.bye(status_name(&r));
+            r
+        }
+    };
     if let Some(e) = log_error {
         return Err(miette::miette!("writing the log: {e}"));
     }
@@ -117,7 +148,7 @@ pub fn run(args: RunArgs) -> miette::Result<i32> {
     }
     let summary = result.map_err(|e| miette::miette!("{e}"))?;
     let secs: Vec<String> = summary.recovery_seconds.iter().map(|s| format!("{:.0} ms", s * 1e3)).collect();
-    println!(
+    eprintln!(
         "{} violation(s), {} recovery(ies) [{}], {} task cycle(s)",
         summary.violations,
         summary.recovery_seconds.len(),
@@ -162,4 +193,15 @@ fn resume_point(log: &std::path::Path) -> miette::Result<(mend_run::ResumePoint,
         ));
     };
     Ok((point, mend_run::Resume { spec, skills }))
+}
+
+fn status_name(r: &Result<mend_run::RunSummary, mend_run::RunError>) -> &'static str {
+    match r {
+        Ok(s) => match s.status {
+            RunStatus::Done => "ok",
+            RunStatus::TimeLimit => "timeout",
+            RunStatus::Unrecoverable(_) => "unrecoverable",
+        },
+        Err(_) => "error",
+    }
 }

@@ -106,3 +106,83 @@ fn a_crashed_run_resumes_from_its_last_repaired_spec() {
     assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stderr).contains("nothing to resume"));
 }
+
+#[test]
+fn robot_adapters_are_chosen_with_a_clear_error() {
+    let o = mend(&["run", "examples/example1.toml", "--robot", "ros"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("expected `sim`, `stdio` or `tcp:HOST:PORT`"));
+    // Nobody listens on a port just bound and released.
+    let port = std::net::TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port();
+    let o = mend(&["run", "examples/example1.toml", "--robot", &format!("tcp:127.0.0.1:{port}")]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains(&format!("127.0.0.1:{port}")));
+}
+
+#[test]
+fn a_robot_on_stdio_drives_example1_to_its_goal() {
+    use std::io::{BufRead, BufReader, Write};
+    use std::process::Stdio;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_mend"))
+        .args(["run", "examples/example1.toml", "--robot", "stdio", "--cycles", "1"])
+        .current_dir(repo())
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut to_mend = child.stdin.take().unwrap();
+    let from_mend = BufReader::new(child.stdout.take().unwrap());
+    // A toy robot: it teleports along the regions of each skill, one region
+    // per reading; the obstacle stays in the walkway.
+    let mut t = 0.0;
+    let mut at = "assm".to_string();
+    let mut route: Vec<String> = Vec::new();
+    let mut skill: Option<String> = None;
+    let mut executed = Vec::new();
+    for line in from_mend.lines() {
+        let line = line.unwrap();
+        let cmd: serde_json::Value = serde_json::from_str(&line).unwrap();
+        let reply = match cmd["cmd"].as_str().unwrap() {
+            "read" => {
+                t += 0.5;
+                if !route.is_empty() {
+                    at = route.remove(0);
+                }
+                let status = match (&skill, route.is_empty()) {
+                    (None, _) => "idle",
+                    (Some(_), false) => "running",
+                    (Some(_), true) => "finished",
+                };
+                serde_json::json!({
+                    "time": t,
+                    "inputs": [format!("p_robot_{at}"), "p_obs_wlkwy".to_string()],
+                    "skill": { "name": skill.clone().unwrap_or_default(), "status": status },
+                })
+            }
+            "execute" => {
+                let regions: Vec<String> =
+                    cmd["regions"].as_array().unwrap().iter().map(|r| r.as_str().unwrap().to_string()).collect();
+                route = regions.into_iter().skip(1).collect();
+                skill = Some(cmd["skill"].as_str().unwrap().to_string());
+                executed.push(skill.clone().unwrap());
+                serde_json::json!({ "ok": true })
+            }
+            "stop" => {
+                route.clear();
+                skill = None;
+                serde_json::json!({ "ok": true })
+            }
+            "feasible" => serde_json::json!({ "feasible": null }),
+            "bye" => break,
+            other => panic!("unexpected command {other}"),
+        };
+        writeln!(to_mend, "{reply}").unwrap();
+    }
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert_eq!(executed, ["move1"], "{err}");
+    assert_eq!(at, "load");
+    assert!(err.contains("run finished: ok"), "{err}");
+}

@@ -4,11 +4,11 @@
 use crate::diag;
 use crate::repair_cmd::{parse_moves, Bar, Listed};
 use mend_logic::{Format, Spec};
-use mend_recover::repair::{AcceptAll, Feasibility, NewSkill, NoProgress, State, Step};
+use mend_recover::repair::{AcceptAll, Feasibility, NewSkill, NoProgress, Step};
 use mend_recover::{
     Controllable, Monitor, Recovered, Recovery, RecoveryConfig, RecoveryOutcome, StrategyTracker, Triplet,
 };
-use mend_world::{RegionType, Scenario};
+use mend_world::Scenario;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
@@ -120,50 +120,13 @@ fn print_summary(out: &Recovered, timings: bool) {
     }
 }
 
-/// What a motion planner would answer, from a scenario's geometry: the
-/// base moves between touching floor regions; the arm moves one object
-/// between the end effector and a table reachable from where the base is.
+/// What a motion planner would answer, from a scenario's geometry alone
+/// (the benchmark has no simulator): see `mend_run::feasible`.
 pub struct Reach<'a>(pub &'a Scenario);
-
-impl Reach<'_> {
-    fn location<'s>(&self, s: &'s State, object: &str) -> Option<&'s str> {
-        s.true_inputs().into_iter().find_map(|n| match self.0.locate(n) {
-            Some((o, l)) if o.name == object => n.get(n.len() - l.len()..),
-            _ => None,
-        })
-    }
-}
 
 impl Feasibility for Reach<'_> {
     fn feasible(&mut self, _: &NewSkill, step: &Step) -> bool {
-        let sc = self.0;
-        let Some(base) = sc.robot().map(|o| o.name.clone()) else { return true };
-        let Some(base_at) = self.location(&step.pre, &base) else { return false };
-        let mut moved = 0;
-        for o in sc.objects.iter().filter(|o| o.controllable()) {
-            let (Some(a), Some(b)) = (self.location(&step.pre, &o.name), self.location(&step.post, &o.name)) else {
-                return false;
-            };
-            if a == b {
-                continue;
-            }
-            moved += 1;
-            let ok = match (sc.region(a), sc.region(b)) {
-                (Some(p), Some(q)) if o.kind == RegionType::Mobile => match (p.aabb(), q.aabb()) {
-                    (Some(p), Some(q)) => p.adjacent(q),
-                    _ => false,
-                },
-                (Some(p), Some(q)) if p.is_end_effector() != q.is_end_effector() => {
-                    let table = if p.is_end_effector() { q } else { p };
-                    table.reach.iter().any(|r| r == base_at)
-                }
-                _ => false,
-            };
-            if !ok {
-                return false;
-            }
-        }
-        moved == 1
+        mend_run::feasible::geometrically_possible(self.0, step)
     }
 }
 

@@ -184,6 +184,8 @@ pub fn describe(e: &Event) -> Vec<String> {
         EventKind::RobotSaid { text } => vec![format!("robot: {text}")],
         EventKind::SpecWritten { path } => vec![format!("spec written to {path}")],
         EventKind::RunFinished { status, cycles } => {
+            // A run that reaches its time limit has done what it was asked.
+            let status = if status == "timeout" { "time limit reached" } else { status.as_str() };
             vec![format!("run finished: {status}, {cycles} cycle{} completed", if *cycles == 1 { "" } else { "s" })]
         }
     }
@@ -292,6 +294,12 @@ mod tests {
                 "    new skill move4: base: x1 -> x4"
             ]
         );
+    }
+
+    #[test]
+    fn a_run_ending_at_its_time_limit_says_so_plainly() {
+        let lines = describe(&ev(900.1, EventKind::RunFinished { status: "timeout".into(), cycles: 30 }));
+        assert_eq!(lines, ["run finished: time limit reached, 30 cycles completed"]);
     }
 
     #[test]

@@ -6,20 +6,10 @@ use mend_logic::{Entry, Format, Section, Spec, VarKind};
 use mend_recover::bench::admitted_triplets;
 use mend_recover::{relax, AssumptionId, Controllable, Kind, Monitor, RelaxOptions, Scope, Triplet};
 use proptest::prelude::*;
-use std::path::PathBuf;
 use std::sync::OnceLock;
 
-fn data(rel: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests/data").join(rel)
-}
-
-fn load(rel: &str) -> Spec {
-    let text = std::fs::read_to_string(data(rel)).expect("test data");
-    mend_logic::parse_str(rel, &text, Format::StructuredSlugsPlus).expect("parses")
-}
-
-const FIXTURE: &str = "fixtures/env_repair/three_violations/spec.structuredslugsplus";
-const EXAMPLE1: &str = "recover/example1.structuredslugsplus";
+mod common;
+use common::{data, load, EXAMPLE1, FIXTURE};
 
 struct Case {
     spec: Spec,

@@ -9,6 +9,20 @@ use mend_recover::{Controllable, Triplet};
 use mend_world::{RegionType, Scenario};
 use std::path::PathBuf;
 
+/// A file under `tests/data/`.
+pub fn data(rel: &str) -> PathBuf {
+    root("tests/data").join(rel)
+}
+
+/// A structuredslugsplus spec under `tests/data/`.
+pub fn load(rel: &str) -> Spec {
+    let text = std::fs::read_to_string(data(rel)).expect("test data");
+    mend_logic::parse_str(rel, &text, mend_logic::Format::StructuredSlugsPlus).expect("parses")
+}
+
+pub const FIXTURE: &str = "fixtures/env_repair/three_violations/spec.structuredslugsplus";
+pub const EXAMPLE1: &str = "recover/example1.structuredslugsplus";
+
 pub fn root(rel: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..").join(rel)
 }

@@ -7,7 +7,7 @@
 //! they still hold then.
 
 use mend_logic::eval::eval;
-use mend_logic::{Assignment, Format, Formula, Section, Symbol, VarTable};
+use mend_logic::{Assignment, Formula, Section, Symbol, VarTable};
 use mend_world::{InputState, Scenario};
 
 use crate::sim_error::SimError;
@@ -20,21 +20,10 @@ pub(crate) struct Condition {
 }
 
 impl Condition {
-    /// Parsed as an `[ENV_INIT]` line of a spec declaring the scenario's
-    /// inputs, as `mend-world` checks it, so both accept the same formulas.
+    /// Read by [`mend_world::script::condition_spec`], as the scenario loader
+    /// reads it, so both accept the same formulas.
     pub fn compile(scen: &Scenario, formula: &str) -> Result<Condition, String> {
-        if formula.contains('\n') || formula.trim().is_empty() {
-            return Err("a condition must be one non-empty line".into());
-        }
-        let mut text = String::from("[INPUT]\n");
-        for p in scen.propositions() {
-            text.push_str(&p.name);
-            text.push('\n');
-        }
-        text.push_str("\n[ENV_INIT]\n");
-        text.push_str(formula.trim());
-        text.push('\n');
-        let spec = mend_logic::parse_str("condition", &text, Format::StructuredSlugs).map_err(|e| e.message)?;
+        let spec = mend_world::script::condition_spec(scen, formula)?;
         let formula = Formula::and_all(spec.formulas(Section::EnvInit).map(|f| f.formula.clone()));
         Ok(Condition { vars: spec.vars, formula })
     }

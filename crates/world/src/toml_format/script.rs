@@ -4,7 +4,6 @@ use super::Ctx;
 use crate::error::{ErrorKind, WorldError};
 use crate::model::Scenario;
 use crate::script::{Disturbance, Effect, SimSettings, Target, Trigger};
-use mend_logic::Format;
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use toml::Spanned;
@@ -132,20 +131,6 @@ pub(super) fn disturbance(cx: &Ctx, scen: &Scenario, raw: Spanned<RawDisturbance
     })
 }
 
-/// A condition is a formula over the current inputs: parsed as an
-/// `[ENV_INIT]` line of a spec declaring the scenario's inputs, which
-/// checks both the syntax and the variables.
 fn check_condition(scen: &Scenario, formula: &str) -> Result<(), String> {
-    if formula.contains('\n') || formula.trim().is_empty() {
-        return Err("a condition must be one non-empty line".into());
-    }
-    let mut text = String::from("[INPUT]\n");
-    for p in scen.propositions() {
-        text.push_str(&p.name);
-        text.push('\n');
-    }
-    text.push_str("\n[ENV_INIT]\n");
-    text.push_str(formula.trim());
-    text.push('\n');
-    mend_logic::parse_str("condition", &text, Format::StructuredSlugs).map(|_| ()).map_err(|e| e.message)
+    crate::script::condition_spec(scen, formula).map(|_| ())
 }

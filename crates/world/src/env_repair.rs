@@ -197,14 +197,6 @@ fn resolve(rel: &str, files_dir: &Path, base_dir: Option<&Path>) -> Result<PathB
     Err(WorldError::new(ErrorKind::Io, format!("cannot find `{rel}` (tried {})", tried.join(", "))))
 }
 
-fn region_type(s: &str, src: &SourceRef) -> Result<RegionType, WorldError> {
-    match s {
-        "mobile" => Ok(RegionType::Mobile),
-        "manipulation" => Ok(RegionType::Manipulation),
-        _ => Err(WorldError::at(ErrorKind::Syntax, src, format!("type `{s}`: expected `mobile` or `manipulation`"))),
-    }
-}
-
 /// Reads an env_repair input folder through its `files.json`.
 pub fn import_files_json(files_json: &Path, base_dir: Option<&Path>) -> Result<Scenario, WorldError> {
     let files_src = Source::read(files_json)?;
@@ -233,7 +225,7 @@ pub fn import_files_json(files_json: &Path, base_dir: Option<&Path>) -> Result<S
     let locations: Ordered<RawLocation> = loc_src.parse()?;
     for (name, l) in locations.0 {
         let src = loc_src.at(&name, &format!("locations.{name}"));
-        let kind = region_type(&l.kind, &src)?;
+        let kind = RegionType::parse(&l.kind, &src)?;
         let shape = if l.is_robot_location {
             Shape::EndEffector
         } else {
@@ -252,18 +244,8 @@ pub fn import_files_json(files_json: &Path, base_dir: Option<&Path>) -> Result<S
     let objects: Ordered<RawObject> = obj_src.parse()?;
     for (name, o) in objects.0 {
         let src = obj_src.at(&name, &format!("objects.{name}"));
-        let kind = region_type(&o.kind, &src)?;
-        let category = match o.category.as_str() {
-            "controllable" => Category::Controllable,
-            "uncontrollable" => Category::Uncontrollable,
-            c => {
-                return Err(WorldError::at(
-                    ErrorKind::Syntax,
-                    &src,
-                    format!("category `{c}`: expected `controllable` or `uncontrollable`"),
-                ))
-            }
-        };
+        let kind = RegionType::parse(&o.kind, &src)?;
+        let category = Category::parse(&o.category, &src)?;
         // env_repair gives every object every location of its type, the
         // end effector included.
         let locations = scen.regions.iter().filter(|r| r.kind == kind).map(|r| r.name.clone()).collect();
@@ -286,7 +268,7 @@ pub fn import_files_json(files_json: &Path, base_dir: Option<&Path>) -> Result<S
                 format!("primitive_skill `{}`: expected movebase, pickup or dropoff", s.primitive_skill),
             )
         })?;
-        let kind = region_type(&s.kind, &src)?;
+        let kind = RegionType::parse(&s.kind, &src)?;
         let state = |m: RawState| State(m);
         scen.skills.push(Skill {
             name,

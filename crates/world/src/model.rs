@@ -2,7 +2,7 @@
 //! the task, and the settings later stages read (repair, grounding, the
 //! simulator and its disturbance script).
 
-use crate::error::SourceRef;
+use crate::error::{ErrorKind, SourceRef, WorldError};
 use crate::geometry::Aabb;
 use crate::script::{Disturbance, SimSettings};
 use std::collections::{BTreeMap, BTreeSet};
@@ -72,6 +72,32 @@ impl Category {
         match self {
             Category::Controllable => "controllable",
             Category::Uncontrollable => "uncontrollable",
+        }
+    }
+
+    /// Reads a category as both input formats write it.
+    pub(crate) fn parse(s: &str, src: &SourceRef) -> Result<Category, WorldError> {
+        match s {
+            "controllable" => Ok(Category::Controllable),
+            "uncontrollable" => Ok(Category::Uncontrollable),
+            c => Err(WorldError::at(
+                ErrorKind::Syntax,
+                src,
+                format!("category `{c}`: expected `controllable` or `uncontrollable`"),
+            )),
+        }
+    }
+}
+
+impl RegionType {
+    /// Reads an object, location or skill type as both input formats write it.
+    pub(crate) fn parse(s: &str, src: &SourceRef) -> Result<RegionType, WorldError> {
+        match s {
+            "mobile" => Ok(RegionType::Mobile),
+            "manipulation" => Ok(RegionType::Manipulation),
+            t => {
+                Err(WorldError::at(ErrorKind::Syntax, src, format!("type `{t}`: expected `mobile` or `manipulation`")))
+            }
         }
     }
 }

@@ -306,28 +306,8 @@ fn objects(cx: &Ctx, raw: Entries<RawObject>, scen: &mut Scenario) -> Result<(),
         let entry = format!("objects.{}", k.get_ref());
         let src = cx.at(k.span(), &entry);
         let o = v.into_inner();
-        let category = match o.category.as_str() {
-            "controllable" => Category::Controllable,
-            "uncontrollable" => Category::Uncontrollable,
-            c => {
-                return Err(WorldError::at(
-                    ErrorKind::Syntax,
-                    &src,
-                    format!("category `{c}`: expected `controllable` or `uncontrollable`"),
-                ))
-            }
-        };
-        let kind = match o.kind.as_str() {
-            "mobile" => RegionType::Mobile,
-            "manipulation" => RegionType::Manipulation,
-            t => {
-                return Err(WorldError::at(
-                    ErrorKind::Syntax,
-                    &src,
-                    format!("type `{t}`: expected `mobile` or `manipulation`"),
-                ))
-            }
-        };
+        let category = Category::parse(&o.category, &src)?;
+        let kind = RegionType::parse(&o.kind, &src)?;
         // The paper gives the end-effector proposition to the objects the
         // robot can move.
         let grasp = kind == RegionType::Manipulation && o.grasp.unwrap_or(category == Category::Controllable);

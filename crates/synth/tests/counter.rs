@@ -8,16 +8,10 @@ use mend_logic::{parse_str, Format, Spec};
 use mend_synth::counter::{explain_unrealizability, Cause};
 use mend_synth::{bdd_options_for, Encoding, OrderChoice, Semantics};
 use std::path::{Path, PathBuf};
+
+mod common;
+use common::{bench_dir, load};
 use std::time::Instant;
-
-fn bench_dir() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/benchmarks")
-}
-
-fn load(p: &Path) -> Spec {
-    let text = std::fs::read_to_string(p).unwrap();
-    parse_str(&p.display().to_string(), &text, Format::from_extension(p).unwrap()).unwrap()
-}
 
 fn encode(spec: &Spec) -> Encoding<OxiddManager> {
     Encoding::new(spec, &bdd_options_for(spec), &OrderChoice::default()).unwrap()
@@ -47,28 +41,7 @@ fn only() -> Option<String> {
 /// `(spec, expected counterstrategy)` pairs, mapped as the JSON parity test
 /// maps them.
 fn expected_counterstrategies() -> Vec<(PathBuf, PathBuf)> {
-    let mut out = Vec::new();
-    let mut stack = vec![bench_dir().join("expected")];
-    while let Some(d) = stack.pop() {
-        for e in std::fs::read_dir(&d).unwrap() {
-            let p = e.unwrap().path();
-            if p.is_dir() {
-                stack.push(p);
-                continue;
-            }
-            let name = p.file_name().unwrap().to_str().unwrap().to_string();
-            let Some(stem) = name.strip_suffix(".standard.counterstrategy.txt") else { continue };
-            let rel = p.parent().unwrap().strip_prefix(bench_dir().join("expected")).unwrap();
-            let spec = if rel.starts_with("fixtures") {
-                bench_dir().join("..").join(rel).join(stem)
-            } else {
-                bench_dir().join(rel).join(stem)
-            };
-            out.push((spec, p));
-        }
-    }
-    out.sort();
-    out
+    common::expected_outputs(&[".standard.counterstrategy.txt"]).into_iter().map(|(spec, txt, _)| (spec, txt)).collect()
 }
 
 #[test]
@@ -130,30 +103,9 @@ fn biodivine_backend_gives_the_same_counterstrategies() {
     assert!(compared >= 5, "only {compared} compared");
 }
 
-struct Row {
-    path: PathBuf,
-    realizable: bool,
-}
-
 /// Standard-mode rows of MANIFEST.tsv that Slugs decided in under 10 s.
-fn manifest() -> Vec<Row> {
-    let text = std::fs::read_to_string(bench_dir().join("MANIFEST.tsv")).unwrap();
-    text.lines()
-        .filter(|l| !l.starts_with('#'))
-        .filter_map(|l| {
-            let f: Vec<&str> = l.split('\t').collect();
-            if f.len() < 4 || f[1] != "standard" {
-                return None;
-            }
-            let realizable = match f[2] {
-                "realizable" => true,
-                "unrealizable" => false,
-                _ => return None,
-            };
-            let seconds: f64 = f[3].parse().ok()?;
-            (seconds < 10.0).then(|| Row { path: bench_dir().join(f[0]), realizable })
-        })
-        .collect()
+fn manifest() -> Vec<common::Row> {
+    common::manifest().into_iter().filter(|r| !r.cooperative && r.seconds < 10.0).collect()
 }
 
 #[test]

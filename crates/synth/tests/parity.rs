@@ -2,46 +2,9 @@
 //! both modes (MANIFEST.tsv) and byte-identical JSON strategies (expected/).
 
 use mend_bdd::OxiddManager;
-use mend_logic::{parse_str, Format, Spec};
 use mend_synth::{solve, SynthOptions};
-use std::path::{Path, PathBuf};
-
-fn bench_dir() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/benchmarks")
-}
-
-fn load(p: &Path) -> Spec {
-    let text = std::fs::read_to_string(p).unwrap();
-    parse_str(&p.display().to_string(), &text, Format::from_extension(p).unwrap()).unwrap()
-}
-
-struct Row {
-    path: PathBuf,
-    cooperative: bool,
-    realizable: bool,
-    seconds: f64,
-}
-
-fn manifest() -> Vec<Row> {
-    let text = std::fs::read_to_string(bench_dir().join("MANIFEST.tsv")).unwrap();
-    text.lines()
-        .filter(|l| !l.starts_with('#'))
-        .filter_map(|l| {
-            let f: Vec<&str> = l.split('\t').collect();
-            let realizable = match f[2] {
-                "realizable" => true,
-                "unrealizable" => false,
-                _ => return None,
-            };
-            Some(Row {
-                path: bench_dir().join(f[0]),
-                cooperative: f[1] == "cooperative",
-                realizable,
-                seconds: f[3].parse().ok()?,
-            })
-        })
-        .collect()
-}
+mod common;
+use common::{expected_jsons, load, manifest};
 
 fn opts(cooperative: bool) -> SynthOptions {
     SynthOptions { cooperative, ..SynthOptions::default() }
@@ -73,37 +36,6 @@ fn verdicts_match_slugs() {
     }
     assert!(failures.is_empty(), "{} of {checked} verdicts differ:\n{}", failures.len(), failures.join("\n"));
     assert!(checked > 50 || only.is_some(), "only {checked} verdicts checked");
-}
-
-fn expected_jsons() -> Vec<(PathBuf, PathBuf, bool)> {
-    let mut out = Vec::new();
-    let mut stack = vec![bench_dir().join("expected")];
-    while let Some(d) = stack.pop() {
-        for e in std::fs::read_dir(&d).unwrap() {
-            let p = e.unwrap().path();
-            if p.is_dir() {
-                stack.push(p);
-                continue;
-            }
-            let name = p.file_name().unwrap().to_str().unwrap().to_string();
-            let (stem, cooperative) = if let Some(s) = name.strip_suffix(".standard.json") {
-                (s.to_string(), false)
-            } else if let Some(s) = name.strip_suffix(".cooperative.json") {
-                (s.to_string(), true)
-            } else {
-                continue;
-            };
-            let rel = p.parent().unwrap().strip_prefix(bench_dir().join("expected")).unwrap();
-            let spec = if rel.starts_with("fixtures") {
-                bench_dir().join("..").join(rel).join(&stem)
-            } else {
-                bench_dir().join(rel).join(&stem)
-            };
-            out.push((spec, p, cooperative));
-        }
-    }
-    out.sort();
-    out
 }
 
 #[test]

@@ -8,52 +8,13 @@ use mend_synth::verify::{
     parse_strategy_json, verify, verify_with, InitialNodes, VerifyError, VerifyOptions, VerifyReport,
 };
 use mend_synth::{solve, Semantics, Strategy, StrategyNode, SynthOptions};
-use std::path::{Path, PathBuf};
+
+mod common;
+use common::{bench_dir, expected_jsons, load};
 use std::time::Instant;
-
-fn bench_dir() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/benchmarks")
-}
-
-fn load(p: &Path) -> Spec {
-    let text = std::fs::read_to_string(p).unwrap();
-    parse_str(&p.display().to_string(), &text, Format::from_extension(p).unwrap()).unwrap()
-}
 
 fn inline(text: &str) -> Spec {
     parse_str("inline.slugsin", text, Format::Slugsin).unwrap()
-}
-
-/// (spec, expected JSON, cooperative) for every expected strategy.
-fn expected_jsons() -> Vec<(PathBuf, PathBuf, bool)> {
-    let mut out = Vec::new();
-    let mut stack = vec![bench_dir().join("expected")];
-    while let Some(d) = stack.pop() {
-        for e in std::fs::read_dir(&d).unwrap() {
-            let p = e.unwrap().path();
-            if p.is_dir() {
-                stack.push(p);
-                continue;
-            }
-            let name = p.file_name().unwrap().to_str().unwrap().to_string();
-            let (stem, cooperative) = if let Some(s) = name.strip_suffix(".standard.json") {
-                (s.to_string(), false)
-            } else if let Some(s) = name.strip_suffix(".cooperative.json") {
-                (s.to_string(), true)
-            } else {
-                continue;
-            };
-            let rel = p.parent().unwrap().strip_prefix(bench_dir().join("expected")).unwrap();
-            let spec = if rel.starts_with("fixtures") {
-                bench_dir().join("..").join(rel).join(&stem)
-            } else {
-                bench_dir().join(rel).join(&stem)
-            };
-            out.push((spec, p, cooperative));
-        }
-    }
-    out.sort();
-    out
 }
 
 fn standard() -> VerifyOptions {

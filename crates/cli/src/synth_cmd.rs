@@ -49,6 +49,9 @@ pub struct SynthArgs {
     /// Dynamic reordering: sift the variable order when the BDDs have grown fourfold.
     #[arg(long)]
     pub reorder: bool,
+    /// Compute the fixpoints over the states reachable from the initial ones only (same verdict and strategy; mend's own flag).
+    #[arg(long)]
+    pub reachable_only: bool,
     /// Input format (default: from the file extension).
     #[arg(long, value_enum)]
     pub format: Option<crate::FormatArg>,
@@ -84,6 +87,7 @@ pub fn run(args: SynthArgs) -> miette::Result<()> {
         order,
         deadline: None,
         reorder: args.reorder,
+        within_reachable: args.reachable_only,
     };
     if let Some(path) = &args.dump_order {
         // Written before solving, so a run that takes too long still tells its order.

@@ -264,7 +264,8 @@ impl Recovery {
 
     fn solve(&self, spec: &Spec) -> Result<mend_synth::Solved<mend_bdd::OxiddManager>, SynthError> {
         let bdd = self.config.bdd.clone().unwrap_or_else(|| one_shot_bdd_options(spec));
-        mend_synth::solve::<mend_bdd::OxiddManager>(spec, self.config.synth.clone(), &bdd)
+        let options = mend_synth::SynthOptions { within_reachable: true, ..self.config.synth.clone() };
+        mend_synth::solve::<mend_bdd::OxiddManager>(spec, options, &bdd)
     }
 }
 

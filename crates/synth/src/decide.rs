@@ -33,9 +33,20 @@ impl<M: BddManager> Encoding<M> {
     /// `first_goal` is computed first in every outer iteration (speed only).
     pub fn decide_cooperative(&self, semantics: Semantics, first_goal: Option<usize>) -> Result<Decision, SynthError> {
         let m = &self.mgr;
-        let env_can_move = self.swap(&m.exists(&self.safety_env, &self.post)?)?;
-        let non_dead = m.and(&self.safety_sys, &env_can_move)?;
-        let non_dead_env = m.and(&non_dead, &self.safety_env)?;
+        // Slugs' nonDead & rho_e is `now & step`: `now` (system safety over
+        // the current state) is kept out of every relation and put back on
+        // the state sets, where it is small.
+        let env_moves = m.exists(&self.safety_env, &self.post)?;
+        let env_dead = m.not(&env_moves)?;
+        let now = &self.sys_now;
+        let step = m.and(&m.and(&self.sys_step, &self.swap(&env_moves)?)?, &self.safety_env)?;
+        // cox(now & step & t) = env_dead | now & forall x'. (rho_e -> exists y'. step & t).
+        let cox_now = |t: &M::Bdd| -> Result<M::Bdd, SynthError> {
+            let some_output = m.and_exists(&step, t, &self.post_out)?;
+            let all = m.imp_forall(&self.safety_env, &some_output, &self.post_in)?;
+            Ok(m.or(&env_dead, &m.and(now, &all)?)?)
+        };
+        let not_assumptions: Vec<M::Bdd> = self.env_goals.iter().map(|a| m.not(a)).collect::<Result<_, _>>()?;
         let n = self.sys_goals.len();
         let mut order: Vec<usize> = (0..n).collect();
         if let Some(f) = first_goal.filter(|f| *f < n) {
@@ -43,7 +54,15 @@ impl<M: BddManager> Encoding<M> {
             order.insert(0, f);
         }
         let no = |failed_goal| Ok(Decision { realizable: false, failed_goal });
-        let mut z = m.tt();
+        let care = self.care.clone().unwrap_or_else(|| m.tt());
+        let within = |f: M::Bdd| -> Result<M::Bdd, SynthError> {
+            if self.care.is_some() {
+                Ok(m.and(&f, &care)?)
+            } else {
+                Ok(f)
+            }
+        };
+        let mut z = care.clone();
         loop {
             self.check_deadline()?;
             let z_post = self.swap(&z)?;
@@ -53,17 +72,25 @@ impl<M: BddManager> Encoding<M> {
                 let y = self.fixpoint(m.ff(), |y| {
                     live = m.or(&live, &self.swap(y)?)?;
                     let mut good = y.clone();
-                    for assumption in &self.env_goals {
-                        let not_a = m.not(assumption)?;
-                        let mut found = m.tt();
-                        let x = self.fixpoint(m.tt(), |x| {
-                            self.fixpoint(m.ff(), |coop| {
-                                let stay = m.and(&self.swap(&m.and(x, coop)?)?, &not_a)?;
-                                found = m.and(&m.or(&live, &stay)?, &non_dead_env)?;
-                                Ok::<_, SynthError>(m.and_exists(&self.safety_env, &found, &self.post)?)
-                            })?;
-                            self.cox(&found)
-                        })?;
+                    for not_a in &not_assumptions {
+                        let x = if m.is_false(not_a) {
+                            // A TRUE assumption: nothing to wait in, so C
+                            // and X converge after one step each.
+                            within(cox_now(&live)?)?
+                        } else {
+                            self.fixpoint(care.clone(), |x| {
+                                // C := exists post. (rho_e & T) with
+                                // T = (L | (X & C)' & !A) & nonDead & rho_e;
+                                // T itself is only needed once C is stable.
+                                let target = |coop: &M::Bdd| -> Result<M::Bdd, SynthError> {
+                                    Ok(m.or(&live, &m.and(&self.swap(&m.and(x, coop)?)?, not_a)?)?)
+                                };
+                                let coop = self.fixpoint(m.ff(), |coop| {
+                                    within(m.and(now, &m.and_exists(&step, &target(coop)?, &self.post)?)?)
+                                })?;
+                                within(cox_now(&target(&coop)?)?)
+                            })?
+                        };
                         good = m.or(&good, &x)?;
                     }
                     Ok::<_, SynthError>(good)
@@ -75,10 +102,11 @@ impl<M: BddManager> Encoding<M> {
             }
             for assumption in &self.env_goals {
                 let next_z_post = self.swap(&next_z)?;
-                let base = m.and(&non_dead_env, &next_z)?;
+                let here = m.and(now, &next_z)?;
+                let base = m.and(&step, &here)?;
                 let mut good = m.and(&m.and(assumption, &base)?, &next_z_post)?;
                 let reach = self.fixpoint(m.ff(), |reach| {
-                    let states = m.exists(&good, &self.post)?;
+                    let states = within(m.exists(&good, &self.post)?)?;
                     good = m.or(&good, &m.and(&self.swap(&states)?, &base)?)?;
                     Ok::<_, SynthError>(m.or(&states, reach)?)
                 })?;

@@ -36,6 +36,13 @@ pub struct Encoding<M: BddManager> {
     pub init_sys: M::Bdd,
     pub safety_env: M::Bdd,
     pub safety_sys: M::Bdd,
+    /// `safety_sys` as `sys_now & sys_step`: the system safety formulas over
+    /// the current state only, and the others. In the interleaved order a
+    /// function of x times a function of x' can be as big as their sizes'
+    /// product (the factory: 350 and 500 nodes, 26 000 together), so the
+    /// early-exit decision keeps the two apart.
+    pub sys_now: M::Bdd,
+    pub sys_step: M::Bdd,
     pub env_goals: Vec<M::Bdd>,
     pub sys_goals: Vec<M::Bdd>,
     /// Fixpoints stop with a timeout error after this instant.
@@ -49,6 +56,10 @@ pub struct Encoding<M: BddManager> {
     pub reorders_left: std::cell::Cell<u32>,
     /// The outer iterate at which a fixpoint stopped for sifting.
     pub interrupted: std::cell::RefCell<Option<M::Bdd>>,
+    /// A set of states closed under the transition relations that contains
+    /// every initial state: [`Encoding::decide_cooperative`] computes inside
+    /// it only (`None`: all states).
+    pub care: Option<M::Bdd>,
 }
 
 /// The variables in the order Slugs allocates them.
@@ -102,6 +113,8 @@ impl<M: BddManager> Encoding<M> {
             init_sys: mgr.tt(),
             safety_env: mgr.tt(),
             safety_sys: mgr.tt(),
+            sys_now: mgr.tt(),
+            sys_step: mgr.tt(),
             env_goals: Vec::new(),
             sys_goals: Vec::new(),
             deadline: None,
@@ -109,6 +122,7 @@ impl<M: BddManager> Encoding<M> {
             reorders_left: std::cell::Cell::new(0),
             reorder_base: std::cell::Cell::new(0),
             interrupted: std::cell::RefCell::new(None),
+            care: None,
             pre_vars,
             post_vars,
             order,
@@ -130,7 +144,18 @@ impl<M: BddManager> Encoding<M> {
         enc.init_env = conj(&enc, &mut memo, Section::EnvInit)?;
         enc.init_sys = conj(&enc, &mut memo, Section::SysInit)?;
         enc.safety_env = conj(&enc, &mut memo, Section::EnvTrans)?;
-        enc.safety_sys = conj(&enc, &mut memo, Section::SysTrans)?;
+        let (mut now, mut step) = (Vec::new(), Vec::new());
+        for f in lowered.slugs_view(Section::SysTrans) {
+            let b = enc.formula(&f.formula, &mut memo)?;
+            if f.formula.max_primes() == 0 {
+                now.push(b);
+            } else {
+                step.push(b);
+            }
+        }
+        enc.sys_now = enc.conjoin(now)?;
+        enc.sys_step = enc.conjoin(step)?;
+        enc.safety_sys = enc.mgr.and(&enc.sys_now, &enc.sys_step)?;
         for (s, out) in [(Section::EnvLiveness, 0), (Section::SysLiveness, 1)] {
             let mut goals = Vec::new();
             for f in lowered.formulas(s) {
@@ -167,6 +192,33 @@ impl<M: BddManager> Encoding<M> {
             parts = next;
         }
         Ok(parts.pop().unwrap_or_else(|| self.mgr.tt()))
+    }
+
+    /// The states reachable from the initial ones (either semantics'
+    /// initial states are among `init_env & init_sys`), or `None` once the
+    /// set needs more than `max_nodes` BDD nodes: combinatorial specs
+    /// (Cinderella) reach a set whose image costs more than the whole
+    /// synthesis, while a robot's set, with its obstacles where they stand,
+    /// stays small.
+    pub fn reachable(&self, max_nodes: usize) -> Result<Option<M::Bdd>, SynthError> {
+        let m = &self.mgr;
+        let trans = m.and(&self.safety_env, &self.sys_step)?;
+        let mut seen = m.and(&self.init_env, &self.init_sys)?;
+        let mut frontier = seen.clone();
+        loop {
+            self.check_deadline()?;
+            if m.node_count(&seen) > max_nodes || m.node_count(&frontier) > max_nodes {
+                return Ok(None);
+            }
+            let from = m.and(&frontier, &self.sys_now)?;
+            let next = self.swap(&m.and_exists(&from, &trans, &self.pre)?)?;
+            let new = m.and(&next, &m.not(&seen)?)?;
+            if m.is_false(&new) {
+                return Ok(Some(seen));
+            }
+            seen = m.or(&seen, &new)?;
+            frontier = new;
+        }
     }
 
     /// Spec variable names from the top BDD level down (one per variable;

@@ -18,6 +18,10 @@ pub struct Solution<B> {
     pub goals: Vec<B>,
     pub outer_iterations: usize,
     pub realizable: bool,
+    /// A condition on the current state every stored layer is conjoined
+    /// with (`None`: none). The cooperative fixpoint keeps the system's
+    /// current-state safety here instead of in each layer.
+    pub layer_guard: Option<B>,
 }
 
 impl<M: BddManager> Encoding<M> {
@@ -118,6 +122,21 @@ impl<M: BddManager> Encoding<M> {
     /// or an iterate of an interrupted run: the sequence goes on unchanged).
     pub fn solve_standard_from(&self, z0: M::Bdd, outer0: usize) -> Result<Solution<M::Bdd>, SynthError> {
         let m = &self.mgr;
+        // rho_s is `now & sys_step` (see `solve_cooperative_from`).
+        let env_dead = m.not(&m.exists(&self.safety_env, &self.post)?)?;
+        let now = &self.sys_now;
+        let within = |f: M::Bdd| -> Result<M::Bdd, SynthError> {
+            match &self.care {
+                Some(c) => Ok(m.and(&f, c)?),
+                None => Ok(f),
+            }
+        };
+        let cox_found = |found: &M::Bdd| -> Result<M::Bdd, SynthError> {
+            let some_output = m.exists(found, &self.post_out)?;
+            let all = m.imp_forall(&self.safety_env, &some_output, &self.post_in)?;
+            within(m.or(&env_dead, &m.and(now, &all)?)?)
+        };
+        let z0 = within(z0)?;
         let mut dump = Vec::new();
         let mut outer = outer0;
         let winning = self.outer_fixpoint(z0, outer0, |z| {
@@ -133,11 +152,17 @@ impl<M: BddManager> Encoding<M> {
                     for assumption in &self.env_goals {
                         let not_a = m.not(assumption)?;
                         let mut found = m.tt();
-                        let x = self.fixpoint(m.tt(), |x| {
-                            let stay = m.and(&self.swap(x)?, &not_a)?;
-                            found = m.and(&m.or(&live, &stay)?, &self.safety_sys)?;
-                            self.cox(&found)
-                        })?;
+                        let x = if m.is_false(&not_a) {
+                            // A TRUE assumption: X converges after one step.
+                            found = m.and(&live, &self.sys_step)?;
+                            cox_found(&found)?
+                        } else {
+                            self.fixpoint(m.tt(), |x| {
+                                let stay = m.and(&self.swap(x)?, &not_a)?;
+                                found = m.and(&m.or(&live, &stay)?, &self.sys_step)?;
+                                cox_found(&found)
+                            })?
+                        };
                         good = m.or(&good, &x)?;
                         dump.push((j, found));
                     }
@@ -148,23 +173,43 @@ impl<M: BddManager> Encoding<M> {
             self.collect_garbage();
             Ok::<_, SynthError>(next_z)
         })?;
-        Ok(Solution { winning, dump, goals: self.sys_goals.clone(), outer_iterations: outer, realizable: false })
-    }
-
-    /// Slugs' `--cooperativeGR1Strategy`: the system may only move where
-    /// the environment still has a legal move, and every environment
-    /// liveness assumption must stay cooperatively reachable.
-    pub fn solve_cooperative(&self) -> Result<Solution<M::Bdd>, SynthError> {
-        self.solve_cooperative_from(self.mgr.tt(), 0)
+        Ok(Solution {
+            winning,
+            dump,
+            goals: self.sys_goals.clone(),
+            outer_iterations: outer,
+            realizable: false,
+            layer_guard: Some(now.clone()),
+        })
     }
 
     /// The cooperative fixpoint from an outer iterate (see
     /// [`Self::solve_standard_from`]).
     pub fn solve_cooperative_from(&self, z0: M::Bdd, outer0: usize) -> Result<Solution<M::Bdd>, SynthError> {
         let m = &self.mgr;
-        let env_can_move = self.swap(&m.exists(&self.safety_env, &self.post)?)?;
-        let non_dead = m.and(&self.safety_sys, &env_can_move)?;
-        let non_dead_env = m.and(&non_dead, &self.safety_env)?;
+        // Slugs' nonDead is `now & non_dead_rest` and nonDead & rho_e is
+        // `now & step`, with `now` the system safety over the current state
+        // (see `Encoding::sys_now`): it stays out of the relations and the
+        // stored layers and is put on the strategy at the end
+        // (`Solution::layer_guard`). The values are Slugs' all the same.
+        let env_moves = m.exists(&self.safety_env, &self.post)?;
+        let env_dead = m.not(&env_moves)?;
+        let now = &self.sys_now;
+        let non_dead_rest = m.and(&self.sys_step, &self.swap(&env_moves)?)?;
+        let step = m.and(&non_dead_rest, &self.safety_env)?;
+        let within = |f: M::Bdd| -> Result<M::Bdd, SynthError> {
+            match &self.care {
+                Some(c) => Ok(m.and(&f, c)?),
+                None => Ok(f),
+            }
+        };
+        // cox(now & found) for `found` inside `step`.
+        let cox_found = |found: &M::Bdd| -> Result<M::Bdd, SynthError> {
+            let some_output = m.exists(found, &self.post_out)?;
+            let all = m.imp_forall(&self.safety_env, &some_output, &self.post_in)?;
+            within(m.or(&env_dead, &m.and(now, &all)?)?)
+        };
+        let z0 = within(z0)?;
         let n = self.sys_goals.len();
         let mut towards: Vec<M::Bdd> = vec![m.ff(); self.env_goals.len()];
         let mut dump = Vec::new();
@@ -183,17 +228,26 @@ impl<M: BddManager> Encoding<M> {
                         let not_a = m.not(assumption)?;
                         let mut found = m.tt();
                         let mut progress: Vec<M::Bdd> = Vec::new();
-                        let x = self.fixpoint(m.tt(), |x| {
-                            progress.clear();
-                            progress.push(live.clone());
-                            self.fixpoint(m.ff(), |coop| {
-                                let stay = m.and(&self.swap(&m.and(x, coop)?)?, &not_a)?;
-                                found = m.and(&m.or(&live, &stay)?, &non_dead_env)?;
-                                progress.push(found.clone());
-                                Ok::<_, SynthError>(m.and_exists(&self.safety_env, &found, &self.post)?)
-                            })?;
-                            self.cox(&found)
-                        })?;
+                        let x = if m.is_false(&not_a) {
+                            // A TRUE assumption: C and X converge after one
+                            // step, and Slugs records T twice (its C loop
+                            // runs once more to see it stable).
+                            found = m.and(&live, &step)?;
+                            progress.extend([live.clone(), found.clone(), found.clone()]);
+                            cox_found(&found)?
+                        } else {
+                            self.fixpoint(m.tt(), |x| {
+                                progress.clear();
+                                progress.push(live.clone());
+                                self.fixpoint(m.ff(), |coop| {
+                                    let stay = m.and(&self.swap(&m.and(x, coop)?)?, &not_a)?;
+                                    found = m.and(&m.or(&live, &stay)?, &step)?;
+                                    progress.push(found.clone());
+                                    within(m.and(now, &m.exists(&found, &self.post)?)?)
+                                })?;
+                                cox_found(&found)
+                            })?
+                        };
                         good = m.or(&good, &x)?;
                         for p in &progress {
                             dump.push((j, m.and(&found, p)?));
@@ -205,11 +259,11 @@ impl<M: BddManager> Encoding<M> {
             }
             for (k, assumption) in self.env_goals.iter().enumerate() {
                 let next_z_post = self.swap(&next_z)?;
-                let base = m.and(&non_dead_env, &next_z)?;
+                let base = m.and(&step, &m.and(now, &next_z)?)?;
                 let mut good = m.and(&m.and(assumption, &base)?, &next_z_post)?;
                 self.fixpoint(m.ff(), |reach| {
                     dump.push((n + k, good.clone()));
-                    let states = m.exists(&good, &self.post)?;
+                    let states = within(m.exists(&good, &self.post)?)?;
                     good = m.or(&good, &m.and(&self.swap(&states)?, &base)?)?;
                     Ok::<_, SynthError>(m.or(&states, reach)?)
                 })
@@ -219,7 +273,7 @@ impl<M: BddManager> Encoding<M> {
                 })?;
                 towards[k] = good.clone();
                 // Fallback transitions when the environment does not head for its goal.
-                dump.push((n + k, m.and(&non_dead, &z_post)?));
+                dump.push((n + k, m.and(&non_dead_rest, &z_post)?));
             }
             self.collect_garbage();
             Ok::<_, SynthError>(next_z)
@@ -230,7 +284,14 @@ impl<M: BddManager> Encoding<M> {
             // appended goal counts as met.
             goals.push(m.or(&self.env_goals[goals.len() - n], &m.not(t)?)?);
         }
-        Ok(Solution { winning, dump, goals, outer_iterations: outer, realizable: false })
+        Ok(Solution {
+            winning,
+            dump,
+            goals,
+            outer_iterations: outer,
+            realizable: false,
+            layer_guard: Some(now.clone()),
+        })
     }
 
     /// Whether every admissible initial input has a winning start.

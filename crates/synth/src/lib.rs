@@ -71,6 +71,13 @@ pub struct SynthOptions {
     pub simple_recovery: bool,
     /// Give up (with [`SynthError::Timeout`]) after this instant.
     pub deadline: Option<Instant>,
+    /// Compute the fixpoints only over the states reachable from the
+    /// initial ones (found first, forwards): the same verdict and the same
+    /// strategy, and much smaller BDDs when most variables are pinned by
+    /// the initial state, as after a recovery (obstacles that stand where
+    /// they were seen). A reachable set bigger than [`REACHABLE_MAX_NODES`]
+    /// nodes is given up on. Slugs has no such flag.
+    pub within_reachable: bool,
 }
 
 /// Wall time of each phase.
@@ -110,6 +117,10 @@ pub fn bdd_options_for(spec: &Spec) -> BddOptions {
     BddOptions::default().with_apply_cache(1 << log)
 }
 
+/// Largest reachable set (in BDD nodes) [`SynthOptions::within_reachable`]
+/// computes inside; beyond it the fixpoints run over all states.
+pub const REACHABLE_MAX_NODES: usize = 1 << 11;
+
 /// Sifts per run at most, which bounds their cost.
 const MAX_SIFTS: u32 = 6;
 
@@ -118,6 +129,9 @@ pub fn solve<M: BddManager>(spec: &Spec, options: SynthOptions, bdd: &BddOptions
     let mut timings = Timings::default();
     let mut enc: Encoding<M> = timings.record("encode", || Encoding::new(spec, bdd, &options.order))?;
     enc.deadline = options.deadline;
+    if options.within_reachable {
+        enc.care = timings.record("reachable", || enc.reachable(REACHABLE_MAX_NODES))?;
+    }
     if options.reorder && enc.mgr.supports_reordering() {
         enc.mgr.gc();
         enc.arm_reordering(MAX_SIFTS);

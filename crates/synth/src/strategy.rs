@@ -51,6 +51,9 @@ impl<M: BddManager> Encoding<M> {
                 strategy = m.or(&strategy, &m.and(&cases, layer)?)?;
                 covered = m.or(&covered, &cases)?;
             }
+            if let Some(guard) = &sol.layer_guard {
+                strategy = m.and(&strategy, guard)?;
+            }
             out.push(strategy);
         }
         Ok(out)

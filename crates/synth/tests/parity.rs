@@ -15,14 +15,17 @@ fn verdicts_match_slugs() {
     let only = std::env::var("MEND_PARITY_ONLY").ok();
     let mut checked = 0;
     let mut failures = Vec::new();
-    for row in manifest().into_iter().filter(|r| r.seconds < 10.0) {
+    for (i, row) in manifest().into_iter().filter(|r| r.seconds < 10.0).enumerate() {
         if let Some(o) = &only {
             if !row.path.display().to_string().contains(o.as_str()) {
                 continue;
             }
         }
         let spec = load(&row.path);
-        let solved = solve::<OxiddManager>(&spec, opts(row.cooperative), &mend_synth::bdd_options_for(&spec)).unwrap();
+        // Every other pair of rows (a spec in both modes) with the fixpoints
+        // restricted to the reachable states.
+        let options = SynthOptions { within_reachable: (i / 2) % 2 == 1, ..opts(row.cooperative) };
+        let solved = solve::<OxiddManager>(&spec, options, &mend_synth::bdd_options_for(&spec)).unwrap();
         if solved.realizable != row.realizable {
             failures.push(format!(
                 "{} ({}): slugs {} mend {}",
@@ -40,6 +43,16 @@ fn verdicts_match_slugs() {
 
 #[test]
 fn json_strategies_are_byte_identical() {
+    json_strategies(false);
+}
+
+/// Fixpoints restricted to the reachable states give the very same strategies.
+#[test]
+fn json_strategies_within_reachable_states_are_byte_identical() {
+    json_strategies(true);
+}
+
+fn json_strategies(within_reachable: bool) {
     let only = std::env::var("MEND_PARITY_ONLY").ok();
     let mut failures = Vec::new();
     let all = expected_jsons();
@@ -51,7 +64,8 @@ fn json_strategies_are_byte_identical() {
             }
         }
         let spec = load(&spec_path);
-        let mut solved = solve::<OxiddManager>(&spec, opts(cooperative), &mend_synth::bdd_options_for(&spec)).unwrap();
+        let options = SynthOptions { within_reachable, ..opts(cooperative) };
+        let mut solved = solve::<OxiddManager>(&spec, options, &mend_synth::bdd_options_for(&spec)).unwrap();
         let expected = std::fs::read_to_string(&json_path).unwrap();
         if !solved.realizable {
             failures.push(format!("{}: mend says unrealizable", json_path.display()));
@@ -69,4 +83,30 @@ fn json_strategies_are_byte_identical() {
         }
     }
     assert!(failures.is_empty(), "{} strategies differ:\n{}", failures.len(), failures.join("\n"));
+}
+
+/// The early-exit decision repair uses gives Slugs' cooperative verdict,
+/// with and without a goal to start from, on specs with and without
+/// environment liveness.
+#[test]
+fn cooperative_decision_matches_slugs() {
+    let mut checked = 0;
+    let mut with_env_goals = 0;
+    let mut failures = Vec::new();
+    for row in manifest().into_iter().filter(|r| r.cooperative && r.seconds < 2.0) {
+        let spec = load(&row.path);
+        let bdd = mend_synth::bdd_options_for(&spec);
+        let enc: mend_synth::Encoding<OxiddManager> =
+            mend_synth::Encoding::new(&spec, &bdd, &mend_synth::OrderChoice::Heuristic).unwrap();
+        for first in [None, Some(enc.sys_goals.len().saturating_sub(1))] {
+            let d = enc.decide_cooperative(mend_synth::Semantics::Standard, first).unwrap();
+            if d.realizable != row.realizable {
+                failures.push(format!("{} (first goal {first:?}): slugs {}", row.path.display(), row.realizable));
+            }
+        }
+        with_env_goals += usize::from(spec.formulas(mend_logic::Section::EnvLiveness).next().is_some());
+        checked += 1;
+    }
+    assert!(failures.is_empty(), "{} decisions differ:\n{}", failures.len(), failures.join("\n"));
+    assert!(checked > 30 && with_env_goals > 5, "only {checked} specs ({with_env_goals} with environment goals)");
 }

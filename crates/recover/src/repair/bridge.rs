@@ -6,9 +6,14 @@
 //! Violation 2 run returned two skills where one does). Before those
 //! attempts, repair tries every new skill that is one simple path of
 //! controllable states — first of one transition, then two, ... — starting
-//! in a state the robot can get to with its existing skills, with each step
-//! allowed by the hard assumptions (a skill of the type active, so the frame
-//! axioms hold), by `[NOT_ALLOWED_REPAIR]` and by the feasibility hook. The
+//! in a state the robot can get to with its existing skills (symbolic
+//! reachability in the game, so a route the cone now blocks does not
+//! count), with each step allowed by the hard assumptions and constraints
+//! from the input states the robot can be in at that point of the path (a
+//! skill of the type active, so the frame axioms hold), by
+//! `[NOT_ALLOWED_REPAIR]` and by the feasibility hook. A path that fails
+//! these can never run, so skipping it loses no answer: Violation 3 of the
+//! paper went from 295 realizability checks to 45. The
 //! first path that makes the spec realizable is the answer: one skill, and
 //! no one-skill path with fewer transitions from those states exists.
 //! Paths are tried in a fixed order (lengths, then starts in breadth-first
@@ -20,7 +25,7 @@ use super::skills::{CState, Shape};
 use super::{minimize, Feasibility, RepairError};
 use mend_bdd::BddManager;
 use mend_logic::VarId;
-use std::collections::{BTreeMap, BTreeSet, VecDeque};
+use std::collections::{BTreeMap, BTreeSet};
 
 /// Search limits.
 pub(crate) struct Limits {
@@ -37,6 +42,14 @@ type Accept<'a, M> = dyn FnMut(&mut Game<M>, &Drafts) -> Result<bool, RepairErro
 
 pub(crate) type StepCheck<'a> = dyn FnMut(VarId, &Shape, &CState, &CState) -> bool + 'a;
 
+/// A path under construction and the input states (over x) the robot can
+/// be in at its last state: what the hard constraints allow after the
+/// steps so far, from the states the robot can be in when it starts.
+struct Partial<B> {
+    path: Vec<CState>,
+    inputs: B,
+}
+
 /// The shortest one-path additions to `base` (one free slot filled) that
 /// `accept` takes, or `None`.
 #[allow(clippy::too_many_arguments)]
@@ -44,39 +57,41 @@ fn first_path<M: BddManager>(
     game: &mut Game<M>,
     types: &[usize],
     limits: &Limits,
-    starts: &[CState],
+    starts: &Starts<M::Bdd>,
     feasible: &mut StepCheck<'_>,
     budget: &mut usize,
     base: &Drafts,
     accept: &mut Accept<'_, M>,
 ) -> Result<Option<Drafts>, RepairError> {
-    let mut succ_cache: BTreeMap<(usize, CState), Vec<CState>> = BTreeMap::new();
     let mut step_ok: BTreeMap<(usize, CState, CState), bool> = BTreeMap::new();
     // Paths per type of the current length; extended one step per level.
-    let mut frontier: Vec<Vec<Vec<CState>>> =
-        types.iter().map(|_| starts.iter().map(|s| vec![s.clone()]).collect()).collect();
+    let mut frontier: Vec<Vec<Partial<M::Bdd>>> = Vec::new();
+    for _ in types {
+        let mut level = Vec::new();
+        for s in &starts.states {
+            let inputs = game.m().and(&starts.inputs, &game.cstate(s, 0)?)?;
+            level.push(Partial { path: vec![s.clone()], inputs });
+        }
+        frontier.push(level);
+    }
     for _len in 1..=limits.max_len {
         for (ti, &t) in types.iter().enumerate() {
             let free = game.slots.iter().zip(base).position(|(s, d)| s.type_idx == t && d.is_none());
             let Some(slot) = free else { continue };
             let rel = step_relation(game, slot)?;
             let mut next = Vec::new();
-            for path in &frontier[ti] {
+            for partial in &frontier[ti] {
+                let path = &partial.path;
                 let Some(last) = path.last() else { continue };
-                let key = (t, last.clone());
-                if !succ_cache.contains_key(&key) {
-                    let s = successors(game, &rel, last)?;
-                    succ_cache.insert(key.clone(), s);
-                }
-                for q in succ_cache.get(&key).into_iter().flatten() {
-                    if path.contains(q) {
+                for (q, inputs) in successors(game, &rel, &partial.inputs)? {
+                    if path.contains(&q) {
                         continue;
                     }
-                    let shape = path_shape(path, q);
-                    let first = template_for(game, t, &path[0], path.get(1).unwrap_or(q));
+                    let shape = path_shape(path, &q);
+                    let first = template_for(game, t, &path[0], path.get(1).unwrap_or(&q));
                     let ok = *step_ok
                         .entry((t, last.clone(), q.clone()))
-                        .or_insert_with(|| feasible(first, &shape, last, q));
+                        .or_insert_with(|| feasible(first, &shape, last, &q));
                     if !ok {
                         continue;
                     }
@@ -90,8 +105,8 @@ fn first_path<M: BddManager>(
                         return Ok(Some(drafts));
                     }
                     let mut p = path.clone();
-                    p.push(q.clone());
-                    next.push(p);
+                    p.push(q);
+                    next.push(Partial { path: p, inputs });
                 }
             }
             frontier[ti] = next;
@@ -112,10 +127,10 @@ pub(crate) fn shortest_paths<M: BddManager>(
     feasible: &mut StepCheck<'_>,
     checks: &mut usize,
 ) -> Result<Option<Drafts>, RepairError> {
-    let starts = reachable_states(game, limits.max_starts)?;
     let mut budget = limits.max_checks;
     let mut base: Drafts = vec![None; game.slots.len()];
     for _ in 0..max_skills.max(1) {
+        let starts = reachable_states(game, &base, limits.max_starts)?;
         let mut realizable = |g: &mut Game<M>, d: &Drafts| {
             *checks += 1;
             minimize::realizable(g, d)
@@ -161,45 +176,77 @@ fn path_shape(path: &[CState], q: &CState) -> Shape {
     shape
 }
 
-/// Controllable states the robot can be in: the initial ones, then what the
-/// existing skills lead to, breadth first.
-fn reachable_states<M: BddManager>(game: &Game<M>, cap: usize) -> Result<Vec<CState>, RepairError> {
-    let init = game.project(&game.init, &game.c[0])?;
-    let mut queue: VecDeque<CState> = game.minterms(&init, &game.c[0], cap)?.into_iter().map(CState).collect();
-    let mut seen: BTreeSet<CState> = BTreeSet::new();
-    let mut out = Vec::new();
-    while let Some(s) = queue.pop_front() {
-        if out.len() >= cap {
-            break;
-        }
-        if !seen.insert(s.clone()) {
-            continue;
-        }
-        for shape in &game.original_shapes {
-            queue.extend(shape.trans.get(&s).into_iter().flatten().cloned());
-        }
-        out.push(s);
-    }
-    Ok(out)
+/// Where new skills may start: controllable states the robot can be in
+/// with the skills it has (and `drafts`), breadth first from the initial
+/// states, and the input states (over x) it can be in at all.
+struct Starts<B> {
+    states: Vec<CState>,
+    inputs: B,
 }
 
-/// (x, x') over the controllable inputs: a step a new skill in `slot` may
-/// take under the hard assumptions and the repair constraints.
+/// A new skill is selected only where the controllable inputs already are
+/// one of its initial preconditions, so one that starts anywhere else is
+/// never used and cannot change the verdict. Reachability is symbolic,
+/// under the whole game, so a skill blocked by a hard constraint (a route
+/// through the cone's new region) does not count.
+fn reachable_states<M: BddManager>(game: &Game<M>, drafts: &Drafts, cap: usize) -> Result<Starts<M::Bdd>, RepairError> {
+    let m = game.m();
+    let (tenv, tsys) = game.transitions(drafts)?;
+    let trans = m.and(&tenv, &tsys)?;
+    let mut seen = game.init.clone();
+    let mut frontier = game.init.clone();
+    let mut listed: BTreeSet<Vec<bool>> = BTreeSet::new();
+    let mut states = Vec::new();
+    loop {
+        let here = game.project(&frontier, &game.c[0])?;
+        for v in game.minterms(&here, &game.c[0], cap)? {
+            if states.len() < cap && listed.insert(v.clone()) {
+                states.push(CState(v));
+            }
+        }
+        let next = game.enc.swap(&m.and_exists(&frontier, &trans, &game.enc.pre)?)?;
+        let new = m.and(&next, &m.not(&seen)?)?;
+        if m.is_false(&new) || states.len() >= cap {
+            break;
+        }
+        seen = m.or(&seen, &new)?;
+        frontier = new;
+    }
+    let inputs = game.project(&seen, &game.inputs(0))?;
+    Ok(Starts { states, inputs })
+}
+
+/// (x, x') over all inputs: a step a new skill in `slot` may take under
+/// the hard assumptions and constraints and the repair constraints, moving
+/// at least one controllable input.
 fn step_relation<M: BddManager>(game: &Game<M>, slot: usize) -> Result<M::Bdd, RepairError> {
     let m = game.m();
     let var = game.slots[slot].var;
     let mut f = m.and(&game.env_hard, &game.only(var, 0)?)?;
+    f = m.and(&f, &game.sys_hard)?;
     f = m.and(&f, &game.nar)?;
     f = m.and(&f, &m.not(&game.stays(None, 0, 1)?)?)?;
-    let keep: Vec<u32> = game.c[0].iter().chain(&game.c[1]).copied().collect();
+    let keep: Vec<u32> = game.inputs(0).into_iter().chain(game.inputs(1)).collect();
     game.project(&f, &keep)
 }
 
-fn successors<M: BddManager>(game: &Game<M>, rel: &M::Bdd, s: &CState) -> Result<Vec<CState>, RepairError> {
+/// The controllable states one step from the input states `from` (over x),
+/// each with the input states (over x) the step can end in.
+fn successors<M: BddManager>(
+    game: &Game<M>,
+    rel: &M::Bdd,
+    from: &M::Bdd,
+) -> Result<Vec<(CState, M::Bdd)>, RepairError> {
     let m = game.m();
-    let from = m.and(rel, &game.cstate(s, 0)?)?;
-    let proj = game.project(&from, &game.c[1])?;
-    Ok(game.minterms(&proj, &game.c[1], 256)?.into_iter().map(CState).collect())
+    let image = m.and_exists(from, rel, &game.enc.pre)?;
+    let targets = game.project(&image, &game.c[1])?;
+    let mut out = Vec::new();
+    for q in game.minterms(&targets, &game.c[1], 256)? {
+        let q = CState(q);
+        let there = game.enc.swap(&m.and(&image, &game.cstate(&q, 1)?)?)?;
+        out.push((q, there));
+    }
+    Ok(out)
 }
 
 /// The existing skill of type `t` whose steps change the same symbols the

@@ -50,6 +50,10 @@ pub(crate) struct Game<M: BddManager> {
     pub y0: Vec<u32>,
     pub env_hard: M::Bdd,
     pub sys_hard: M::Bdd,
+    /// `sys_hard` as the lines over the current state only and the rest
+    /// (see `Encoding::sys_now`).
+    sys_hard_now: M::Bdd,
+    sys_hard_step: M::Bdd,
     env_nh0: M::Bdd,
     sys_nh0: M::Bdd,
     pub cc: M::Bdd,
@@ -114,7 +118,11 @@ impl<M: BddManager> Game<M> {
         };
         let lowered_orig = spec.lowered();
         let env_hard = conj(&mut aug.formulas(Section::EnvTransHard).map(|f| &f.formula))?;
-        let sys_hard = conj(&mut aug.formulas(Section::SysTransHard).map(|f| &f.formula))?;
+        let sys_hard_now =
+            conj(&mut aug.formulas(Section::SysTransHard).map(|f| &f.formula).filter(|f| f.max_primes() == 0))?;
+        let sys_hard_step =
+            conj(&mut aug.formulas(Section::SysTransHard).map(|f| &f.formula).filter(|f| f.max_primes() > 0))?;
+        let sys_hard = m.and(&sys_hard_now, &sys_hard_step)?;
         let env_nh0 = conj(&mut lowered_orig.formulas(Section::EnvTrans).map(|f| &f.formula))?;
         let sys_nh0 = conj(&mut lowered_orig.formulas(Section::SysTrans).map(|f| &f.formula))?;
         let cc_b = conj(&mut cc.iter())?;
@@ -142,6 +150,8 @@ impl<M: BddManager> Game<M> {
             y0,
             env_hard,
             sys_hard,
+            sys_hard_now,
+            sys_hard_step,
             env_nh0,
             sys_nh0,
             cc: cc_b,
@@ -157,8 +167,35 @@ impl<M: BddManager> Game<M> {
             last_failed_goal: None,
             enc,
         };
+        g.enc.care = g.reachable_somehow(mend_synth::REACHABLE_MAX_NODES)?;
         g.original_shapes = g.originals.clone().iter().map(|s| g.extract_shape(*s)).collect::<Result<_, _>>()?;
         Ok(g)
+    }
+
+    /// The states reachable from the initial ones when any output may be
+    /// on and the controllable inputs may change in any way the hard
+    /// assumptions and constraints allow: every transition of every draft
+    /// lies in that relation, so the game never leaves this set, whatever
+    /// skills are added. Fixpoints computed inside it stay small: outside
+    /// it the obstacles stand anywhere, inside only where they are now.
+    /// Given up on (`None`) past `max_nodes` nodes.
+    fn reachable_somehow(&self, max_nodes: usize) -> Result<Option<M::Bdd>, RepairError> {
+        let m = self.m();
+        let trans = m.and(&self.env_hard, &self.sys_hard)?;
+        let mut seen = self.init.clone();
+        let mut frontier = self.init.clone();
+        loop {
+            if m.node_count(&seen) > max_nodes || m.node_count(&frontier) > max_nodes {
+                return Ok(None);
+            }
+            let next = self.enc.swap(&m.and_exists(&frontier, &trans, &self.enc.pre)?)?;
+            let new = m.and(&next, &m.not(&seen)?)?;
+            if m.is_false(&new) {
+                return Ok(Some(seen));
+            }
+            seen = m.or(&seen, &new)?;
+            frontier = new;
+        }
     }
 
     pub fn m(&self) -> &M {
@@ -173,6 +210,11 @@ impl<M: BddManager> Game<M> {
     pub fn only(&self, skill: VarId, primes: u8) -> Result<M::Bdd, RepairError> {
         let lits: Vec<(u32, bool)> = self.outputs.iter().map(|o| (self.var(*o, primes), *o == skill)).collect();
         Ok(self.m().cube(&lits)?)
+    }
+
+    /// BDD variables of every input, copy `primes`.
+    pub fn inputs(&self, primes: u8) -> Vec<u32> {
+        self.spec.vars.of_kind(VarKind::Input).iter().map(|v| self.var(*v, primes)).collect()
     }
 
     pub fn none_active(&self, primes: u8) -> Result<M::Bdd, RepairError> {
@@ -254,7 +296,12 @@ impl<M: BddManager> Game<M> {
         let sp = self.enc.swap(s)?;
         let some = m.and_exists(tsys, &sp, &self.enc.post_out)?;
         let all = m.imp_forall(tenv, &some, &self.enc.post_in)?;
-        Ok(m.and(&all, moves)?)
+        let out = m.and(&all, moves)?;
+        // The game never leaves the care set (see `reachable_somehow`).
+        match &self.enc.care {
+            Some(c) => Ok(m.and(&out, c)?),
+            None => Ok(out),
+        }
     }
 
     /// The GR(1) fixpoint of env_repair (see the module comment).
@@ -262,7 +309,7 @@ impl<M: BddManager> Game<M> {
         let m = self.m();
         let moves = self.env_moves(tenv)?;
         let not_a: Vec<M::Bdd> = self.env_goals.iter().map(|a| m.not(a)).collect::<Result<_, _>>()?;
-        let mut z = m.tt();
+        let mut z = self.enc.care.clone().unwrap_or_else(|| m.tt());
         loop {
             let z_start = z.clone();
             for (j, goal) in self.goals.iter().enumerate() {
@@ -319,15 +366,33 @@ impl<M: BddManager> Game<M> {
     }
 
     /// Slugs' cooperative realizability (what the recovery pipeline
-    /// resynthesizes with) of the relations, on this manager. Candidates
-    /// that fail mostly fail on the same goal, so the goal that failed last
-    /// is tried first (this changes only how soon a "no" is known).
+    /// resynthesizes with) with the drafts in their slots, on this manager.
+    pub fn realizable(&mut self, drafts: &Drafts) -> Result<bool, RepairError> {
+        let (env, sys_nh) = self.skill_relations(drafts)?;
+        let m = self.m();
+        let tenv = m.and(&env, &self.env_hard)?;
+        let step = m.and(&sys_nh, &self.sys_hard_step)?;
+        let now = self.sys_hard_now.clone();
+        self.cooperative_parts(&tenv, &now, &step)
+    }
+
+    /// [`Game::realizable`] of relations `solve` has seen already.
     pub fn cooperative(&mut self, tenv: &M::Bdd, tsys: &M::Bdd) -> Result<bool, RepairError> {
+        let now = self.sys_hard_now.clone();
+        self.cooperative_parts(tenv, &now, tsys)
+    }
+
+    /// The system relation is `now & step`. Candidates that fail mostly
+    /// fail on the same goal, so the goal that failed last is tried first
+    /// (this changes only how soon a "no" is known).
+    fn cooperative_parts(&mut self, tenv: &M::Bdd, now: &M::Bdd, step: &M::Bdd) -> Result<bool, RepairError> {
         let env = std::mem::replace(&mut self.enc.safety_env, tenv.clone());
-        let sys = std::mem::replace(&mut self.enc.safety_sys, tsys.clone());
+        let sys_now = std::mem::replace(&mut self.enc.sys_now, now.clone());
+        let sys_step = std::mem::replace(&mut self.enc.sys_step, step.clone());
         let d = self.enc.decide_cooperative(Semantics::Standard, self.last_failed_goal);
         self.enc.safety_env = env;
-        self.enc.safety_sys = sys;
+        self.enc.sys_now = sys_now;
+        self.enc.sys_step = sys_step;
         let d = d?;
         if d.failed_goal.is_some() {
             self.last_failed_goal = d.failed_goal;

@@ -9,8 +9,7 @@ use mend_bdd::BddManager;
 
 /// Whether the drafts make the spec realizable (cooperative semantics).
 pub(crate) fn realizable<M: BddManager>(game: &mut Game<M>, drafts: &Drafts) -> Result<bool, RepairError> {
-    let (tenv, tsys) = game.transitions(drafts)?;
-    game.cooperative(&tenv, &tsys)
+    game.realizable(drafts)
 }
 
 pub(crate) fn minimize<M: BddManager>(

@@ -468,8 +468,6 @@ fn search<M: BddManager>(
         let state = game.example_states(&game.init.clone(), 1)?.into_iter().next().unwrap_or_default();
         return Ok(Search::Unrecoverable(Unrecoverable::ViolatesSafety { formulas: bad, state }));
     }
-    let (tenv0, tsys0) = game.transitions(&empty)?;
-    let first = game.solve(&tenv0, &tsys0)?;
 
     let mut types: Vec<usize> = (0..ctx.types.len()).filter(|t| game.slots.iter().any(|s| s.type_idx == *t)).collect();
     if let Some(p) = opts.prefer_type.as_deref().and_then(|n| ctx.type_index(n)) {
@@ -552,6 +550,9 @@ fn search<M: BddManager>(
         {
             return Err(RepairError::Timeout);
         }
+        // env_repair's game says which goal is out of reach, and from where.
+        let (tenv0, tsys0) = game.transitions(&empty)?;
+        let first = game.solve(&tenv0, &tsys0)?;
         let reason = match first.failed_goal {
             Some(j) => {
                 let goal = spec
@@ -589,13 +590,14 @@ fn search<M: BddManager>(
 }
 
 /// BDD settings for the repair game: sized for the spec, with the apply
-/// cache at most 2^20 entries. The game's one manager serves hundreds of
-/// small checks, which a cache below that slows down several times
-/// (Violation 3 of the paper: 3.6 s with 2^16, 1.1 s with 2^20), while
-/// initialising 2^22 entries costs more than it saves.
+/// cache at most 2^18 entries. The game's one manager serves every check
+/// of a repair, which a cache of 2^16 slowed down several times when
+/// repair made hundreds of checks; now that it makes tens (the paper's
+/// Violation 3: 51), initialising 2^20 entries cost more than it saved
+/// (Violation 3's whole recovery: 88 ms with 2^20, 80 ms with 2^18).
 pub fn game_bdd_options(spec: &Spec) -> BddOptions {
     let opts = mend_synth::bdd_options_for(spec);
-    let entries = opts.apply_cache_capacity.min(1 << 20);
+    let entries = opts.apply_cache_capacity.min(1 << 18);
     opts.with_apply_cache(entries)
 }
 

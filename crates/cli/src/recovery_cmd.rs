@@ -148,8 +148,8 @@ const CASES: [Case; 4] = [
 /// skill; the factory's violations in sequence on the accumulated spec.
 pub fn bench_recovery() -> miette::Result<()> {
     println!(
-        "{:<12} {:>10} {:>10} {:>10} {:>12} {:>10} {:>10}  new skills",
-        "case", "monitor", "relax", "realiz.", "repair", "resynth", "total"
+        "{:<12} {:>10} {:>10} {:>10} {:>12} {:>10} {:>10} {:>7}  new skills",
+        "case", "monitor", "relax", "realiz.", "repair", "resynth", "total", "checks"
     );
     let mut current: Option<(String, Spec)> = None;
     for case in &CASES {
@@ -181,6 +181,12 @@ pub fn bench_recovery() -> miette::Result<()> {
             .recover(&spec, &step.triplet, Some(step.rank), None, &mut Reach(&sc), &mut NoProgress)
             .map_err(|e| miette::miette!("{}: {e}", case.label))?;
         let tm = &out.timings;
+        let checks = match &out.outcome {
+            RecoveryOutcome::Repaired { stats, .. } | RecoveryOutcome::Unrecoverable { stats, .. } => {
+                stats.realizability_checks
+            }
+            RecoveryOutcome::Relaxed => 0,
+        };
         let skills = match &out.outcome {
             RecoveryOutcome::Repaired { skills, .. } => {
                 skills.iter().map(|s| format!("{}: {}", s.name, s.path().join("; "))).collect::<Vec<_>>().join(" | ")
@@ -189,7 +195,7 @@ pub fn bench_recovery() -> miette::Result<()> {
             RecoveryOutcome::Unrecoverable { reason, .. } => format!("unrecoverable: {reason}"),
         };
         println!(
-            "{:<12} {:>10} {:>10} {:>10} {:>12} {:>10} {:>10}  {skills}",
+            "{:<12} {:>10} {:>10} {:>10} {:>12} {:>10} {:>10} {checks:>7}  {skills}",
             case.label,
             ms(tm.monitor),
             ms(tm.relax),

@@ -263,10 +263,21 @@ impl Recovery {
     }
 
     fn solve(&self, spec: &Spec) -> Result<mend_synth::Solved<mend_bdd::OxiddManager>, SynthError> {
-        let bdd = self.config.bdd.clone().unwrap_or_else(|| one_shot_bdd_options(spec));
-        let options = mend_synth::SynthOptions { within_reachable: true, ..self.config.synth.clone() };
-        mend_synth::solve::<mend_bdd::OxiddManager>(spec, options, &bdd)
+        synthesize(spec, &self.config)
     }
+}
+
+/// One synthesis of a robot task the way a run makes them (its first one
+/// and every resynthesis): the configured semantics, BDD settings for a
+/// short fixpoint ([`one_shot_bdd_options`] unless configured), fixpoints
+/// inside the reachable states (the obstacles stand where they are).
+pub fn synthesize(
+    spec: &Spec,
+    config: &RecoveryConfig,
+) -> Result<mend_synth::Solved<mend_bdd::OxiddManager>, SynthError> {
+    let bdd = config.bdd.clone().unwrap_or_else(|| one_shot_bdd_options(spec));
+    let options = mend_synth::SynthOptions { within_reachable: true, ..config.synth.clone() };
+    mend_synth::solve::<mend_bdd::OxiddManager>(spec, options, &bdd)
 }
 
 /// BDD settings for one synthesis of a recovered spec: sized for the spec,

@@ -94,14 +94,16 @@ fn violations_1_2_3_in_sequence() {
 
     let t3 = triplet(&spec2, "factory_violation3.json");
     let (s3, spec3) = repaired(recover_at(&w, &spec2, &t3, "p_cone_x3 -> p_cone_x3'"));
-    eprintln!("violation 3: {:?}", paths(&s3));
-    // As small as the paper's set or smaller: around x2 both ways.
-    assert_eq!(s3.len(), 2, "{:?}", paths(&s3));
-    assert_eq!(s3.iter().map(|s| s.num_transitions()).sum::<usize>(), 4);
-    let all: Vec<&str> = s3.iter().flat_map(|s| s.path()).collect();
-    assert!(all.iter().all(|p| !p.contains("x2")), "{all:?}");
-    assert!(all.contains(&"base: x4 -> x1") || all.contains(&"base: x4 -> x3"), "{all:?}");
-    assert!(all.contains(&"base: x1 -> x4") || all.contains(&"base: x3 -> x4"), "{all:?}");
+    // The paper's route (x4 -> x1 -> x0, back x0 -> x3 -> x4) in two skills
+    // instead of its three: of the equally short answers the one whose
+    // routes share no region.
+    assert_eq!(
+        paths(&s3),
+        [vec!["base: x4 -> x1", "base: x1 -> x0"], vec!["base: x0 -> x3", "base: x3 -> x4"]],
+        "{:?}",
+        paths(&s3)
+    );
+    assert!(s3.iter().all(|s| s.steps[0].pre.true_inputs().contains(&"p_cup_ee")), "holding the cup");
 
     // Names never collide across recoveries.
     let mut names: Vec<&str> = s1.iter().chain(&s2).chain(&s3).map(|s| s.name.as_str()).collect();

@@ -326,8 +326,7 @@ fn starting_at(spec: &Spec, state: &InputState) -> Spec {
 }
 
 fn synthesize(spec: &Spec, config: &RecoveryConfig) -> Result<Strategy, RunError> {
-    let mut solved =
-        mend_synth::solve::<mend_bdd::OxiddManager>(spec, config.synth.clone(), &mend_synth::bdd_options_for(spec))?;
+    let mut solved = mend_recover::recovery::synthesize(spec, config)?;
     if !solved.realizable {
         return Err(RunError::Unrealizable);
     }

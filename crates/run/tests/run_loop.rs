@@ -64,7 +64,13 @@ fn the_factory_run_tells_the_papers_story() {
     assert_eq!(repairs.len(), 3, "{repairs:?}");
     assert_eq!(repairs[0], vec![vec!["block: ee -> t0".to_string()]]);
     assert_eq!(repairs[1], vec![vec!["base: x2 -> x4".to_string()]]);
-    assert!(!repairs[2].is_empty() && repairs[2].iter().flatten().all(|step| !step.contains("x2")), "{repairs:?}");
+    assert_eq!(
+        repairs[2],
+        vec![
+            vec!["base: x4 -> x1".to_string(), "base: x1 -> x0".into()],
+            vec!["base: x0 -> x3".into(), "base: x3 -> x4".into()]
+        ],
+    );
 
     let v = violation_positions(&events);
     // After Violation 1: pick3 again, then the new place4 (block to t0).
@@ -76,14 +82,14 @@ fn the_factory_run_tells_the_papers_story() {
     let after2 = started(&events[v[1]..v[2]]);
     assert_eq!(after2[0].1, ["x2", "x4"]);
     assert_eq!(after2[1].2.as_deref(), Some("t2"));
-    // After Violation 3: to x0 and back to x4 without x2.
+    // After Violation 3: to x0 through x1, back to x4 through x3, every time.
     let after3 = started(&events[v[2]..]);
     let drives: Vec<&Vec<String>> = after3.iter().map(|s| &s.1).filter(|p| !p.is_empty()).collect();
     assert!(drives.len() >= 4, "{drives:?}");
-    assert_eq!(drives[0].first().map(String::as_str), Some("x4"));
-    assert_eq!(drives[0].last().map(String::as_str), Some("x0"));
-    assert_eq!(drives[1].last().map(String::as_str), Some("x4"));
-    assert!(drives.iter().all(|p| !p.iter().any(|r| r == "x2")), "{drives:?}");
+    for (k, d) in drives.iter().enumerate() {
+        let want: &[&str] = if k % 2 == 0 { &["x4", "x1", "x0"] } else { &["x0", "x3", "x4"] };
+        assert_eq!(d.as_slice(), want, "{drives:?}");
+    }
     // At least two full cycles after the last violation: the cup reaches
     // t4 and comes back to t2 twice, with no further violation.
     let placed = |t: &str| after3.iter().filter(|s| s.2.as_deref() == Some(t) && s.0.starts_with("place")).count();

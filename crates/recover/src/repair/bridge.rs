@@ -79,7 +79,9 @@ fn first_path<M: BddManager>(
             let free = game.slots.iter().zip(base).position(|(s, d)| s.type_idx == t && d.is_none());
             let Some(slot) = free else { continue };
             let rel = step_relation(game, slot)?;
+            // Every path one step longer, in the fixed order...
             let mut next = Vec::new();
+            let mut candidates = Vec::new();
             for partial in &frontier[ti] {
                 let path = &partial.path;
                 let Some(last) = path.last() else { continue };
@@ -95,24 +97,54 @@ fn first_path<M: BddManager>(
                     if !ok {
                         continue;
                     }
-                    if *budget == 0 {
-                        return Ok(None);
-                    }
-                    *budget -= 1;
-                    let mut drafts = base.clone();
-                    drafts[slot] = Some(Draft { template: first, shape });
-                    if accept(game, &drafts)? {
-                        return Ok(Some(drafts));
-                    }
                     let mut p = path.clone();
                     p.push(q);
+                    if !is_restriction(game, base, &shape) {
+                        candidates.push((novelty(base, &p), next.len(), first, shape));
+                    }
                     next.push(Partial { path: p, inputs });
+                }
+            }
+            // ...checked with the paths through states no other new skill
+            // visits first: of equally short answers the one whose routes
+            // share the fewest places, so one more obstacle cannot cut
+            // them all (Violation 3: out through x1, back through x3).
+            candidates.sort_by_key(|(new_states, index, _, _)| (std::cmp::Reverse(*new_states), *index));
+            for (_, _, first, shape) in candidates {
+                if *budget == 0 {
+                    return Ok(None);
+                }
+                *budget -= 1;
+                let mut drafts = base.clone();
+                drafts[slot] = Some(Draft { template: first, shape });
+                if accept(game, &drafts)? {
+                    return Ok(Some(drafts));
                 }
             }
             frontier[ti] = next;
         }
     }
     Ok(None)
+}
+
+/// States of `path` that no skill in `base` passes through.
+fn novelty(base: &Drafts, path: &[CState]) -> usize {
+    let used: BTreeSet<&CState> =
+        base.iter().flatten().flat_map(|d| d.shape.transitions().flat_map(|(p, q)| [p, q])).collect();
+    path.iter().filter(|s| !used.contains(s)).count()
+}
+
+/// Whether `shape` only does what an existing skill (or a skill of `base`)
+/// already does from the same states, stopping where it stops: adding it
+/// gives the robot nothing new (a `place` the robot already has, started
+/// from one of its preconditions).
+fn is_restriction<M: BddManager>(game: &Game<M>, base: &Drafts, shape: &Shape) -> bool {
+    let existing = game.original_shapes.iter().chain(base.iter().flatten().map(|d| &d.shape));
+    existing.into_iter().any(|s| {
+        shape.init.iter().all(|i| s.init.contains(i))
+            && shape.trans.iter().all(|(p, qs)| s.trans.get(p) == Some(qs))
+            && shape.finals().iter().all(|f| !s.trans.contains_key(f))
+    })
 }
 
 /// The smallest path skills found greedily: one path that makes the spec
@@ -241,7 +273,11 @@ fn successors<M: BddManager>(
     let image = m.and_exists(from, rel, &game.enc.pre)?;
     let targets = game.project(&image, &game.c[1])?;
     let mut out = Vec::new();
-    for q in game.minterms(&targets, &game.c[1], 256)? {
+    let mut states = game.minterms(&targets, &game.c[1], 256)?;
+    // The state whose first newly true input comes first in the
+    // declaration order goes first (`x1` before `x3`), as a user reads them.
+    states.sort_by_key(|q| q.iter().map(|b| !b).collect::<Vec<bool>>());
+    for q in states {
         let q = CState(q);
         let there = game.enc.swap(&m.and(&image, &game.cstate(&q, 1)?)?)?;
         out.push((q, there));

@@ -414,14 +414,18 @@ impl<M: BddManager> Game<M> {
         let base = m.and(&ys, &self.env_hard)?;
         let constrained = m.and(&base, &m.not(&self.env_nh0)?)?;
         let pres = self.minterms(&self.project(&constrained, &self.c[0])?, &self.c[0], usize::MAX)?;
-        let allowed = m.and(&base, &self.env_nh0)?;
+        // The allowed steps over the controllable inputs only, projected
+        // once: a pre-state's outcomes are then a cofactor of a small BDD.
+        let both: Vec<u32> = self.c[0].iter().chain(&self.c[1]).copied().collect();
+        let allowed = self.project(&m.and(&base, &self.env_nh0)?, &both)?;
         let sel = m.and(&m.and(&self.none_active(0)?, &self.only(skill, 1)?)?, &self.sys_nh0)?;
         let selectable = self.project(&sel, &self.c[1])?;
+        let c0 = self.m().varset(&self.c[0])?;
         let mut shape = Shape::default();
         for p in pres {
             let p = Self::to_cstate(p);
-            let from = m.and(&allowed, &self.cstate(&p, 0)?)?;
-            let posts = self.minterms(&self.project(&from, &self.c[1])?, &self.c[1], usize::MAX)?;
+            let from = m.and_exists(&allowed, &self.cstate(&p, 0)?, &c0)?;
+            let posts = self.minterms(&from, &self.c[1], usize::MAX)?;
             if posts.is_empty() {
                 continue;
             }

@@ -149,6 +149,7 @@ impl<M: BddManager> Encoding<M> {
     /// The environment's winning region against the system goals `goals`,
     /// with Slugs' stored layers when `record` is set.
     pub fn env_fixpoint(&self, goals: &[M::Bdd], record: bool) -> Result<EnvSolution<M::Bdd>, SynthError> {
+        let safety_sys = self.safety_sys()?;
         let m = &self.mgr;
         let mut dump: Vec<(usize, usize, M::Bdd)> = Vec::new();
         let mut outer = 0;
@@ -168,7 +169,7 @@ impl<M: BddManager> Encoding<M> {
                     for (i, assumption) in self.env_goals.iter().enumerate() {
                         let x = iterate(self, m.ff(), |x| {
                             let wanted = m.and(&live, &m.or(&self.swap(x)?, assumption)?)?;
-                            let forced = m.imp_forall(&self.safety_sys, &wanted, &self.post_out)?;
+                            let forced = m.imp_forall(&safety_sys, &wanted, &self.post_out)?;
                             let paths = m.and(&self.safety_env, &forced)?;
                             let next = m.exists(&paths, &self.post_in)?;
                             if record {
@@ -272,6 +273,7 @@ impl<M: BddManager> Encoding<M> {
 
     /// Slugs' explicit counterstrategy, from the layers of [`Self::solve_env`].
     pub fn extract_counterstrategy(&self, sol: &EnvSolution<M::Bdd>) -> Result<CounterStrategy, SynthError> {
+        let safety_sys = self.safety_sys()?;
         let m = &self.mgr;
         let strategies = self.counter_layers(sol)?;
         let n = self.sys_goals.len();
@@ -283,7 +285,7 @@ impl<M: BddManager> Encoding<M> {
         drop_vars.extend(&post_out_vars);
         let pre_and_post_out = m.varset(&drop_vars)?;
         // Where some next input leaves the system without a legal move.
-        let stuck = m.forall(&m.not(&self.safety_sys)?, &self.post_out)?;
+        let stuck = m.forall(&m.not(&safety_sys)?, &self.post_out)?;
 
         let mut nodes: Vec<CounterNode> = Vec::new();
         let mut cubes: Vec<M::Bdd> = Vec::new();
@@ -366,7 +368,7 @@ impl<M: BddManager> Encoding<M> {
             // Fix one next input; every legal answer of the system is a successor.
             let mut remaining = m.pick_min_cube(&here, &post_in_vars)?;
             loop {
-                let safe = m.and(&remaining, &self.safety_sys)?;
+                let safe = m.and(&remaining, &safety_sys)?;
                 if m.is_false(&safe) {
                     break;
                 }
@@ -434,10 +436,11 @@ impl<M: BddManager> Encoding<M> {
     /// legal move; layer k+1 adds the states from which the environment can
     /// force the play into layer k. The last layer is the whole attractor.
     pub(crate) fn deadlock_layers(&self) -> Result<Vec<M::Bdd>, SynthError> {
+        let safety_sys = self.safety_sys()?;
         let m = &self.mgr;
         let mut layers: Vec<M::Bdd> = Vec::new();
         iterate(self, m.ff(), |x| {
-            let forced = m.imp_forall(&self.safety_sys, &self.swap(x)?, &self.post_out)?;
+            let forced = m.imp_forall(&safety_sys, &self.swap(x)?, &self.post_out)?;
             let next = m.and_exists(&self.safety_env, &forced, &self.post_in)?;
             if next != *x {
                 layers.push(next.clone());

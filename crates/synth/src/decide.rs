@@ -27,11 +27,63 @@ pub struct Decision {
     pub failed_goal: Option<usize>,
 }
 
+/// The Y sets a decision computed, per outer iteration and system goal (up
+/// to where it stopped).
+#[derive(Clone, Debug)]
+pub struct Iterates<B> {
+    ys: Vec<Vec<Option<B>>>,
+}
+
+impl<B: Clone> Default for Iterates<B> {
+    fn default() -> Self {
+        Iterates { ys: Vec::new() }
+    }
+}
+
+impl<B: Clone> Iterates<B> {
+    fn get(&self, outer: usize, goal: usize) -> Option<&B> {
+        self.ys.get(outer)?.get(goal)?.as_ref()
+    }
+
+    fn set(&mut self, outer: usize, goal: usize, y: B) {
+        if self.ys.len() <= outer {
+            self.ys.resize(outer + 1, Vec::new());
+        }
+        let row = &mut self.ys[outer];
+        if row.len() <= goal {
+            row.resize(goal + 1, None);
+        }
+        row[goal] = Some(y);
+    }
+}
+
 impl<M: BddManager> Encoding<M> {
     /// Whether [`Encoding::solve_cooperative`] followed by
     /// [`Encoding::check_initial`] says realizable, computed with early exit.
     /// `first_goal` is computed first in every outer iteration (speed only).
     pub fn decide_cooperative(&self, semantics: Semantics, first_goal: Option<usize>) -> Result<Decision, SynthError> {
+        self.decide_cooperative_above(semantics, first_goal, None, None)
+    }
+
+    /// [`Encoding::decide_cooperative`], with each least fixpoint Y started
+    /// from the same Y of `below` instead of FALSE, and the Y sets computed
+    /// written to `record`.
+    ///
+    /// `below` must come from a game in which the system has at most the
+    /// options it has here, over the same care set: the same spec with
+    /// fewer skills (a skill no one can select adds transitions and only
+    /// restricts the environment where it runs). Every operator of the
+    /// fixpoint is monotone in those options, so each iterate Z_k here
+    /// contains the one there, and so does each Y_kj: a least fixpoint
+    /// iterated from below its value still reaches it, in the few steps the
+    /// new options add (repair's candidates: one or two instead of ten).
+    pub fn decide_cooperative_above(
+        &self,
+        semantics: Semantics,
+        first_goal: Option<usize>,
+        below: Option<&Iterates<M::Bdd>>,
+        mut record: Option<&mut Iterates<M::Bdd>>,
+    ) -> Result<Decision, SynthError> {
         let m = &self.mgr;
         // Slugs' nonDead & rho_e is `now & step`: `now` (system safety over
         // the current state) is kept out of every relation and put back on
@@ -63,13 +115,15 @@ impl<M: BddManager> Encoding<M> {
             }
         };
         let mut z = care.clone();
+        let mut outer = 0;
         loop {
             self.check_deadline()?;
             let z_post = self.swap(&z)?;
             let mut next_z = m.tt();
             for &j in &order {
                 let mut live = m.and(&self.sys_goals[j], &z_post)?;
-                let y = self.fixpoint(m.ff(), |y| {
+                let y0 = below.and_then(|b| b.get(outer, j)).cloned().unwrap_or_else(|| m.ff());
+                let y = self.fixpoint(y0, |y| {
                     live = m.or(&live, &self.swap(y)?)?;
                     let mut good = y.clone();
                     for not_a in &not_assumptions {
@@ -96,6 +150,9 @@ impl<M: BddManager> Encoding<M> {
                     Ok::<_, SynthError>(good)
                 })?;
                 next_z = m.and(&next_z, &y)?;
+                if let Some(r) = record.as_deref_mut() {
+                    r.set(outer, j, y);
+                }
                 if !self.check_initial(&next_z, semantics)? {
                     return no(Some(j));
                 }
@@ -120,6 +177,7 @@ impl<M: BddManager> Encoding<M> {
                 return Ok(Decision { realizable: true, failed_goal: None });
             }
             z = next_z;
+            outer += 1;
         }
     }
 }

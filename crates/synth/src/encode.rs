@@ -35,12 +35,12 @@ pub struct Encoding<M: BddManager> {
     pub init_env: M::Bdd,
     pub init_sys: M::Bdd,
     pub safety_env: M::Bdd,
-    pub safety_sys: M::Bdd,
-    /// `safety_sys` as `sys_now & sys_step`: the system safety formulas over
+    /// The system safety rho_s as `sys_now & sys_step`: the formulas over
     /// the current state only, and the others. In the interleaved order a
     /// function of x times a function of x' can be as big as their sizes'
-    /// product (the factory: 350 and 500 nodes, 26 000 together), so the
-    /// early-exit decision keeps the two apart.
+    /// product (the factory: 350 and 500 nodes, 26 000 together, and 3 ms
+    /// to build), so the fixpoints keep the two apart and only
+    /// [`Encoding::safety_sys`] multiplies them.
     pub sys_now: M::Bdd,
     pub sys_step: M::Bdd,
     pub env_goals: Vec<M::Bdd>,
@@ -112,7 +112,6 @@ impl<M: BddManager> Encoding<M> {
             init_env: mgr.tt(),
             init_sys: mgr.tt(),
             safety_env: mgr.tt(),
-            safety_sys: mgr.tt(),
             sys_now: mgr.tt(),
             sys_step: mgr.tt(),
             env_goals: Vec::new(),
@@ -155,7 +154,6 @@ impl<M: BddManager> Encoding<M> {
         }
         enc.sys_now = enc.conjoin(now)?;
         enc.sys_step = enc.conjoin(step)?;
-        enc.safety_sys = enc.mgr.and(&enc.sys_now, &enc.sys_step)?;
         for (s, out) in [(Section::EnvLiveness, 0), (Section::SysLiveness, 1)] {
             let mut goals = Vec::new();
             for f in lowered.formulas(s) {
@@ -192,6 +190,11 @@ impl<M: BddManager> Encoding<M> {
             parts = next;
         }
         Ok(parts.pop().unwrap_or_else(|| self.mgr.tt()))
+    }
+
+    /// rho_s, the conjunction of every system safety formula.
+    pub fn safety_sys(&self) -> Result<M::Bdd, SynthError> {
+        Ok(self.mgr.and(&self.sys_now, &self.sys_step)?)
     }
 
     /// The states reachable from the initial ones (either semantics'

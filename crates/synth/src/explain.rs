@@ -549,6 +549,7 @@ fn deadlock_trace<M: BddManager>(
     post_out_vars: &[u32],
 ) -> Result<Trace<M::Bdd>, SynthError> {
     let m = &enc.mgr;
+    let safety_sys = enc.safety_sys()?;
     let mut state = m.pick_min_cube(starts, &enc.pre_vars)?;
     let mut trace = Vec::new();
     let mut guard = 0;
@@ -566,15 +567,15 @@ fn deadlock_trace<M: BddManager>(
         };
         let here = m.and(&state, &enc.safety_env)?;
         if k == 0 {
-            let stuck = m.forall(&m.not(&enc.safety_sys)?, &enc.post_out)?;
+            let stuck = m.forall(&m.not(&safety_sys)?, &enc.post_out)?;
             let pick = m.pick_min_cube(&m.and(&here, &stuck)?, post_in_vars)?;
             let inputs = enc.by_position(&pick, post_in_vars)?;
             return Ok((trace, inputs, pick));
         }
         let below = enc.swap(&layers[k - 1])?;
-        let forced = m.and(&here, &m.imp_forall(&enc.safety_sys, &below, &enc.post_out)?)?;
+        let forced = m.and(&here, &m.imp_forall(&safety_sys, &below, &enc.post_out)?)?;
         let input = m.pick_min_cube(&forced, post_in_vars)?;
-        let step = m.pick_min_cube(&m.and(&input, &enc.safety_sys)?, post_out_vars)?;
+        let step = m.pick_min_cube(&m.and(&input, &safety_sys)?, post_out_vars)?;
         state = enc.swap(&m.exists(&step, &enc.pre)?)?;
         guard += 1;
         if guard > layers.len() {

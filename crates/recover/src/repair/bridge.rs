@@ -163,9 +163,19 @@ pub(crate) fn shortest_paths<M: BddManager>(
     let mut base: Drafts = vec![None; game.slots.len()];
     for _ in 0..max_skills.max(1) {
         let starts = reachable_states(game, &base, limits.max_starts)?;
+        // Every candidate adds to `base`: its checks start from base's iterates.
+        let below = if base.iter().any(Option::is_some) {
+            *checks += 1;
+            Some(game.iterates(&base)?)
+        } else {
+            None
+        };
         let mut realizable = |g: &mut Game<M>, d: &Drafts| {
             *checks += 1;
-            minimize::realizable(g, d)
+            match &below {
+                Some(b) => g.realizable_above(d, Some(b), None),
+                None => minimize::realizable(g, d),
+            }
         };
         if let Some(d) = first_path(game, types, limits, &starts, feasible, &mut budget, &base, &mut realizable)? {
             return Ok(Some(d));
@@ -182,11 +192,9 @@ pub(crate) fn shortest_paths<M: BddManager>(
 
 /// How many system goals the initial states can force a visit to.
 fn goals_forced<M: BddManager>(game: &Game<M>, drafts: &Drafts) -> Result<usize, RepairError> {
-    let (tenv, tsys) = game.transitions(drafts)?;
     let m = game.m();
     let mut n = 0;
-    for goal in &game.goals {
-        let reach = game.attractor(&tenv, &tsys, goal)?;
+    for reach in game.goal_attractors(drafts)? {
         if m.is_false(&m.and(&game.init, &m.not(&reach)?)?) {
             n += 1;
         }
@@ -223,8 +231,8 @@ struct Starts<B> {
 /// through the cone's new region) does not count.
 fn reachable_states<M: BddManager>(game: &Game<M>, drafts: &Drafts, cap: usize) -> Result<Starts<M::Bdd>, RepairError> {
     let m = game.m();
-    let (tenv, tsys) = game.transitions(drafts)?;
-    let trans = m.and(&tenv, &tsys)?;
+    let parts = game.transitions_parts(drafts)?;
+    let (now, trans) = (&parts.now, m.and(&parts.env, &parts.step)?);
     let mut seen = game.init.clone();
     let mut frontier = game.init.clone();
     let mut listed: BTreeSet<Vec<bool>> = BTreeSet::new();
@@ -236,7 +244,7 @@ fn reachable_states<M: BddManager>(game: &Game<M>, drafts: &Drafts, cap: usize) 
                 states.push(CState(v));
             }
         }
-        let next = game.enc.swap(&m.and_exists(&frontier, &trans, &game.enc.pre)?)?;
+        let next = game.enc.swap(&m.and_exists(&m.and(&frontier, now)?, &trans, &game.enc.pre)?)?;
         let new = m.and(&next, &m.not(&seen)?)?;
         if m.is_false(&new) || states.len() >= cap {
             break;

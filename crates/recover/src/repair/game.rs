@@ -12,6 +12,7 @@ use super::skills::{add_skills, env_lines, sys_lines, Addition, CState, Shape};
 use super::RepairError;
 use mend_bdd::{BddManager, BddOptions};
 use mend_logic::{Formula, Section, Spec, VarId, VarKind};
+use mend_synth::decide::Iterates;
 use mend_synth::{Encoding, OrderChoice, Semantics};
 use std::collections::{BTreeSet, HashMap};
 
@@ -30,6 +31,13 @@ pub(crate) struct Draft {
 }
 
 pub(crate) type Drafts = Vec<Option<Draft>>;
+
+/// A game's relations: T_env, and T_sys as `now & step`.
+pub(crate) struct Parts<B> {
+    pub env: B,
+    pub now: B,
+    pub step: B,
+}
 
 /// Result of the repair game.
 pub(crate) struct GameResult<B> {
@@ -72,6 +80,8 @@ pub(crate) struct Game<M: BddManager> {
     pub original_shapes: Vec<Shape>,
     /// The system goal the last failed cooperative check stopped at.
     last_failed_goal: Option<usize>,
+    /// The iterates of the spec without new skills (see [`Game::decide_floor`]).
+    floor: Option<Iterates<M::Bdd>>,
 }
 
 impl<M: BddManager> Game<M> {
@@ -165,6 +175,7 @@ impl<M: BddManager> Game<M> {
             state_to_two,
             original_shapes: Vec::new(),
             last_failed_goal: None,
+            floor: None,
             enc,
         };
         g.enc.care = g.reachable_somehow(mend_synth::REACHABLE_MAX_NODES)?;
@@ -270,6 +281,18 @@ impl<M: BddManager> Game<M> {
         Ok((m.and(&env, &self.env_hard)?, m.and(&sys_nh, &self.sys_hard)?))
     }
 
+    /// [`Game::transitions`] with the system relation as `now & step`
+    /// (`now` the hard constraints over the current state).
+    pub fn transitions_parts(&self, drafts: &Drafts) -> Result<Parts<M::Bdd>, RepairError> {
+        let (env, sys_nh) = self.skill_relations(drafts)?;
+        let m = self.m();
+        Ok(Parts {
+            env: m.and(&env, &self.env_hard)?,
+            now: self.sys_hard_now.clone(),
+            step: m.and(&sys_nh, &self.sys_hard_step)?,
+        })
+    }
+
     /// The skill parts only: the skill assumptions and the skills' system
     /// lines, without the hard constraints.
     pub fn skill_relations(&self, drafts: &Drafts) -> Result<(M::Bdd, M::Bdd), RepairError> {
@@ -360,6 +383,41 @@ impl<M: BddManager> Game<M> {
         }
     }
 
+    /// For each system goal, the states that can force a visit to it with
+    /// the drafts (the attractor of env_repair's game, from the goal), with
+    /// the system relation kept as `sys_hard_now & step`.
+    pub fn goal_attractors(&self, drafts: &Drafts) -> Result<Vec<M::Bdd>, RepairError> {
+        let (env, sys_nh) = self.skill_relations(drafts)?;
+        let m = self.m();
+        let tenv = m.and(&env, &self.env_hard)?;
+        let step = m.and(&sys_nh, &self.sys_hard_step)?;
+        let moves = self.env_moves(&tenv)?;
+        let mut here = m.and(&moves, &self.sys_hard_now)?;
+        if let Some(c) = &self.enc.care {
+            here = m.and(&here, c)?;
+        }
+        // cox(S) = moves & now & forall x'. (T_env -> exists y'. step & S'),
+        // which is `cox` for T_sys = now & step.
+        let cox = |w: &M::Bdd| -> Result<M::Bdd, RepairError> {
+            let some = m.and_exists(&step, &self.enc.swap(w)?, &self.enc.post_out)?;
+            let all = m.imp_forall(&tenv, &some, &self.enc.post_in)?;
+            Ok(m.and(&all, &here)?)
+        };
+        let mut out = Vec::with_capacity(self.goals.len());
+        for goal in &self.goals {
+            let mut w = goal.clone();
+            loop {
+                let next = m.or(&w, &cox(&w)?)?;
+                if next == w {
+                    break;
+                }
+                w = next;
+            }
+            out.push(w);
+        }
+        Ok(out)
+    }
+
     /// Whether every admissible initial input has a winning start in `z`.
     pub fn covers_init(&self, z: &M::Bdd) -> Result<bool, RepairError> {
         Ok(self.enc.check_initial(z, Semantics::Standard)?)
@@ -368,28 +426,72 @@ impl<M: BddManager> Game<M> {
     /// Slugs' cooperative realizability (what the recovery pipeline
     /// resynthesizes with) with the drafts in their slots, on this manager.
     pub fn realizable(&mut self, drafts: &Drafts) -> Result<bool, RepairError> {
+        let floor = self.floor.take();
+        let r = self.realizable_above(drafts, floor.as_ref(), None);
+        self.floor = floor;
+        r
+    }
+
+    /// [`Game::realizable`] with the fixpoints started from the iterates of
+    /// a game with at most these drafts (`below`; see
+    /// `Encoding::decide_cooperative_above`), writing this game's to `record`.
+    pub fn realizable_above(
+        &mut self,
+        drafts: &Drafts,
+        below: Option<&Iterates<M::Bdd>>,
+        record: Option<&mut Iterates<M::Bdd>>,
+    ) -> Result<bool, RepairError> {
         let (env, sys_nh) = self.skill_relations(drafts)?;
         let m = self.m();
         let tenv = m.and(&env, &self.env_hard)?;
         let step = m.and(&sys_nh, &self.sys_hard_step)?;
         let now = self.sys_hard_now.clone();
-        self.cooperative_parts(&tenv, &now, &step)
+        self.cooperative_parts(&tenv, &now, &step, below, record)
+    }
+
+    /// Decides the spec without new skills and keeps its iterates as the
+    /// starting point of every later check (each has at least its options).
+    pub fn decide_floor(&mut self) -> Result<bool, RepairError> {
+        let mut floor = Iterates::default();
+        let empty: Drafts = vec![None; self.slots.len()];
+        let r = self.realizable_above(&empty, None, Some(&mut floor))?;
+        self.floor = Some(floor);
+        Ok(r)
+    }
+
+    /// The iterates of the game with `drafts` (for checks of additions to them).
+    pub fn iterates(&mut self, drafts: &Drafts) -> Result<Iterates<M::Bdd>, RepairError> {
+        let floor = self.floor.take();
+        let mut out = Iterates::default();
+        let r = self.realizable_above(drafts, floor.as_ref(), Some(&mut out));
+        self.floor = floor;
+        r.map(|_| out)
     }
 
     /// [`Game::realizable`] of relations `solve` has seen already.
     pub fn cooperative(&mut self, tenv: &M::Bdd, tsys: &M::Bdd) -> Result<bool, RepairError> {
         let now = self.sys_hard_now.clone();
-        self.cooperative_parts(tenv, &now, tsys)
+        let floor = self.floor.take();
+        let r = self.cooperative_parts(tenv, &now, tsys, floor.as_ref(), None);
+        self.floor = floor;
+        r
     }
 
     /// The system relation is `now & step`. Candidates that fail mostly
     /// fail on the same goal, so the goal that failed last is tried first
     /// (this changes only how soon a "no" is known).
-    fn cooperative_parts(&mut self, tenv: &M::Bdd, now: &M::Bdd, step: &M::Bdd) -> Result<bool, RepairError> {
+    fn cooperative_parts(
+        &mut self,
+        tenv: &M::Bdd,
+        now: &M::Bdd,
+        step: &M::Bdd,
+        below: Option<&Iterates<M::Bdd>>,
+        record: Option<&mut Iterates<M::Bdd>>,
+    ) -> Result<bool, RepairError> {
         let env = std::mem::replace(&mut self.enc.safety_env, tenv.clone());
         let sys_now = std::mem::replace(&mut self.enc.sys_now, now.clone());
         let sys_step = std::mem::replace(&mut self.enc.sys_step, step.clone());
-        let d = self.enc.decide_cooperative(Semantics::Standard, self.last_failed_goal);
+        let d = self.enc.decide_cooperative_above(Semantics::Standard, self.last_failed_goal, below, record);
         self.enc.safety_env = env;
         self.enc.sys_now = sys_now;
         self.enc.sys_step = sys_step;

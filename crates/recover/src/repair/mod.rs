@@ -456,7 +456,7 @@ fn search<M: BddManager>(
     // same answer a synthesis of the spec gives, so a caller may skip its
     // own realizability check and ask repair.
     stats.realizability_checks += 1;
-    let realizable = minimize::realizable(&mut game, &empty)?;
+    let realizable = game.decide_floor()?;
     if round == 0 {
         stats.first_check = start.elapsed();
     }

@@ -164,12 +164,7 @@ pub fn bench_recovery() -> miette::Result<()> {
         let names: Vec<String> = sc.propositions().into_iter().filter(|p| p.controllable).map(|p| p.name).collect();
         let ctrl = Controllable::from_names(&spec.vars, &names).map_err(|e| miette::miette!("{e}"))?;
         let config = RecoveryConfig { controllable: Some(ctrl.clone()), ..Default::default() };
-        let mut solved = mend_synth::solve::<mend_bdd::OxiddManager>(
-            &spec,
-            config.synth.clone(),
-            &mend_synth::bdd_options_for(&spec),
-        )
-        .map_err(|e| miette::miette!("{e}"))?;
+        let mut solved = mend_recover::recovery::synthesize(&spec, &config).map_err(|e| miette::miette!("{e}"))?;
         let strategy = solved.strategy().map_err(|e| miette::miette!("{e}"))?;
         let tracker = StrategyTracker::new(&spec.vars, &strategy).map_err(|e| miette::miette!("{e}"))?;
         let node = (0..strategy.nodes.len())

@@ -18,7 +18,12 @@ use mend_recover::{Monitor, Recovered, Recovery, RecoveryConfig, RecoveryOutcome
 
 /// Runs the chain from the node of `spec`'s strategy in `t.x` running `t.y`.
 fn recover_at(w: &World, spec: &Spec, t: &Triplet, expect_violated: &str) -> Recovered {
-    let config = RecoveryConfig { controllable: Some(controllable(w, spec)), ..Default::default() };
+    recover_with(w, spec, t, expect_violated, true)
+}
+
+fn recover_with(w: &World, spec: &Spec, t: &Triplet, expect_violated: &str, warm_start: bool) -> Recovered {
+    let mut config = RecoveryConfig { controllable: Some(controllable(w, spec)), ..Default::default() };
+    config.repair.warm_start = warm_start;
     let recovery = Recovery::new(config.clone());
     let opts = config.synth.clone();
     let mut solved =
@@ -148,4 +153,25 @@ fn the_answer_is_the_same_every_run() {
         .map(|p| p.join(";"))
         .collect::<Vec<_>>();
     assert_eq!(a, b);
+}
+
+/// Checks started from the iterates of the game they add to give the same
+/// answers as checks from scratch, in fewer fixpoint steps.
+#[test]
+fn warm_started_checks_give_the_same_repairs() {
+    let w = world("factory");
+    let (_, spec1) = violation_1(&w);
+    let t2 = triplet(&spec1, "factory_violation2.json");
+    let (_, spec2) = repaired(recover_at(&w, &spec1, &t2, "!empty & empty' -> p_cup_t4"));
+    let t3 = triplet(&spec2, "factory_violation3.json");
+    let answer = |warm| {
+        let out = recover_with(&w, &spec2, &t3, "p_cone_x3 -> p_cone_x3'", warm);
+        let RecoveryOutcome::Repaired { skills, stats } = out.outcome else { panic!("{:?}", out.outcome) };
+        (skills.iter().map(|s| s.path().join("; ")).collect::<Vec<_>>(), stats.realizability_checks)
+    };
+    let (warm, warm_checks) = answer(true);
+    let (cold, cold_checks) = answer(false);
+    assert_eq!(warm, cold);
+    // The warm search decides its base games once more for their iterates.
+    assert!(warm_checks >= cold_checks, "{warm_checks} vs {cold_checks}");
 }

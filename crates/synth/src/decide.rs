@@ -92,12 +92,8 @@ impl<M: BddManager> Encoding<M> {
         let env_dead = m.not(&env_moves)?;
         let now = &self.sys_now;
         let step = m.and(&m.and(&self.sys_step, &self.swap(&env_moves)?)?, &self.safety_env)?;
-        // cox(now & step & t) = env_dead | now & forall x'. (rho_e -> exists y'. step & t).
-        let cox_now = |t: &M::Bdd| -> Result<M::Bdd, SynthError> {
-            let some_output = m.and_exists(&step, t, &self.post_out)?;
-            let all = m.imp_forall(&self.safety_env, &some_output, &self.post_in)?;
-            Ok(m.or(&env_dead, &m.and(now, &all)?)?)
-        };
+        // cox(now & step & t), inside the care set.
+        let cox_now = |t: &M::Bdd| self.cox_now(&env_dead, &m.and_exists(&step, t, &self.post_out)?);
         let not_assumptions: Vec<M::Bdd> = self.env_goals.iter().map(|a| m.not(a)).collect::<Result<_, _>>()?;
         let n = self.sys_goals.len();
         let mut order: Vec<usize> = (0..n).collect();
@@ -107,13 +103,7 @@ impl<M: BddManager> Encoding<M> {
         }
         let no = |failed_goal| Ok(Decision { realizable: false, failed_goal });
         let care = self.care.clone().unwrap_or_else(|| m.tt());
-        let within = |f: M::Bdd| -> Result<M::Bdd, SynthError> {
-            if self.care.is_some() {
-                Ok(m.and(&f, &care)?)
-            } else {
-                Ok(f)
-            }
-        };
+        let within = |f: M::Bdd| self.within_care(f);
         let mut z = care.clone();
         let mut outer = 0;
         loop {
@@ -130,7 +120,7 @@ impl<M: BddManager> Encoding<M> {
                         let x = if m.is_false(not_a) {
                             // A TRUE assumption: nothing to wait in, so C
                             // and X converge after one step each.
-                            within(cox_now(&live)?)?
+                            cox_now(&live)?
                         } else {
                             self.fixpoint(care.clone(), |x| {
                                 // C := exists post. (rho_e & T) with
@@ -142,7 +132,7 @@ impl<M: BddManager> Encoding<M> {
                                 let coop = self.fixpoint(m.ff(), |coop| {
                                     within(m.and(now, &m.and_exists(&step, &target(coop)?, &self.post)?)?)
                                 })?;
-                                within(cox_now(&target(&coop)?)?)
+                                cox_now(&target(&coop)?)
                             })?
                         };
                         good = m.or(&good, &x)?;

@@ -34,6 +34,24 @@ impl<M: BddManager> Encoding<M> {
         }
     }
 
+    /// `f` inside the care set (see [`Encoding::care`]).
+    pub(crate) fn within_care(&self, f: M::Bdd) -> Result<M::Bdd, SynthError> {
+        match &self.care {
+            Some(c) => Ok(self.mgr.and(&f, c)?),
+            None => Ok(f),
+        }
+    }
+
+    /// cox(sys_now & T) given `some_output` = exists y'. T, with `env_dead`
+    /// the states where the environment has no legal move: there the
+    /// universal quantifier holds vacuously, elsewhere `sys_now` must hold
+    /// too, as it does not depend on the next state. Inside the care set.
+    pub(crate) fn cox_now(&self, env_dead: &M::Bdd, some_output: &M::Bdd) -> Result<M::Bdd, SynthError> {
+        let m = &self.mgr;
+        let all = m.imp_forall(&self.safety_env, some_output, &self.post_in)?;
+        self.within_care(m.or(env_dead, &m.and(&self.sys_now, &all)?)?)
+    }
+
     /// The outer greatest fixpoint. If an inner step asks for reordering,
     /// the run stops with [`SynthError::Reorder`] carrying the current
     /// iterate, so the caller can sift and resume exactly where it was.
@@ -125,17 +143,8 @@ impl<M: BddManager> Encoding<M> {
         // rho_s is `now & sys_step` (see `solve_cooperative_from`).
         let env_dead = m.not(&m.exists(&self.safety_env, &self.post)?)?;
         let now = &self.sys_now;
-        let within = |f: M::Bdd| -> Result<M::Bdd, SynthError> {
-            match &self.care {
-                Some(c) => Ok(m.and(&f, c)?),
-                None => Ok(f),
-            }
-        };
-        let cox_found = |found: &M::Bdd| -> Result<M::Bdd, SynthError> {
-            let some_output = m.exists(found, &self.post_out)?;
-            let all = m.imp_forall(&self.safety_env, &some_output, &self.post_in)?;
-            within(m.or(&env_dead, &m.and(now, &all)?)?)
-        };
+        let within = |f: M::Bdd| self.within_care(f);
+        let cox_found = |found: &M::Bdd| self.cox_now(&env_dead, &m.exists(found, &self.post_out)?);
         let z0 = within(z0)?;
         let mut dump = Vec::new();
         let mut outer = outer0;
@@ -197,18 +206,9 @@ impl<M: BddManager> Encoding<M> {
         let now = &self.sys_now;
         let non_dead_rest = m.and(&self.sys_step, &self.swap(&env_moves)?)?;
         let step = m.and(&non_dead_rest, &self.safety_env)?;
-        let within = |f: M::Bdd| -> Result<M::Bdd, SynthError> {
-            match &self.care {
-                Some(c) => Ok(m.and(&f, c)?),
-                None => Ok(f),
-            }
-        };
+        let within = |f: M::Bdd| self.within_care(f);
         // cox(now & found) for `found` inside `step`.
-        let cox_found = |found: &M::Bdd| -> Result<M::Bdd, SynthError> {
-            let some_output = m.exists(found, &self.post_out)?;
-            let all = m.imp_forall(&self.safety_env, &some_output, &self.post_in)?;
-            within(m.or(&env_dead, &m.and(now, &all)?)?)
-        };
+        let cox_found = |found: &M::Bdd| self.cox_now(&env_dead, &m.exists(found, &self.post_out)?);
         let z0 = within(z0)?;
         let n = self.sys_goals.len();
         let mut towards: Vec<M::Bdd> = vec![m.ff(); self.env_goals.len()];

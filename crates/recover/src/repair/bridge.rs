@@ -155,6 +155,7 @@ pub(crate) fn shortest_paths<M: BddManager>(
     game: &mut Game<M>,
     types: &[usize],
     limits: &Limits,
+    warm_start: bool,
     max_skills: usize,
     feasible: &mut StepCheck<'_>,
     checks: &mut usize,
@@ -164,7 +165,7 @@ pub(crate) fn shortest_paths<M: BddManager>(
     for _ in 0..max_skills.max(1) {
         let starts = reachable_states(game, &base, limits.max_starts)?;
         // Every candidate adds to `base`: its checks start from base's iterates.
-        let below = if base.iter().any(Option::is_some) {
+        let below = if warm_start && base.iter().any(Option::is_some) {
             *checks += 1;
             Some(game.iterates(&base)?)
         } else {

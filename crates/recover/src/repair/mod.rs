@@ -97,6 +97,9 @@ pub struct RepairOptions {
     pub shortest_path_len: usize,
     /// Realizability checks the breadth-first search may spend.
     pub shortest_path_checks: usize,
+    /// Start each check's least fixpoints from those of the game it adds
+    /// skills to (sound, and several times faster; off only to compare).
+    pub warm_start: bool,
     /// Stop starting attempts after this instant (the best found so far is
     /// returned; with none, [`RepairError::Timeout`]).
     pub deadline: Option<Instant>,
@@ -117,6 +120,7 @@ impl Default for RepairOptions {
             candidate_cap: 4096,
             shortest_path_len: 3,
             shortest_path_checks: 600,
+            warm_start: true,
             bdd: None,
             verify: true,
             deadline: None,
@@ -456,7 +460,7 @@ fn search<M: BddManager>(
     // same answer a synthesis of the spec gives, so a caller may skip its
     // own realizability check and ask repair.
     stats.realizability_checks += 1;
-    let realizable = game.decide_floor()?;
+    let realizable = if opts.warm_start { game.decide_floor()? } else { minimize::realizable(&mut game, &empty)? };
     if round == 0 {
         stats.first_check = start.elapsed();
     }
@@ -492,6 +496,7 @@ fn search<M: BddManager>(
             &mut game,
             &types,
             &limits,
+            opts.warm_start,
             opts.max_new_skills,
             &mut check,
             &mut stats.realizability_checks,

@@ -62,6 +62,9 @@ pub struct Encoding<M: BddManager> {
     pub care: Option<M::Bdd>,
 }
 
+/// Largest `sys_now` (in nodes) that is folded into `sys_step`.
+const SMALL_NOW_NODES: usize = 16;
+
 /// The variables in the order Slugs allocates them.
 pub fn slugs_order(spec: &Spec) -> Vec<VarId> {
     let mut ids: Vec<(VarId, VarKind)> = spec.vars.bools().map(|(id, v)| (id, v.kind)).collect();
@@ -154,6 +157,12 @@ impl<M: BddManager> Encoding<M> {
         }
         enc.sys_now = enc.conjoin(now)?;
         enc.sys_step = enc.conjoin(step)?;
+        // A small `sys_now` cannot blow the product up: one relation is
+        // cheaper in every step than two.
+        if enc.mgr.node_count(&enc.sys_now) <= SMALL_NOW_NODES {
+            enc.sys_step = enc.mgr.and(&enc.sys_now, &enc.sys_step)?;
+            enc.sys_now = enc.mgr.tt();
+        }
         for (s, out) in [(Section::EnvLiveness, 0), (Section::SysLiveness, 1)] {
             let mut goals = Vec::new();
             for f in lowered.formulas(s) {

@@ -49,6 +49,10 @@ impl<M: BddManager> Encoding<M> {
     pub(crate) fn cox_now(&self, env_dead: &M::Bdd, some_output: &M::Bdd) -> Result<M::Bdd, SynthError> {
         let m = &self.mgr;
         let all = m.imp_forall(&self.safety_env, some_output, &self.post_in)?;
+        if m.is_true(&self.sys_now) {
+            // Where the environment cannot move, `all` holds already.
+            return self.within_care(all);
+        }
         self.within_care(m.or(env_dead, &m.and(&self.sys_now, &all)?)?)
     }
 

@@ -231,28 +231,20 @@ struct Starts<B> {
 /// under the whole game, so a skill blocked by a hard constraint (a route
 /// through the cone's new region) does not count.
 fn reachable_states<M: BddManager>(game: &Game<M>, drafts: &Drafts, cap: usize) -> Result<Starts<M::Bdd>, RepairError> {
-    let m = game.m();
     let parts = game.transitions_parts(drafts)?;
-    let (now, trans) = (&parts.now, m.and(&parts.env, &parts.step)?);
-    let mut seen = game.init.clone();
-    let mut frontier = game.init.clone();
+    let trans = game.m().and(&parts.env, &parts.step)?;
     let mut listed: BTreeSet<Vec<bool>> = BTreeSet::new();
     let mut states = Vec::new();
-    loop {
-        let here = game.project(&frontier, &game.c[0])?;
+    let seen = game.enc.reach_forward(&game.init, &parts.now, &trans, usize::MAX, |frontier| {
+        let here = game.project(frontier, &game.c[0])?;
         for v in game.minterms(&here, &game.c[0], cap)? {
             if states.len() < cap && listed.insert(v.clone()) {
                 states.push(CState(v));
             }
         }
-        let next = game.enc.swap(&m.and_exists(&m.and(&frontier, now)?, &trans, &game.enc.pre)?)?;
-        let new = m.and(&next, &m.not(&seen)?)?;
-        if m.is_false(&new) || states.len() >= cap {
-            break;
-        }
-        seen = m.or(&seen, &new)?;
-        frontier = new;
-    }
+        Ok::<_, RepairError>(states.len() < cap)
+    })?;
+    let seen = seen.ok_or_else(|| RepairError::Internal("unbounded reachability gave up".into()))?;
     let inputs = game.project(&seen, &game.inputs(0))?;
     Ok(Starts { states, inputs })
 }

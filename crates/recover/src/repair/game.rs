@@ -191,22 +191,8 @@ impl<M: BddManager> Game<M> {
     /// it the obstacles stand anywhere, inside only where they are now.
     /// Given up on (`None`) past `max_nodes` nodes.
     fn reachable_somehow(&self, max_nodes: usize) -> Result<Option<M::Bdd>, RepairError> {
-        let m = self.m();
-        let trans = m.and(&self.env_hard, &self.sys_hard)?;
-        let mut seen = self.init.clone();
-        let mut frontier = self.init.clone();
-        loop {
-            if m.node_count(&seen) > max_nodes || m.node_count(&frontier) > max_nodes {
-                return Ok(None);
-            }
-            let next = self.enc.swap(&m.and_exists(&frontier, &trans, &self.enc.pre)?)?;
-            let new = m.and(&next, &m.not(&seen)?)?;
-            if m.is_false(&new) {
-                return Ok(Some(seen));
-            }
-            seen = m.or(&seen, &new)?;
-            frontier = new;
-        }
+        let trans = self.m().and(&self.env_hard, &self.sys_hard_step)?;
+        self.enc.reach_forward(&self.init, &self.sys_hard_now, &trans, max_nodes, |_| Ok::<_, RepairError>(true))
     }
 
     pub fn m(&self) -> &M {
@@ -313,13 +299,16 @@ impl<M: BddManager> Game<M> {
         Ok(self.m().exists(tenv, &self.enc.post_in)?)
     }
 
-    /// cox(S) = [forall x'. T_env -> exists y'. T_sys & S'] & [exists x'. T_env].
+    /// cox(S) = [forall x'. T_env -> exists y'. T_sys & S'] & [exists x'. T_env]
+    /// for T_sys = `sys_hard_now & tsys`: the hard constraints over the
+    /// current state are put on the result instead of the relation, so
+    /// `tsys` may be the whole relation or only its `step` part.
     pub fn cox(&self, tenv: &M::Bdd, tsys: &M::Bdd, moves: &M::Bdd, s: &M::Bdd) -> Result<M::Bdd, RepairError> {
         let m = self.m();
         let sp = self.enc.swap(s)?;
         let some = m.and_exists(tsys, &sp, &self.enc.post_out)?;
         let all = m.imp_forall(tenv, &some, &self.enc.post_in)?;
-        let out = m.and(&all, moves)?;
+        let out = m.and(&m.and(&all, moves)?, &self.sys_hard_now)?;
         // The game never leaves the care set (see `reachable_somehow`).
         match &self.enc.care {
             Some(c) => Ok(m.and(&out, c)?),
@@ -385,37 +374,10 @@ impl<M: BddManager> Game<M> {
 
     /// For each system goal, the states that can force a visit to it with
     /// the drafts (the attractor of env_repair's game, from the goal), with
-    /// the system relation kept as `sys_hard_now & step`.
+    /// the system relation kept apart as `sys_hard_now & step`.
     pub fn goal_attractors(&self, drafts: &Drafts) -> Result<Vec<M::Bdd>, RepairError> {
-        let (env, sys_nh) = self.skill_relations(drafts)?;
-        let m = self.m();
-        let tenv = m.and(&env, &self.env_hard)?;
-        let step = m.and(&sys_nh, &self.sys_hard_step)?;
-        let moves = self.env_moves(&tenv)?;
-        let mut here = m.and(&moves, &self.sys_hard_now)?;
-        if let Some(c) = &self.enc.care {
-            here = m.and(&here, c)?;
-        }
-        // cox(S) = moves & now & forall x'. (T_env -> exists y'. step & S'),
-        // which is `cox` for T_sys = now & step.
-        let cox = |w: &M::Bdd| -> Result<M::Bdd, RepairError> {
-            let some = m.and_exists(&step, &self.enc.swap(w)?, &self.enc.post_out)?;
-            let all = m.imp_forall(&tenv, &some, &self.enc.post_in)?;
-            Ok(m.and(&all, &here)?)
-        };
-        let mut out = Vec::with_capacity(self.goals.len());
-        for goal in &self.goals {
-            let mut w = goal.clone();
-            loop {
-                let next = m.or(&w, &cox(&w)?)?;
-                if next == w {
-                    break;
-                }
-                w = next;
-            }
-            out.push(w);
-        }
-        Ok(out)
+        let parts = self.transitions_parts(drafts)?;
+        self.goals.iter().map(|goal| self.attractor(&parts.env, &parts.step, goal)).collect()
     }
 
     /// Whether every admissible initial input has a winning start in `z`.
@@ -426,8 +388,13 @@ impl<M: BddManager> Game<M> {
     /// Slugs' cooperative realizability (what the recovery pipeline
     /// resynthesizes with) with the drafts in their slots, on this manager.
     pub fn realizable(&mut self, drafts: &Drafts) -> Result<bool, RepairError> {
+        self.with_floor(|g, floor| g.realizable_above(drafts, floor, None))
+    }
+
+    /// Runs `f` with the floor's iterates (see [`Game::decide_floor`]).
+    fn with_floor<T>(&mut self, f: impl FnOnce(&mut Self, Option<&Iterates<M::Bdd>>) -> T) -> T {
         let floor = self.floor.take();
-        let r = self.realizable_above(drafts, floor.as_ref(), None);
+        let r = f(self, floor.as_ref());
         self.floor = floor;
         r
     }
@@ -461,20 +428,15 @@ impl<M: BddManager> Game<M> {
 
     /// The iterates of the game with `drafts` (for checks of additions to them).
     pub fn iterates(&mut self, drafts: &Drafts) -> Result<Iterates<M::Bdd>, RepairError> {
-        let floor = self.floor.take();
         let mut out = Iterates::default();
-        let r = self.realizable_above(drafts, floor.as_ref(), Some(&mut out));
-        self.floor = floor;
-        r.map(|_| out)
+        self.with_floor(|g, floor| g.realizable_above(drafts, floor, Some(&mut out)))?;
+        Ok(out)
     }
 
     /// [`Game::realizable`] of relations `solve` has seen already.
     pub fn cooperative(&mut self, tenv: &M::Bdd, tsys: &M::Bdd) -> Result<bool, RepairError> {
         let now = self.sys_hard_now.clone();
-        let floor = self.floor.take();
-        let r = self.cooperative_parts(tenv, &now, tsys, floor.as_ref(), None);
-        self.floor = floor;
-        r
+        self.with_floor(|g, floor| g.cooperative_parts(tenv, &now, tsys, floor, None))
     }
 
     /// The system relation is `now & step`. Candidates that fail mostly

@@ -1,5 +1,6 @@
 //! The `mend` command line.
 
+mod bench_monitor;
 mod diag;
 mod recover_cmd;
 mod recovery_cmd;

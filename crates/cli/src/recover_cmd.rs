@@ -1,8 +1,8 @@
 //! `mend monitor`, `mend relax` and `mend bench monitor`.
 
+use crate::bench_monitor::{monitor_bench, BenchOptions};
 use crate::diag;
 use mend_logic::{Format, Spec};
-use mend_recover::bench::{monitor_bench, BenchOptions};
 use mend_recover::{relax, Controllable, ControllableSource, Monitor, RelaxOptions, Scope, StrategyTracker, Triplet};
 use std::path::{Path, PathBuf};
 

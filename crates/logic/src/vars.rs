@@ -229,6 +229,19 @@ impl VarTable {
         self.bools().filter(|(_, v)| v.kind == kind).map(|(id, _)| id).collect()
     }
 
+    /// Position of each Boolean variable within its kind (index = `VarId`):
+    /// where it stands among the inputs or among the outputs, the index of
+    /// its value in a state vector of that kind.
+    pub fn kind_positions(&self) -> Vec<usize> {
+        let mut pos = vec![0; self.len()];
+        for kind in [VarKind::Input, VarKind::Output] {
+            for (i, id) in self.of_kind(kind).into_iter().enumerate() {
+                pos[id.0 as usize] = i;
+            }
+        }
+        pos
+    }
+
     /// Declared names of one kind, integers counted once (what a person
     /// declared, not the bits).
     pub fn declared_count(&self, kind: VarKind) -> usize {
@@ -263,5 +276,15 @@ mod tests {
         t.add_bool("a", VarKind::Input, 1).unwrap();
         assert_eq!(t.add_bool("a", VarKind::Output, 2), Err(DuplicateName("a".into())));
         assert!(t.add_int("a", VarKind::Output, 0, 3, 3).is_err());
+    }
+
+    #[test]
+    fn kind_positions_count_inputs_and_outputs_apart() {
+        let mut t = VarTable::new();
+        let a = t.add_bool("a", VarKind::Input, 1).unwrap();
+        let s = t.add_bool("s", VarKind::Output, 2).unwrap();
+        let b = t.add_bool("b", VarKind::Input, 3).unwrap();
+        let pos = t.kind_positions();
+        assert_eq!((pos[a.0 as usize], pos[b.0 as usize], pos[s.0 as usize]), (0, 1, 0));
     }
 }

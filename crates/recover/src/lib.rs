@@ -4,11 +4,11 @@
 //! (Modify-Preconditions / Modify-Postconditions, minimisation, repair
 //! constraints).
 
-pub mod bench;
 pub mod monitor;
 mod program;
 pub mod relax;
 pub mod repair;
+pub mod sample;
 pub mod track;
 pub mod triplet;
 

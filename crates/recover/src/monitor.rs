@@ -302,7 +302,7 @@ impl Monitor {
         }
         let inputs = spec.vars.of_kind(VarKind::Input);
         let outputs = spec.vars.of_kind(VarKind::Output);
-        let pos = crate::triplet::kind_positions(&spec.vars);
+        let pos = spec.vars.kind_positions();
         let sources = spec
             .vars
             .bools()

@@ -135,7 +135,7 @@ fn literals(
     primes: u8,
     keep: &impl Fn(VarId) -> bool,
 ) -> Vec<Formula> {
-    let pos = crate::triplet::kind_positions(vars);
+    let pos = vars.kind_positions();
     let value = |v: VarId| values.get(pos[v.0 as usize]).copied().unwrap_or(false);
     let bit = |v: VarId| if value(v) { Formula::lit(v, primes) } else { Formula::not(Formula::lit(v, primes)) };
     let mut out = Vec::new();

@@ -132,19 +132,8 @@ impl Triplet {
     }
 }
 
-/// Position of each variable within its kind (inputs or outputs).
-pub(crate) fn kind_positions(vars: &VarTable) -> Vec<usize> {
-    let mut pos = vec![0; vars.len()];
-    for kind in [VarKind::Input, VarKind::Output] {
-        for (i, id) in vars.of_kind(kind).into_iter().enumerate() {
-            pos[id.0 as usize] = i;
-        }
-    }
-    pos
-}
-
 fn fill(vars: &VarTable, field: &'static str, kind: VarKind, v: &Value, out: &mut [bool]) -> Result<(), TripletError> {
-    let pos = kind_positions(vars);
+    let pos = vars.kind_positions();
     let resolve = |name: &str| -> Result<Symbol, TripletError> {
         let sym = vars.lookup(name).ok_or_else(|| TripletError::Unknown { field, name: name.into() })?;
         let found = match sym {

@@ -2,7 +2,7 @@
 //! fixture, on random formulas, and on the paper's Example 1.
 
 use mend_logic::{Format, Section, Spec, VarKind};
-use mend_recover::bench::admitted_triplets;
+use mend_recover::sample::admitted_triplets;
 use mend_recover::{AssumptionId, Controllable, ControllableSource, Kind, Monitor, Scope, StrategyTracker, Triplet};
 use proptest::prelude::*;
 use std::sync::OnceLock;

@@ -3,7 +3,7 @@
 //! the paper's violations makes the spec unrealizable.
 
 use mend_logic::{Entry, Format, Section, Spec, VarKind};
-use mend_recover::bench::admitted_triplets;
+use mend_recover::sample::admitted_triplets;
 use mend_recover::{relax, AssumptionId, Controllable, Kind, Monitor, RelaxOptions, Scope, Triplet};
 use proptest::prelude::*;
 use std::sync::OnceLock;

@@ -2,9 +2,9 @@
 //! one triplet is on a real spec, for the steps a robot mostly sees
 //! (admitted ones) and for violating ones.
 
-use crate::monitor::{AssumptionId, Kind, Monitor, Scope};
-use crate::triplet::Triplet;
 use mend_logic::{Spec, VarKind};
+use mend_recover::sample::admitted_triplets;
+use mend_recover::{AssumptionId, Kind, Monitor, Scope, Triplet};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::hint::black_box;
@@ -124,73 +124,6 @@ fn time(monitor: &Monitor, name: &'static str, set: &[Triplet], min_time: Durati
     }
     let elapsed = start.elapsed();
     Workload { name, triplets: set.len(), checks, elapsed, violations_per_check: violations as f64 / checks as f64 }
-}
-
-/// Up to `count` distinct triplets that violate no assumption of `monitor`
-/// (by local search from `seed`; fewer when the search fails), for
-/// benchmarks and tests.
-pub fn admitted_triplets(monitor: &Monitor, count: usize, seed: u64) -> Vec<Triplet> {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let ni = monitor.vars().of_kind(VarKind::Input).len();
-    let no = monitor.vars().of_kind(VarKind::Output).len();
-    let mut out: Vec<Triplet> = Vec::new();
-    for _ in 0..count * 4 {
-        if out.len() == count {
-            break;
-        }
-        if let Some(t) = admitted_triplet(monitor, &mut rng, ni, no) {
-            if !out.contains(&t) {
-                out.push(t);
-            }
-        }
-    }
-    out
-}
-
-/// WalkSAT-style search for a triplet that violates nothing: flip one
-/// variable of a violated assumption, greedily half of the time.
-fn admitted_triplet(monitor: &Monitor, rng: &mut ChaCha8Rng, ni: usize, no: usize) -> Option<Triplet> {
-    let x: Vec<bool> = (0..ni).map(|_| rng.gen()).collect();
-    let mut t = Triplet { x: x.clone(), y: (0..no).map(|_| rng.gen()).collect(), x_next: x };
-    let vars = monitor.vars();
-    let pos = crate::triplet::kind_positions(vars);
-    let mut out = Vec::new();
-    for _ in 0..4000 {
-        monitor.check_into(&t, Some(Scope::Full), &mut out).ok()?;
-        if out.is_empty() {
-            return Some(t);
-        }
-        let id = out[rng.gen_range(0..out.len())];
-        let lits = monitor.assumption(id)?.formula.lits(vars);
-        if lits.is_empty() {
-            return None;
-        }
-        let flip = |t: &mut Triplet, l: mend_logic::Lit| {
-            let i = pos[l.var.0 as usize];
-            let slot = match (vars.kind(l.var), l.primes) {
-                (VarKind::Input, 0) => &mut t.x[i],
-                (VarKind::Input, _) => &mut t.x_next[i],
-                (VarKind::Output, _) => &mut t.y[i],
-            };
-            *slot = !*slot;
-        };
-        let choice = if rng.gen_bool(0.5) {
-            lits[rng.gen_range(0..lits.len())]
-        } else {
-            let mut best = (usize::MAX, lits[0]);
-            for &l in &lits {
-                flip(&mut t, l);
-                monitor.check_into(&t, Some(Scope::Full), &mut out).ok()?;
-                if out.len() < best.0 {
-                    best = (out.len(), l);
-                }
-                flip(&mut t, l);
-            }
-            best.1
-        };
-        flip(&mut t, choice);
-    }
-    None
 }
 
 #[cfg(test)]

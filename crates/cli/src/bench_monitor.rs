@@ -8,7 +8,38 @@ use mend_recover::{AssumptionId, Kind, Monitor, Scope, Triplet};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::hint::black_box;
+use std::path::Path;
 use std::time::{Duration, Instant};
+
+/// The spec `mend bench monitor` measures by default.
+pub const DEFAULT_SPEC: &str = "tests/data/fixtures/env_repair/three_violations/spec.structuredslugsplus";
+
+/// `mend bench monitor --spec SPEC`: the report as a table.
+pub fn run(path: &Path) -> miette::Result<()> {
+    let spec = crate::diag::load_spec(path, None)?;
+    let r = monitor_bench(&spec, &BenchOptions::default());
+    println!("spec: {}", path.display());
+    println!(
+        "{} inputs, {} outputs; {} skill + {} hard assumptions; compiled in {:.1} us",
+        r.inputs,
+        r.outputs,
+        r.skill_assumptions,
+        r.hard_assumptions,
+        r.compile_time.as_secs_f64() * 1e6
+    );
+    println!("{:<20} {:>9} {:>12} {:>14} {:>12}", "workload", "triplets", "ns/check", "checks/s", "violated/check");
+    for w in &r.workloads {
+        println!(
+            "{:<20} {:>9} {:>12.1} {:>14.0} {:>12.2}",
+            w.name,
+            w.triplets,
+            w.ns_per_check(),
+            w.checks_per_second(),
+            w.violations_per_check
+        );
+    }
+    Ok(())
+}
 
 #[derive(Clone, Debug)]
 pub struct BenchOptions {

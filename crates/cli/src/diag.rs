@@ -1,5 +1,7 @@
 //! Turns library errors into miette diagnostics that point into the file.
 
+use crate::files;
+use mend_world::{Scenario, WorldError};
 use miette::{Diagnostic, NamedSource, SourceSpan};
 use std::path::Path;
 
@@ -42,6 +44,42 @@ pub fn format_for(path: &Path, explicit: Option<mend_logic::Format>) -> miette::
 /// Reads and parses a spec, with diagnostics for every failure.
 pub fn load_spec(path: &Path, explicit: Option<mend_logic::Format>) -> miette::Result<mend_logic::Spec> {
     let format = format_for(path, explicit)?;
-    let bytes = std::fs::read(path).map_err(|e| miette::miette!("cannot read {}: {e}", path.display()))?;
+    let bytes = files::read_bytes(path)?;
     mend_logic::parse_bytes(&path.display().to_string(), &bytes, format).map_err(|e| parse_error(&e, &bytes))
+}
+
+#[derive(Debug, thiserror::Error, Diagnostic)]
+#[error("{message}")]
+#[diagnostic(code(mend::scenario))]
+struct ScenarioDiagnostic {
+    message: String,
+    #[source_code]
+    src: NamedSource<String>,
+    #[label("{label}")]
+    span: SourceSpan,
+    label: String,
+}
+
+/// A world error, with the offending line shown when the file is readable.
+pub fn world_error(e: WorldError) -> miette::Report {
+    let (Some(file), Some(line)) = (&e.file, e.line) else {
+        return miette::Report::from_err(e);
+    };
+    let Ok(text) = std::fs::read_to_string(file) else {
+        return miette::Report::from_err(e);
+    };
+    let start: usize = text.split_inclusive('\n').take(line.saturating_sub(1)).map(str::len).sum();
+    let len = text[start.min(text.len())..].lines().next().map_or(0, str::len);
+    miette::Report::new(ScenarioDiagnostic {
+        message: e.to_string(),
+        src: NamedSource::new(file.clone(), text.clone()),
+        span: (start.min(text.len()), len).into(),
+        label: e.entry.clone().unwrap_or_else(|| "here".into()),
+    })
+}
+
+/// Loads a scenario (`*.toml`) or an env_repair `files.json`, with the
+/// offending line shown on errors.
+pub fn load_scenario(path: &Path, base_dir: Option<&Path>) -> miette::Result<Scenario> {
+    mend_world::load(path, base_dir).map_err(world_error)
 }

@@ -1,17 +1,24 @@
 //! The `mend` command line.
 
+mod bench_cmd;
 mod bench_monitor;
+mod bench_recovery;
 mod diag;
+mod files;
+mod monitor_cmd;
 mod recover_cmd;
-mod recovery_cmd;
+mod relax_cmd;
 mod repair_cmd;
 mod replay_cmd;
 mod run_cmd;
+mod step_args;
 mod synth_cmd;
+mod verify_cmd;
 mod world_cmd;
 
 use clap::{Parser, Subcommand, ValueEnum};
 use mend_logic::Format;
+use miette::IntoDiagnostic;
 use std::path::PathBuf;
 
 #[derive(Parser)]
@@ -67,17 +74,17 @@ enum Command {
     /// Synthesize a strategy, with Slugs' flags (`mend synth SPEC [flags] [OUTFILE]`).
     Synth(synth_cmd::SynthArgs),
     /// Check that a strategy (Slugs' JSON) wins a spec, independently of the solver.
-    Verify(synth_cmd::VerifyArgs),
-    /// Solve every spec in folders or files and print a table (`mend bench monitor`: time the monitor).
-    Bench(synth_cmd::BenchArgs),
+    Verify(verify_cmd::VerifyArgs),
+    /// Solve every spec in folders or files and print a table; `bench monitor`, `bench recovery`: time those stages.
+    Bench(bench_cmd::BenchArgs),
     /// Check an observed step (X, Y, X') against the environment safety assumptions.
-    Monitor(recover_cmd::MonitorArgs),
+    Monitor(monitor_cmd::MonitorArgs),
     /// Relax the assumptions an observed step violates (Formulas 2-4) and write the new spec.
-    Relax(recover_cmd::RelaxArgs),
+    Relax(relax_cmd::RelaxArgs),
     /// Find new skills that make an unrealizable spec realizable, and write the spec with them.
     Repair(repair_cmd::RepairArgs),
-    /// Recover from an observed violation: relax, repair if needed, resynthesize (`mend bench recovery`: time the paper's cases).
-    Recover(recovery_cmd::RecoverArgs),
+    /// Recover from an observed violation: relax, repair if needed, resynthesize.
+    Recover(recover_cmd::RecoverArgs),
     /// Generate the spec of a scenario (`*.toml`) or an env_repair `files.json`.
     Compile(world_cmd::CompileArgs),
     /// Map object poses to the input state (inverse grounding).
@@ -100,17 +107,11 @@ fn main() -> miette::Result<()> {
             Ok(())
         }
         Command::Synth(args) => synth_cmd::run(args),
-        Command::Bench(args) if args.paths.len() == 1 && args.paths[0].as_os_str() == "monitor" => {
-            recover_cmd::bench_monitor(args.spec.as_deref())
-        }
-        Command::Bench(args) if args.paths.len() == 1 && args.paths[0].as_os_str() == "recovery" => {
-            recovery_cmd::bench_recovery()
-        }
-        Command::Bench(args) => synth_cmd::bench(args),
-        Command::Monitor(args) => recover_cmd::monitor(args),
-        Command::Relax(args) => recover_cmd::relax_cmd(args),
+        Command::Bench(args) => bench_cmd::run(args),
+        Command::Monitor(args) => monitor_cmd::run(args),
+        Command::Relax(args) => relax_cmd::run(args),
         Command::Repair(args) => repair_cmd::run(args),
-        Command::Recover(args) => recovery_cmd::recover(args),
+        Command::Recover(args) => recover_cmd::run(args),
         Command::Compile(args) => world_cmd::compile(args),
         Command::Ground(args) => world_cmd::ground(args),
         Command::Replay(args) => replay_cmd::run(args),
@@ -121,12 +122,12 @@ fn main() -> miette::Result<()> {
             }
             Ok(())
         }
-        Command::Verify(args) => synth_cmd::verify(args),
+        Command::Verify(args) => verify_cmd::run(args),
         Command::Convert { file, to, format, output } => {
             let spec = diag::load_spec(&file, format.map(Into::into))?;
-            let text = mend_logic::print(&spec, to.into()).map_err(|e| miette::miette!("{e}"))?;
+            let text = mend_logic::print(&spec, to.into()).into_diagnostic()?;
             match output {
-                Some(path) => write_atomically(&path, &text),
+                Some(path) => files::write_atomically(&path, &text),
                 None => {
                     print!("{text}");
                     Ok(())
@@ -134,12 +135,4 @@ fn main() -> miette::Result<()> {
             }
         }
     }
-}
-
-/// Writes via a temporary file and a rename, so a failed run never leaves a
-/// half-written spec behind.
-fn write_atomically(path: &std::path::Path, text: &str) -> miette::Result<()> {
-    let tmp = path.with_extension("mend-tmp");
-    std::fs::write(&tmp, text).map_err(|e| miette::miette!("cannot write {}: {e}", tmp.display()))?;
-    std::fs::rename(&tmp, path).map_err(|e| miette::miette!("cannot write {}: {e}", path.display()))
 }

@@ -1,9 +1,10 @@
 //! `mend repair SPEC`: new skills that make an unrealizable spec realizable.
 
-use crate::diag;
+use crate::{diag, files};
 use mend_recover::repair::{
     repair, Feasibility, NewSkill, Progress, ProgressEvent, RepairOptions, RepairOutcome, Step,
 };
+use miette::{IntoDiagnostic, WrapErr};
 use std::collections::BTreeSet;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -106,23 +107,17 @@ pub fn run(args: RepairArgs) -> miette::Result<()> {
         prefer_type: args.prefer_type.clone(),
         ..Default::default()
     };
-    let mut bar = Bar { start: Instant::now(), bar: None };
+    let mut bar = Bar::new();
     let outcome = match &args.feasible_transitions {
-        Some(path) => {
-            let text =
-                std::fs::read_to_string(path).map_err(|e| miette::miette!("cannot read {}: {e}", path.display()))?;
-            repair(&spec, &opts, &mut Listed(parse_moves(&text)), &mut bar)
-        }
+        Some(path) => repair(&spec, &opts, &mut Listed(parse_moves(&files::read(path)?)), &mut bar),
         None => repair(&spec, &opts, &mut mend_recover::repair::AcceptAll, &mut bar),
     };
-    if let Some(b) = bar.bar.take() {
-        b.finish_and_clear();
-    }
-    let outcome = outcome.map_err(|e| miette::miette!("{}: {e}", args.spec.display()))?;
+    bar.finish();
+    let outcome = outcome.into_diagnostic().wrap_err_with(|| args.spec.display().to_string())?;
     match outcome {
         RepairOutcome::Repaired { skills, spec: repaired, stats } => {
             if args.json {
-                let text = serde_json::to_string_pretty(&skills).map_err(|e| miette::miette!("{e}"))?;
+                let text = serde_json::to_string_pretty(&skills).into_diagnostic()?;
                 println!("{text}");
             } else if skills.is_empty() {
                 println!("the spec is realizable already: no new skill needed");
@@ -143,9 +138,8 @@ pub fn run(args: RepairArgs) -> miette::Result<()> {
                 stats.realizability_checks
             );
             if let Some(out) = &args.output {
-                let text = mend_logic::print(&repaired, mend_logic::Format::StructuredSlugsPlus)
-                    .map_err(|e| miette::miette!("{e}"))?;
-                crate::write_atomically(out, &text)?;
+                let text = mend_logic::print(&repaired, mend_logic::Format::StructuredSlugsPlus).into_diagnostic()?;
+                files::write_atomically(out, &text)?;
             }
             Ok(())
         }

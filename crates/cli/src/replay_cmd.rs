@@ -2,6 +2,7 @@
 //! HTML report.
 
 use clap::Args;
+use miette::{IntoDiagnostic, WrapErr};
 use std::path::{Path, PathBuf};
 
 #[derive(Args)]
@@ -36,7 +37,7 @@ fn recorded_scenario(log: &Path, events: &[mend_run::Event]) -> Option<PathBuf> 
 }
 
 pub fn run(args: ReplayArgs) -> miette::Result<()> {
-    let contents = mend_run::read_log(&args.log).map_err(|e| miette::miette!("{e}"))?;
+    let contents = mend_run::read_log(&args.log).into_diagnostic()?;
     if let Some(t) = &contents.truncated {
         // A crash mid-write leaves this; everything before it is intact.
         eprintln!(
@@ -57,10 +58,10 @@ pub fn run(args: ReplayArgs) -> miette::Result<()> {
             )
         })?,
     };
-    let scenario = mend_world::load(&scenario_path, None)
-        .map_err(|e| miette::miette!("cannot load the scenario {}: {e}", scenario_path.display()))?;
+    let scenario = crate::diag::load_scenario(&scenario_path, None)
+        .wrap_err_with(|| format!("cannot load the scenario {}", scenario_path.display()))?;
     let html = mend_run::render_report(&scenario, &contents.events);
-    mend_run::write_atomically(&out, &html).map_err(|e| miette::miette!("cannot write the report: {e}"))?;
+    mend_run::write_atomically(&out, &html).into_diagnostic().wrap_err("cannot write the report")?;
     eprintln!("wrote {}", out.display());
     Ok(())
 }

@@ -1,9 +1,15 @@
 //! `mend run SCENARIO`: the paper's Algorithm 1 on the simulated workspace,
 //! printing a readable timeline, with an optional event log and report.
 
+use crate::diag;
 use clap::Args;
-use mend_run::{Event, EventKind, EventLog, RunOptions, RunStatus, SimRobot, TimelineOptions};
-use std::path::PathBuf;
+use mend_run::{
+    Event, EventKind, EventLog, LogError, Resume, ResumePoint, RunError, RunOptions, RunStatus, RunSummary, SimRobot,
+    TimelineOptions,
+};
+use mend_world::Scenario;
+use miette::{IntoDiagnostic, WrapErr};
+use std::path::{Path, PathBuf};
 
 #[derive(Args)]
 pub struct RunArgs {
@@ -45,64 +51,23 @@ pub struct RunArgs {
 
 /// Exit code 0: done; 2: unrecoverable; errors are 1 (through miette).
 pub fn run(args: RunArgs) -> miette::Result<i32> {
-    let resumed = match &args.resume {
-        Some(log) => Some(resume_point(log)?),
-        None => None,
-    };
-    let scenario_path = match (&args.scenario, &resumed) {
-        (Some(p), _) => p.clone(),
-        (None, Some((point, _))) => PathBuf::from(
-            point
-                .scenario_file
-                .clone()
-                .ok_or_else(|| miette::miette!("the log does not record its scenario file: name the scenario"))?,
-        ),
-        (None, None) => return Err(miette::miette!("name a scenario or a log to --resume")),
-    };
-    let scenario = mend_world::load(&scenario_path, None).map_err(|e| miette::miette!("{e}"))?;
-    let mut sim_options = mend_sim::SimOptions::default();
-    if let Some(seed) = args.seed {
-        sim_options.seed = Some(seed);
-    }
-    let mut log = match (&args.log, &args.resume) {
-        (Some(p), _) => Some(EventLog::create(p).map_err(|e| miette::miette!("{e}"))?),
-        (None, Some(p)) => Some(EventLog::resume(p).map_err(|e| miette::miette!("{e}"))?),
-        (None, None) => None,
-    };
-    let log_path = args.log.clone().or_else(|| args.resume.clone());
-    let spec_out =
-        args.spec_out.clone().or_else(|| log_path.as_ref().map(|l| l.with_extension("spec.structuredslugsplus")));
+    let resumed = args.resume.as_deref().map(resume_point).transpose()?;
+    let scenario_path = scenario_path(&args, resumed.as_ref().map(|(point, _)| point))?;
+    let scenario = diag::load_scenario(&scenario_path, None)?;
     // A resumed run's clock goes on from the log's last event.
     let t0 = resumed.as_ref().map_or(0.0, |(p, _)| p.t);
-    let options = RunOptions {
-        until_time: args.until_time.unwrap_or(scenario.simulator.max_time),
-        cycles: args.cycles,
-        spec_out,
-        resume: resumed.map(|(_, r)| r),
-        ..RunOptions::default()
-    };
-    let mut events: Vec<Event> = Vec::new();
-    let mut log_error = None;
-    let shown = TimelineOptions { steps: args.verbose, poses: false };
-    // A robot on stdout owns it: the timeline moves to stderr.
-    let to_stderr = args.robot == "stdio";
-    let mut emit = |t: f64, kind: EventKind| {
-        let e = Event::new(t + t0, kind);
-        let line = mend_run::format_timeline_with(std::slice::from_ref(&e), shown);
-        if to_stderr {
-            eprint!("{line}");
-        } else {
-            print!("{line}");
-        }
-        if let Some(l) = log.as_mut() {
-            if let Err(err) = l.write(&e) {
-                log_error.get_or_insert(err);
-            }
-        }
-        events.push(e);
+    let options = run_options(&args, &scenario, resumed.map(|(_, r)| r));
+    let mut timeline = Timeline {
+        log: open_log(&args)?,
+        log_error: None,
+        events: Vec::new(),
+        shown: TimelineOptions { steps: args.verbose, poses: false },
+        // A robot on stdout owns it: the timeline moves to stderr.
+        to_stderr: args.robot == "stdio",
+        t0,
     };
     if args.resume.is_none() {
-        emit(
+        timeline.emit(
             0.0,
             EventKind::RunStarted {
                 scenario: scenario.name.clone(),
@@ -113,40 +78,129 @@ pub fn run(args: RunArgs) -> miette::Result<i32> {
             },
         );
     }
-    let result = match args.robot.as_str() {
+    let result = drive(&args, &scenario, &options, &mut |t, kind| timeline.emit(t, kind))?;
+    if let Some(e) = timeline.log_error {
+        return Err(miette::Report::from_err(e).wrap_err("writing the log"));
+    }
+    if let Some(path) = &args.report {
+        let html = mend_run::render_report(&scenario, &timeline.events);
+        mend_run::write_atomically(path, &html).into_diagnostic()?;
+        eprintln!("report written to {}", path.display());
+    }
+    let summary = result.into_diagnostic()?;
+    print_summary(&summary);
+    Ok(match summary.status {
+        RunStatus::Done | RunStatus::TimeLimit => 0,
+        RunStatus::Unrecoverable(_) => 2,
+    })
+}
+
+/// The scenario named, else the one the resumed log records.
+fn scenario_path(args: &RunArgs, resumed: Option<&ResumePoint>) -> miette::Result<PathBuf> {
+    match (&args.scenario, resumed) {
+        (Some(p), _) => Ok(p.clone()),
+        (None, Some(point)) => point
+            .scenario_file
+            .clone()
+            .map(PathBuf::from)
+            .ok_or_else(|| miette::miette!("the log does not record its scenario file: name the scenario")),
+        (None, None) => Err(miette::miette!("name a scenario or a log to --resume")),
+    }
+}
+
+/// A new log for `--log`, the resumed one (appended to) for `--resume`.
+fn open_log(args: &RunArgs) -> miette::Result<Option<EventLog>> {
+    let log = match (&args.log, &args.resume) {
+        (Some(p), _) => Some(EventLog::create(p)),
+        (None, Some(p)) => Some(EventLog::resume(p)),
+        (None, None) => None,
+    };
+    log.transpose().into_diagnostic()
+}
+
+fn run_options(args: &RunArgs, scenario: &Scenario, resume: Option<Resume>) -> RunOptions {
+    let log_path = args.log.as_ref().or(args.resume.as_ref());
+    let spec_out = args.spec_out.clone().or_else(|| log_path.map(|l| l.with_extension("spec.structuredslugsplus")));
+    RunOptions {
+        until_time: args.until_time.unwrap_or(scenario.simulator.max_time),
+        cycles: args.cycles,
+        spec_out,
+        resume,
+        ..RunOptions::default()
+    }
+}
+
+/// Where the run's events go: printed as the timeline, written to the log,
+/// kept for the report.
+struct Timeline {
+    log: Option<EventLog>,
+    /// The first failed log write; the run goes on and fails at its end.
+    log_error: Option<LogError>,
+    events: Vec<Event>,
+    shown: TimelineOptions,
+    to_stderr: bool,
+    t0: f64,
+}
+
+impl Timeline {
+    fn emit(&mut self, t: f64, kind: EventKind) {
+        let e = Event::new(t + self.t0, kind);
+        let line = mend_run::format_timeline_with(std::slice::from_ref(&e), self.shown);
+        if self.to_stderr {
+            eprint!("{line}");
+        } else {
+            print!("{line}");
+        }
+        if let Some(l) = self.log.as_mut() {
+            if let Err(err) = l.write(&e) {
+                self.log_error.get_or_insert(err);
+            }
+        }
+        self.events.push(e);
+    }
+}
+
+/// Runs the scenario on the robot `--robot` names. The outer error is
+/// connecting to the robot; the inner one is the run's own.
+fn drive(
+    args: &RunArgs,
+    scenario: &Scenario,
+    options: &RunOptions,
+    emit: &mut dyn FnMut(f64, EventKind),
+) -> miette::Result<Result<RunSummary, RunError>> {
+    match args.robot.as_str() {
         "sim" => {
-            let mut robot = SimRobot::new(&scenario, sim_options).map_err(|e| miette::miette!("the simulator: {e}"))?;
+            let mut sim_options = mend_sim::SimOptions::default();
+            if let Some(seed) = args.seed {
+                sim_options.seed = Some(seed);
+            }
+            let mut robot = SimRobot::new(scenario, sim_options).into_diagnostic().wrap_err("the simulator")?;
             if let Some(p) = robot.base_pose() {
                 emit(0.0, p);
             }
-            mend_run::run(&scenario, &mut robot, &options, &mut emit)
+            Ok(mend_run::run(scenario, &mut robot, options, emit))
         }
         "stdio" => {
-            let mut robot = mend_run::StdioRobot::stdio(&scenario);
-            let r = mend_run::run(&scenario, &mut robot, &options, &mut emit);
+            let mut robot = mend_run::StdioRobot::stdio(scenario);
+            let r = mend_run::run(scenario, &mut robot, options, emit);
             let _ = robot.bye(status_name(&r));
-            r
+            Ok(r)
         }
         other => {
             let Some(addr) = other.strip_prefix("tcp:") else {
                 return Err(miette::miette!("--robot {other}: expected `sim`, `stdio` or `tcp:HOST:PORT`"));
             };
-            let mut robot = mend_run::TcpRobot::connect(&scenario, addr, Some(std::time::Duration::from_secs(30)))
-                .map_err(|e| miette::miette!("--robot {other}: {e}"))?;
-            let r = mend_run::run(&scenario, &mut robot, &options, &mut emit);
+            let mut robot = mend_run::TcpRobot::connect(scenario, addr, Some(std::time::Duration::from_secs(30)))
+                .into_diagnostic()
+                .wrap_err_with(|| format!("--robot {other}"))?;
+            let r = mend_run::run(scenario, &mut robot, options, emit);
             let _ = robot.bye(status_name(&r));
-            r
+            Ok(r)
         }
-    };
-    if let Some(e) = log_error {
-        return Err(miette::miette!("writing the log: {e}"));
     }
-    if let Some(path) = &args.report {
-        let html = mend_run::render_report(&scenario, &events);
-        mend_run::write_atomically(path, &html).map_err(|e| miette::miette!("{e}"))?;
-        eprintln!("report written to {}", path.display());
-    }
-    let summary = result.map_err(|e| miette::miette!("{e}"))?;
+}
+
+fn print_summary(summary: &RunSummary) {
     let secs: Vec<String> = summary.recovery_seconds.iter().map(|s| format!("{:.0} ms", s * 1e3)).collect();
     eprintln!(
         "{} violation(s), {} recovery(ies) [{}], {} task cycle(s)",
@@ -155,21 +209,17 @@ pub fn run(args: RunArgs) -> miette::Result<i32> {
         secs.join(", "),
         summary.cycles
     );
-    Ok(match summary.status {
-        RunStatus::Done | RunStatus::TimeLimit => 0,
-        RunStatus::Unrecoverable(_) => 2,
-    })
 }
 
 /// What `--resume LOG` goes on from: the last spec written and the skills
 /// the logged repairs added.
-fn resume_point(log: &std::path::Path) -> miette::Result<(mend_run::ResumePoint, mend_run::Resume)> {
-    let contents = mend_run::read_log(log).map_err(|e| miette::miette!("{e}"))?;
+fn resume_point(log: &Path) -> miette::Result<(ResumePoint, Resume)> {
+    let contents = mend_run::read_log(log).into_diagnostic()?;
     if let Some(cut) = &contents.truncated {
         eprintln!("warning: {}: the last line was cut short ({cut}); resuming from the line before", log.display());
     }
     let point =
-        mend_run::ResumePoint::from_events(&contents.events).map_err(|e| miette::miette!("{}: {e}", log.display()))?;
+        ResumePoint::from_events(&contents.events).into_diagnostic().wrap_err_with(|| log.display().to_string())?;
     if let Some(status) = &point.finished {
         return Err(miette::miette!("{}: that run finished ({status}); there is nothing to resume", log.display()));
     }
@@ -185,17 +235,17 @@ fn resume_point(log: &std::path::Path) -> miette::Result<(mend_run::ResumePoint,
         }
     }
     let spec = if point.repaired {
-        crate::diag::load_spec(std::path::Path::new(&point.spec), None)?
+        diag::load_spec(Path::new(&point.spec), None)?
     } else {
         return Err(miette::miette!(
             "{}: no recovery was logged, so there is no repaired spec: start the run again instead",
             log.display()
         ));
     };
-    Ok((point, mend_run::Resume { spec, skills }))
+    Ok((point, Resume { spec, skills }))
 }
 
-fn status_name(r: &Result<mend_run::RunSummary, mend_run::RunError>) -> &'static str {
+fn status_name(r: &Result<RunSummary, RunError>) -> &'static str {
     match r {
         Ok(s) => match s.status {
             RunStatus::Done => "ok",

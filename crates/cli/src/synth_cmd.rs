@@ -1,12 +1,14 @@
 //! `mend synth`: Slugs' command line, so scripts written for Slugs can call
-//! mend unchanged, and `mend bench`.
+//! mend unchanged.
 
-use crate::diag;
+use crate::{diag, files};
 use mend_bdd::{BddManager, OxiddManager};
-use mend_synth::{solve, OrderChoice, Semantics, SynthOptions};
+use mend_logic::Spec;
+use mend_synth::{solve, OrderChoice, Semantics, Solved, SynthError, SynthOptions};
+use miette::{IntoDiagnostic, WrapErr};
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 #[derive(clap::Args)]
 pub struct SynthArgs {
@@ -58,6 +60,30 @@ pub struct SynthArgs {
 }
 
 pub fn run(args: SynthArgs) -> miette::Result<()> {
+    check_flag_combinations(&args)?;
+    let start = Instant::now();
+    let spec = diag::load_spec(&args.files[0], args.format.map(Into::into))?;
+    let parse_time = start.elapsed();
+    let options = synth_options(&args)?;
+    if let Some(path) = &args.dump_order {
+        // Written before solving, so a run that takes too long still tells its order.
+        dump_order(path, &spec, &options.order)?;
+    }
+    let mut solved = solve::<OxiddManager>(&spec, options, &mend_synth::bdd_options_for(&spec))
+        .map_err(|e| solve_error(e, args.order.as_deref()))?;
+    eprintln!("RESULT: Specification is {}.", if solved.realizable { "realizable" } else { "unrealizable" });
+    let output = strategy_output(&args, &spec, &mut solved)?;
+    if !output.is_empty() {
+        write_output(args.files.get(1).map(PathBuf::as_path), &output)?;
+    }
+    if args.timings {
+        print_timings(parse_time, &solved);
+    }
+    Ok(())
+}
+
+/// Refuses what Slugs refuses.
+fn check_flag_combinations(args: &SynthArgs) -> miette::Result<()> {
     if args.json_output && !args.explicit_strategy {
         return Err(miette::miette!("--jsonOutput needs --explicitStrategy (as in Slugs)"));
     }
@@ -66,244 +92,98 @@ pub fn run(args: SynthArgs) -> miette::Result<()> {
             "--counterStrategy cannot be combined with --explicitStrategy or --jsonOutput (as in Slugs)"
         ));
     }
-    let spec_path = &args.files[0];
-    let start = Instant::now();
-    let spec = diag::load_spec(spec_path, args.format.map(Into::into))?;
-    let parse_time = start.elapsed();
+    Ok(())
+}
+
+fn semantics(args: &SynthArgs) -> Semantics {
+    if args.robotics {
+        Semantics::Robotics
+    } else {
+        Semantics::Standard
+    }
+}
+
+fn synth_options(args: &SynthArgs) -> miette::Result<SynthOptions> {
     let order = match &args.order {
         Some(path) => {
-            let text =
-                std::fs::read_to_string(path).map_err(|e| miette::miette!("cannot read {}: {e}", path.display()))?;
+            let text = files::read(path)?;
             OrderChoice::Explicit(mend_synth::order::parse_order_file(&text).into_iter().map(|(_, n)| n).collect())
         }
         None if args.declared_order => OrderChoice::Declared,
         None => OrderChoice::Heuristic,
     };
-    let options_semantics = if args.robotics { Semantics::Robotics } else { Semantics::Standard };
-    let options = SynthOptions {
-        semantics: options_semantics,
+    Ok(SynthOptions {
+        semantics: semantics(args),
         cooperative: args.cooperative,
         simple_recovery: args.simple_recovery,
         order,
         deadline: None,
         reorder: args.reorder,
         within_reachable: args.reachable_only,
-    };
-    if let Some(path) = &args.dump_order {
-        // Written before solving, so a run that takes too long still tells its order.
-        let vars = mend_synth::order::variable_order(&spec, &options.order).map_err(|e| miette::miette!("{e}"))?;
-        let mut text = String::from("# mend variable order, top BDD level first (primed copies follow each)\n");
-        for v in vars {
-            text.push_str(spec.vars.name(v));
-            text.push('\n');
-        }
-        std::fs::write(path, text).map_err(|e| miette::miette!("cannot write {}: {e}", path.display()))?;
+    })
+}
+
+fn dump_order(path: &Path, spec: &Spec, order: &OrderChoice) -> miette::Result<()> {
+    let vars = mend_synth::order::variable_order(spec, order).into_diagnostic()?;
+    let mut text = String::from("# mend variable order, top BDD level first (primed copies follow each)\n");
+    for v in vars {
+        text.push_str(spec.vars.name(v));
+        text.push('\n');
     }
-    let mut solved =
-        solve::<OxiddManager>(&spec, options, &mend_synth::bdd_options_for(&spec)).map_err(|e| {
-            match (&e, &args.order) {
-                (mend_synth::SynthError::Order(_), Some(p)) => miette::miette!("{}: {e}", p.display()),
-                _ => miette::miette!("{e}"),
-            }
-        })?;
-    eprintln!("RESULT: Specification is {}.", if solved.realizable { "realizable" } else { "unrealizable" });
+    files::write(path, &text)
+}
+
+/// An order error names the `--order` file it came from.
+fn solve_error(e: SynthError, order_file: Option<&Path>) -> miette::Report {
+    let is_order = matches!(e, SynthError::Order(_));
+    let report = miette::Report::from_err(e);
+    match order_file {
+        Some(p) if is_order => report.wrap_err(p.display().to_string()),
+        _ => report,
+    }
+}
+
+/// The counterstrategy or the strategy the flags ask for (empty: none),
+/// and the explanation of an unrealizable spec on stderr.
+fn strategy_output(args: &SynthArgs, spec: &Spec, solved: &mut Solved<OxiddManager>) -> miette::Result<String> {
     let mut output = String::new();
     if !solved.realizable && args.counter_strategy {
-        if let Some(cs) = solved.counterstrategy().map_err(|e| miette::miette!("{e}"))? {
+        if let Some(cs) = solved.counterstrategy().into_diagnostic()? {
             output = cs.to_text();
         }
     }
     if !solved.realizable && args.explain {
-        if let Some(why) = solved.enc.explain(&spec, options_semantics).map_err(|e| miette::miette!("{e}"))? {
+        if let Some(why) = solved.enc.explain(spec, semantics(args)).into_diagnostic()? {
             eprintln!("{why}");
         }
     }
     if solved.realizable && args.explicit_strategy {
-        let strategy = solved.strategy().map_err(|e| miette::miette!("{e}"))?;
+        let strategy = solved.strategy().into_diagnostic()?;
         output = if args.json_output { strategy.to_json() } else { strategy.to_text() };
     }
-    if !output.is_empty() {
-        match args.files.get(1) {
-            Some(out) => std::fs::write(out, &output)
-                .map_err(|e| miette::miette!("could not open output file {}: {e}", out.display()))?,
-            None => {
-                let mut stdout = std::io::stdout().lock();
-                stdout.write_all(output.as_bytes()).map_err(|e| miette::miette!("writing the strategy failed: {e}"))?;
-            }
-        }
-    }
-    if args.timings {
-        eprintln!("timings:");
-        eprintln!("  {:<16}{:>10.3} ms", "parse", parse_time.as_secs_f64() * 1e3);
-        for (name, d) in &solved.timings.phases {
-            eprintln!("  {:<16}{:>10.3} ms", name, d.as_secs_f64() * 1e3);
-        }
-        eprintln!("  {:<16}{:>10}", "outer iterations", solved.solution.outer_iterations);
-        eprintln!("  {:<16}{:>10}", "peak BDD nodes", solved.enc.mgr.peak_nodes());
-    }
-    Ok(())
+    Ok(output)
 }
 
-#[derive(clap::Args)]
-pub struct BenchArgs {
-    /// Folder of specs (searched recursively), or spec files.
-    #[arg(required = true)]
-    pub paths: Vec<PathBuf>,
-    /// Slugs' cooperative semantics.
-    #[arg(long = "cooperativeGR1Strategy", alias = "cooperative")]
-    pub cooperative: bool,
-    /// Also extract the explicit strategy of realizable specs.
-    #[arg(long = "explicitStrategy")]
-    pub explicit_strategy: bool,
-    /// Only specs whose path contains this text.
-    #[arg(long)]
-    pub filter: Option<String>,
-    /// Stop a spec after this many seconds (each spec runs in its own process, killed at the limit).
-    #[arg(long, default_value_t = 60.0)]
-    pub timeout: f64,
-    /// With `mend bench monitor`: the spec whose monitor is timed.
-    #[arg(long, value_name = "FILE")]
-    pub spec: Option<PathBuf>,
-}
-
-fn collect_specs(p: &Path, out: &mut Vec<PathBuf>) {
-    if p.is_dir() {
-        let mut entries: Vec<PathBuf> =
-            std::fs::read_dir(p).into_iter().flatten().flatten().map(|e| e.path()).collect();
-        entries.sort();
-        for e in entries {
-            if !e.ends_with("expected") {
-                collect_specs(&e, out);
-            }
-        }
-    } else if mend_logic::Format::from_extension(p).is_some() {
-        out.push(p.to_path_buf());
+/// To the trailing OUTFILE if given, else to stdout (as Slugs does).
+fn write_output(file: Option<&Path>, output: &str) -> miette::Result<()> {
+    match file {
+        Some(out) => std::fs::write(out, output)
+            .into_diagnostic()
+            .wrap_err_with(|| format!("could not open output file {}", out.display())),
+        None => std::io::stdout()
+            .lock()
+            .write_all(output.as_bytes())
+            .into_diagnostic()
+            .wrap_err("writing the strategy failed"),
     }
 }
 
-pub fn bench(args: BenchArgs) -> miette::Result<()> {
-    let mut specs = Vec::new();
-    for p in &args.paths {
-        if !p.exists() {
-            return Err(miette::miette!("{} does not exist", p.display()));
-        }
-        collect_specs(p, &mut specs);
+fn print_timings(parse_time: Duration, solved: &Solved<OxiddManager>) {
+    eprintln!("timings:");
+    eprintln!("  {:<16}{:>10.3} ms", "parse", parse_time.as_secs_f64() * 1e3);
+    for (name, d) in &solved.timings.phases {
+        eprintln!("  {:<16}{:>10.3} ms", name, d.as_secs_f64() * 1e3);
     }
-    if let Some(f) = &args.filter {
-        specs.retain(|p| p.display().to_string().contains(f.as_str()));
-    }
-    println!("{:<60} {:>6} {:>13} {:>9} {:>11}", "spec", "vars", "verdict", "seconds", "peak nodes");
-    let exe = std::env::current_exe().map_err(|e| miette::miette!("cannot find the mend binary: {e}"))?;
-    for p in specs {
-        let name = p.display().to_string();
-        let short = if name.len() > 60 { format!("...{}", &name[name.len() - 57..]) } else { name.clone() };
-        let spec = match diag::load_spec(&p, None) {
-            Ok(s) => s,
-            Err(_) => {
-                println!("{short:<60} {:>6} {:>13} {:>9} {:>11}", "-", "parse error", "-", "-");
-                continue;
-            }
-        };
-        let run = bench_one(&exe, &p, &args)?;
-        println!("{short:<60} {:>6} {:>13} {:>9.3} {:>11}", spec.vars.len(), run.verdict, run.seconds, run.peak);
-        let _ = std::io::stdout().flush();
-    }
-    Ok(())
-}
-
-struct BenchRun {
-    verdict: String,
-    seconds: f64,
-    peak: u64,
-}
-
-/// Solves one spec in a child `mend synth`, killed at the timeout. A
-/// deadline inside the solver is only checked between fixpoint steps, and
-/// one step of a large spec can run for minutes; a child process also gives
-/// every spec a fresh node store, so one spec's memory never slows the next.
-fn bench_one(exe: &Path, spec: &Path, args: &BenchArgs) -> miette::Result<BenchRun> {
-    use std::process::{Command, Stdio};
-    let mut cmd = Command::new(exe);
-    cmd.arg("synth").arg("--timings");
-    if args.cooperative {
-        cmd.arg("--cooperativeGR1Strategy");
-    }
-    if args.explicit_strategy {
-        cmd.arg("--explicitStrategy");
-    }
-    cmd.arg(spec).stdin(Stdio::null()).stdout(Stdio::null()).stderr(Stdio::piped());
-    let start = Instant::now();
-    let mut child = cmd.spawn().map_err(|e| miette::miette!("cannot run {}: {e}", exe.display()))?;
-    let limit = std::time::Duration::from_secs_f64(args.timeout.max(0.0));
-    let status = loop {
-        if let Some(status) = child.try_wait().map_err(|e| miette::miette!("waiting for mend synth: {e}"))? {
-            break Some(status);
-        }
-        if start.elapsed() > limit {
-            let _ = child.kill();
-            let _ = child.wait();
-            break None;
-        }
-        std::thread::sleep(std::time::Duration::from_millis(2));
-    };
-    let seconds = start.elapsed().as_secs_f64();
-    let mut stderr = String::new();
-    if let Some(mut e) = child.stderr.take() {
-        use std::io::Read;
-        let _ = e.read_to_string(&mut stderr);
-    }
-    let peak = stderr
-        .lines()
-        .find_map(|l| l.trim().strip_prefix("peak BDD nodes"))
-        .and_then(|n| n.trim().parse().ok())
-        .unwrap_or(0);
-    let verdict = match status {
-        None => "TIMEOUT".to_string(),
-        Some(_) if stderr.contains("RESULT: Specification is realizable.") => "realizable".to_string(),
-        Some(_) if stderr.contains("RESULT: Specification is unrealizable.") => "unrealizable".to_string(),
-        Some(_) => {
-            let why = stderr.lines().find(|l| !l.trim().is_empty()).unwrap_or("no output").trim().to_string();
-            format!("error: {why}")
-        }
-    };
-    Ok(BenchRun { verdict, seconds, peak })
-}
-
-#[derive(clap::Args)]
-pub struct VerifyArgs {
-    /// The spec the strategy claims to win.
-    pub spec: PathBuf,
-    /// The strategy, in Slugs' JSON layout (`--explicitStrategy --jsonOutput`).
-    pub strategy: PathBuf,
-    /// Initial nodes must cover every initial state admitted by both initial conditions.
-    #[arg(long = "sysInitRoboticsSemantics")]
-    pub robotics: bool,
-    /// Also check the cooperative guarantees (no environment dead end; environment goals stay reachable).
-    #[arg(long = "cooperativeGR1Strategy")]
-    pub cooperative: bool,
-    /// Input format of the spec (default: from the file extension).
-    #[arg(long, value_enum)]
-    pub format: Option<crate::FormatArg>,
-}
-
-/// `mend verify`: exit 0 when the strategy wins, 1 with the reason when not.
-pub fn verify(args: VerifyArgs) -> miette::Result<()> {
-    use mend_synth::verify::{verify, InitialNodes, VerifyOptions};
-    let spec = diag::load_spec(&args.spec, args.format.map(Into::into))?;
-    let text = std::fs::read_to_string(&args.strategy)
-        .map_err(|e| miette::miette!("cannot read {}: {e}", args.strategy.display()))?;
-    let strategy = mend_synth::verify::parse_strategy_json(&text)
-        .map_err(|e| miette::miette!("{}: {e}", args.strategy.display()))?;
-    let opts = VerifyOptions {
-        semantics: if args.robotics { Semantics::Robotics } else { Semantics::Standard },
-        cooperative: args.cooperative,
-        initial: InitialNodes::Inferred,
-    };
-    match verify(&spec, &strategy, &opts) {
-        Ok(report) => {
-            println!("strategy wins: {report}");
-            Ok(())
-        }
-        Err(e) => Err(miette::miette!("strategy rejected: {e}")),
-    }
+    eprintln!("  {:<16}{:>10}", "outer iterations", solved.solution.outer_iterations);
+    eprintln!("  {:<16}{:>10}", "peak BDD nodes", solved.enc.mgr.peak_nodes());
 }

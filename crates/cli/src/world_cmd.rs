@@ -1,10 +1,12 @@
 //! `mend compile` (scenario or env_repair folder -> spec) and `mend ground`
 //! (poses -> input state).
 
+use crate::diag::{load_scenario, world_error};
+use crate::files;
 use clap::Args;
-use mend_world::{InputState, Poses, Scenario, WorldError};
-use miette::{Diagnostic, NamedSource, SourceSpan};
-use std::path::{Path, PathBuf};
+use mend_world::{InputState, Poses, Scenario};
+use miette::{IntoDiagnostic, WrapErr};
+use std::path::PathBuf;
 
 #[derive(Args)]
 pub struct CompileArgs {
@@ -38,40 +40,6 @@ pub struct GroundArgs {
     pub base_dir: Option<PathBuf>,
 }
 
-#[derive(Debug, thiserror::Error, Diagnostic)]
-#[error("{message}")]
-#[diagnostic(code(mend::scenario))]
-struct ScenarioDiagnostic {
-    message: String,
-    #[source_code]
-    src: NamedSource<String>,
-    #[label("{label}")]
-    span: SourceSpan,
-    label: String,
-}
-
-/// A world error, with the offending line shown when the file is readable.
-fn report(e: WorldError) -> miette::Report {
-    let (Some(file), Some(line)) = (&e.file, e.line) else {
-        return miette::miette!("{e}");
-    };
-    let Ok(text) = std::fs::read_to_string(file) else {
-        return miette::miette!("{e}");
-    };
-    let start: usize = text.split_inclusive('\n').take(line.saturating_sub(1)).map(str::len).sum();
-    let len = text[start.min(text.len())..].lines().next().map_or(0, str::len);
-    miette::Report::new(ScenarioDiagnostic {
-        message: e.to_string(),
-        src: NamedSource::new(file.clone(), text.clone()),
-        span: (start.min(text.len()), len).into(),
-        label: e.entry.clone().unwrap_or_else(|| "here".into()),
-    })
-}
-
-fn load(path: &Path, base_dir: Option<&Path>) -> miette::Result<Scenario> {
-    mend_world::load(path, base_dir).map_err(report)
-}
-
 fn parse_init(scen: &Scenario, text: &str) -> miette::Result<InputState> {
     let names: Vec<&str> = text.split(',').map(str::trim).filter(|s| !s.is_empty()).collect();
     let known: Vec<String> = scen.propositions().into_iter().map(|p| p.name).collect();
@@ -84,15 +52,15 @@ fn parse_init(scen: &Scenario, text: &str) -> miette::Result<InputState> {
 }
 
 pub fn compile(args: CompileArgs) -> miette::Result<()> {
-    let scen = load(&args.input, args.base_dir.as_deref())?;
+    let scen = load_scenario(&args.input, args.base_dir.as_deref())?;
     let init = match &args.init {
         Some(text) => parse_init(&scen, text)?,
-        None => scen.initial_state().map_err(report)?,
+        None => scen.initial_state().map_err(world_error)?,
     };
-    let compiled = mend_world::compile_at(&scen, &init).map_err(report)?;
+    let compiled = mend_world::compile_at(&scen, &init).map_err(world_error)?;
     match &args.output {
         Some(path) => {
-            write_atomically(path, &compiled.text)?;
+            files::write_atomically(path, &compiled.text)?;
             let s = compiled.spec.summary();
             eprintln!("wrote {}: {} inputs, {} skills", path.display(), s.inputs, s.outputs);
         }
@@ -102,11 +70,12 @@ pub fn compile(args: CompileArgs) -> miette::Result<()> {
 }
 
 pub fn ground(args: GroundArgs) -> miette::Result<()> {
-    let scen = load(&args.scenario, args.base_dir.as_deref())?;
-    let text = std::fs::read_to_string(&args.poses)
-        .map_err(|e| miette::miette!("cannot read {}: {e}", args.poses.display()))?;
-    let poses: Poses = serde_json::from_str(&text)
-        .map_err(|e| miette::miette!("{}:{}:{}: {e}", args.poses.display(), e.line(), e.column()))?;
+    let scen = load_scenario(&args.scenario, args.base_dir.as_deref())?;
+    let text = files::read(&args.poses)?;
+    let poses: Poses = serde_json::from_str(&text).or_else(|e: serde_json::Error| {
+        let at = format!("{}:{}:{}", args.poses.display(), e.line(), e.column());
+        Err(e).into_diagnostic().wrap_err(at)
+    })?;
     let state = mend_world::inverse_ground(&scen, &poses).map_err(|e| {
         let lines: Vec<String> = e.problems.iter().map(|p| format!("  {p}")).collect();
         miette::miette!("{}: the poses do not ground to an input state:\n{}", args.poses.display(), lines.join("\n"))
@@ -123,12 +92,4 @@ pub fn ground(args: GroundArgs) -> miette::Result<()> {
         }
     }
     Ok(())
-}
-
-/// Writes via a temporary file and a rename, so a failed run never leaves a
-/// half-written spec behind.
-fn write_atomically(path: &Path, text: &str) -> miette::Result<()> {
-    let tmp = path.with_extension("mend-tmp");
-    std::fs::write(&tmp, text).map_err(|e| miette::miette!("cannot write {}: {e}", tmp.display()))?;
-    std::fs::rename(&tmp, path).map_err(|e| miette::miette!("cannot write {}: {e}", path.display()))
 }

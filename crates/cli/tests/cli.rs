@@ -1,23 +1,9 @@
 //! End-to-end runs of the `mend` binary.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
-fn data(rel: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data").join(rel)
-}
-
-fn mend(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_mend")).args(args).env("NO_COLOR", "1").output().expect("mend runs")
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+use common::{mend, stderr, stdout, temp_dir};
+use mend_test_support::data;
 
 const FIXTURE: &str = "fixtures/env_repair/three_violations/spec.structuredslugsplus";
 
@@ -34,8 +20,7 @@ fn check_prints_the_fixture_summary() {
 
 #[test]
 fn convert_to_slugsin_and_back() {
-    let dir = std::env::temp_dir().join(format!("mend-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = temp_dir("convert");
     let out = dir.join("fixture.slugsin");
     let o = mend(&["convert", data(FIXTURE).to_str().unwrap(), "--to", "slugsin", "-o", out.to_str().unwrap()]);
     assert!(o.status.success(), "{}", stderr(&o));
@@ -56,8 +41,7 @@ fn convert_to_slugsin_and_back() {
 
 #[test]
 fn parse_errors_name_file_line_and_column_and_exit_1() {
-    let dir = std::env::temp_dir().join(format!("mend-cli-err-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = temp_dir("err");
     let bad = dir.join("bad.structuredslugs");
     std::fs::write(&bad, "[INPUT]\na\n[ENV_INIT]\na'\n").unwrap();
     let o = mend(&["check", bad.to_str().unwrap()]);

@@ -1,41 +1,21 @@
 //! End-to-end runs of `mend monitor`, `mend relax` and `mend bench monitor`.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
-fn data(rel: &str) -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data").join(rel).display().to_string()
-}
-
-fn mend(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_mend")).args(args).env("NO_COLOR", "1").output().expect("mend runs")
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn temp_dir(tag: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("mend-recover-cli-{tag}-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
+use common::{arg, mend, stderr, stdout, temp_dir};
+use mend_test_support::data;
 
 const EXAMPLE1: &str = "recover/example1.structuredslugsplus";
 const VIOLATION: &str = "recover/example1_violation.json";
 
 #[test]
 fn monitor_names_the_violated_assumption_and_its_line() {
-    let o = mend(&["monitor", &data(EXAMPLE1), "--triplet", &data(VIOLATION)]);
+    let o = mend(&["monitor", arg(&data(EXAMPLE1)), "--triplet", arg(&data(VIOLATION))]);
     assert!(o.status.success(), "{}", stderr(&o));
     let out = stdout(&o);
     assert!(out.contains("violated: 1\n  [ENV_TRANS_HARD] line 42: p_obs_wlkwy -> p_obs_wlkwy'\n"), "{out}");
     assert!(out.contains("the hard assumptions only"), "{out}");
-    let o = mend(&["monitor", &data(EXAMPLE1), "--triplet", &data(VIOLATION), "--skill-finished"]);
+    let o = mend(&["monitor", arg(&data(EXAMPLE1)), "--triplet", arg(&data(VIOLATION)), "--skill-finished"]);
     let out = stdout(&o);
     assert!(out.contains("violated: 2\n  [ENV_TRANS] line 35: move1 & p_robot_assm"), "{out}");
 }
@@ -44,12 +24,12 @@ fn monitor_names_the_violated_assumption_and_its_line() {
 fn relax_writes_a_spec_that_admits_the_step() {
     let dir = temp_dir("relax");
     let out = dir.join("relaxed.structuredslugsplus");
-    let o = mend(&["relax", &data(EXAMPLE1), "--triplet", &data(VIOLATION), "-o", out.to_str().unwrap()]);
+    let o = mend(&["relax", arg(&data(EXAMPLE1)), "--triplet", arg(&data(VIOLATION)), "-o", out.to_str().unwrap()]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stderr(&o).contains("relaxed [ENV_TRANS_HARD] line 42 (Formula 2): p_obs_wlkwy -> p_obs_wlkwy'"));
     let text = std::fs::read_to_string(&out).unwrap();
     assert!(text.contains("(p_obs_wlkwy -> p_obs_wlkwy') | p_robot_assm & !p_robot_aisle"), "{text}");
-    let o = mend(&["monitor", out.to_str().unwrap(), "--triplet", &data(VIOLATION)]);
+    let o = mend(&["monitor", out.to_str().unwrap(), "--triplet", arg(&data(VIOLATION))]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stdout(&o).contains("violated: none"), "{}", stdout(&o));
     let o = mend(&["synth", out.to_str().unwrap(), "--cooperativeGR1Strategy"]);
@@ -63,7 +43,7 @@ fn monitor_follows_a_strategy() {
     let strategy = dir.join("s.json");
     let o = mend(&[
         "synth",
-        &data(EXAMPLE1),
+        arg(&data(EXAMPLE1)),
         "--cooperativeGR1Strategy",
         "--explicitStrategy",
         "--jsonOutput",
@@ -71,7 +51,8 @@ fn monitor_follows_a_strategy() {
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     // Node 1 runs move1 in assm (Slugs' numbering is deterministic).
-    let args = ["monitor", &data(EXAMPLE1), "--triplet", &data(VIOLATION), "--strategy", strategy.to_str().unwrap()];
+    let (spec, violation) = (data(EXAMPLE1), data(VIOLATION));
+    let args = ["monitor", arg(&spec), "--triplet", arg(&violation), "--strategy", strategy.to_str().unwrap()];
     let o = mend(&[&args[..], &["--node", "1"]].concat());
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stdout(&o).contains("X' leaves the strategy (node 1 has no successor for it)"), "{}", stdout(&o));
@@ -83,7 +64,7 @@ fn bad_triplets_are_errors() {
     let dir = temp_dir("bad");
     let t = dir.join("t.json");
     std::fs::write(&t, r#"{"x": ["p_robot_nowhere"], "y": [], "x_next": []}"#).unwrap();
-    let o = mend(&["monitor", &data(EXAMPLE1), "--triplet", t.to_str().unwrap()]);
+    let o = mend(&["monitor", arg(&data(EXAMPLE1)), "--triplet", t.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("`p_robot_nowhere` in \"x\" is not declared in the spec"), "{}", stderr(&o));
     std::fs::remove_dir_all(&dir).ok();
@@ -91,7 +72,7 @@ fn bad_triplets_are_errors() {
 
 #[test]
 fn bench_monitor_prints_the_timings() {
-    let o = mend(&["bench", "monitor", "--spec", &data(EXAMPLE1)]);
+    let o = mend(&["bench", "monitor", "--spec", arg(&data(EXAMPLE1))]);
     assert!(o.status.success(), "{}", stderr(&o));
     let out = stdout(&o);
     assert!(out.contains("2 skill + 33 hard assumptions"), "{out}");

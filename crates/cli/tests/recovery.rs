@@ -1,33 +1,21 @@
 //! `mend recover` end to end.
 
-use std::path::PathBuf;
-use std::process::Command;
+mod common;
 
-fn root(rel: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..").join(rel)
-}
-
-fn mend() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_mend"))
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("mend-recovery-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
-}
+use common::{command, tmp};
+use mend_test_support::{example, repo};
 
 #[test]
 fn recover_prints_the_stages_and_writes_spec_and_strategy() {
     let spec_out = tmp("recovered.structuredslugsplus");
     let strat_out = tmp("recovered.json");
-    let r = mend()
+    let r = command()
         .arg("recover")
-        .arg(root("tests/data/recover/example1.structuredslugsplus"))
+        .arg(repo("tests/data/recover/example1.structuredslugsplus"))
         .arg("--triplet")
-        .arg(root("tests/data/recover/example1_violation.json"))
+        .arg(repo("tests/data/recover/example1_violation.json"))
         .arg("--feasible-transitions")
-        .arg(root("tests/data/repair/example1/feasible_transitions.txt"))
+        .arg(repo("tests/data/repair/example1/feasible_transitions.txt"))
         .arg("-o")
         .arg(&spec_out)
         .arg("--strategy-out")
@@ -42,20 +30,20 @@ fn recover_prints_the_stages_and_writes_spec_and_strategy() {
     assert!(stdout.contains("repaired in") && stdout.contains("assm -> wlkwy; robot: wlkwy -> load"), "{stdout}");
     assert!(stdout.contains("resynthesized in") && stdout.contains("timings:"), "{stdout}");
     // The written strategy wins the written spec.
-    let v = mend().arg("verify").arg(&spec_out).arg(&strat_out).output().unwrap();
+    let v = command().arg("verify").arg(&spec_out).arg(&strat_out).output().unwrap();
     assert!(v.status.success(), "{}", String::from_utf8_lossy(&v.stderr));
 }
 
 #[test]
 fn recover_exits_2_when_unrecoverable() {
     let spec = tmp("factory.structuredslugsplus");
-    let c = mend().arg("compile").arg(root("examples/factory.toml")).arg("-o").arg(&spec).output().unwrap();
+    let c = command().arg("compile").arg(example("factory.toml")).arg("-o").arg(&spec).output().unwrap();
     assert!(c.status.success(), "{}", String::from_utf8_lossy(&c.stderr));
-    let r = mend()
+    let r = command()
         .arg("recover")
         .arg(&spec)
         .arg("--triplet")
-        .arg(root("tests/data/repair/factory_cone_into_base.json"))
+        .arg(repo("tests/data/repair/factory_cone_into_base.json"))
         .output()
         .unwrap();
     let stdout = String::from_utf8_lossy(&r.stdout);
@@ -65,11 +53,11 @@ fn recover_exits_2_when_unrecoverable() {
 
 #[test]
 fn recover_reports_errors_with_exit_1() {
-    let r = mend()
+    let r = command()
         .arg("recover")
-        .arg(root("tests/data/recover/example1.structuredslugsplus"))
+        .arg(repo("tests/data/recover/example1.structuredslugsplus"))
         .arg("--triplet")
-        .arg(root("tests/data/recover/does_not_exist.json"))
+        .arg(repo("tests/data/recover/does_not_exist.json"))
         .output()
         .unwrap();
     assert_eq!(r.status.code(), Some(1));

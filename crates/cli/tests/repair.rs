@@ -1,22 +1,15 @@
 //! `mend repair` end to end.
 
-use std::path::PathBuf;
-use std::process::Command;
+mod common;
 
-fn data(rel: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests/data").join(rel)
-}
-
-fn mend() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_mend"))
-}
+use common::{command, temp_dir};
+use mend_test_support::data;
 
 #[test]
 fn repair_prints_the_skill_and_writes_a_realizable_spec() {
-    let dir = std::env::temp_dir().join(format!("mend-repair-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = temp_dir("repair");
     let out = dir.join("repaired.structuredslugsplus");
-    let r = mend()
+    let r = command()
         .arg("repair")
         .arg(data("repair/example1/example1.structuredslugsplus"))
         .arg("-o")
@@ -26,19 +19,18 @@ fn repair_prints_the_skill_and_writes_a_realizable_spec() {
     let stdout = String::from_utf8_lossy(&r.stdout);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     assert!(stdout.contains("robot: assm -> wlkwy") && stdout.contains("robot: wlkwy -> load"), "{stdout}");
-    let s = mend().args(["synth", "--cooperativeGR1Strategy"]).arg(&out).output().unwrap();
+    let s = command().args(["synth", "--cooperativeGR1Strategy"]).arg(&out).output().unwrap();
     assert!(String::from_utf8_lossy(&s.stderr).contains("Specification is realizable"));
     let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
 fn feasible_transitions_file_restricts_the_moves() {
-    let dir = std::env::temp_dir().join(format!("mend-repair-cli-f-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = temp_dir("feasible");
     let moves = dir.join("moves.txt");
     // Only the walkway route exists; without it there is no repair.
     std::fs::write(&moves, "# feasible\nrobot: assm -> wlkwy\nrobot: wlkwy -> load\n").unwrap();
-    let ok = mend()
+    let ok = command()
         .arg("repair")
         .arg(data("repair/example1/example1.structuredslugsplus"))
         .arg("--feasible-transitions")
@@ -54,8 +46,11 @@ fn feasible_transitions_file_restricts_the_moves() {
 
 #[test]
 fn unrecoverable_exits_with_2_and_says_why() {
-    let r =
-        mend().arg("repair").arg(data("repair/example1/example1_robot_in_aisle.structuredslugsplus")).output().unwrap();
+    let r = command()
+        .arg("repair")
+        .arg(data("repair/example1/example1_robot_in_aisle.structuredslugsplus"))
+        .output()
+        .unwrap();
     assert_eq!(r.status.code(), Some(2));
     let err = String::from_utf8_lossy(&r.stderr);
     assert!(err.contains("unrecoverable") && err.contains("p_robot_aisle & p_obs_aisle"), "{err}");

@@ -1,32 +1,16 @@
 //! `mend run` end to end: the timeline, the log, the report, exit codes.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
-fn repo() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn mend(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_mend"))
-        .args(args)
-        .current_dir(repo())
-        .env("NO_COLOR", "1")
-        .output()
-        .expect("mend runs")
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("mend-run-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
-}
+use common::{command, mend_at_root, tmp};
+use mend_test_support::repo;
+use std::path::PathBuf;
 
 #[test]
 fn example1_runs_recovers_and_writes_log_report_and_spec() {
     let log = tmp("e1.jsonl");
     let report = tmp("e1.html");
-    let o = mend(&[
+    let o = mend_at_root(&[
         "run",
         "examples/example1.toml",
         "--cycles",
@@ -56,14 +40,14 @@ fn example1_runs_recovers_and_writes_log_report_and_spec() {
     let html = std::fs::read_to_string(&report).unwrap();
     assert!(html.contains("<svg") && html.contains("move2"));
     // The log replays to the same story.
-    let o = mend(&["replay", log.to_str().unwrap()]);
+    let o = mend_at_root(&["replay", log.to_str().unwrap()]);
     assert!(o.status.success());
     assert!(String::from_utf8_lossy(&o.stdout).contains("VIOLATION: p_obs_wlkwy -> p_obs_wlkwy'"));
 }
 
 #[test]
 fn an_unrecoverable_run_exits_with_2_and_says_why() {
-    let o = mend(&["run", "tests/data/run/example1_unrecoverable.toml"]);
+    let o = mend_at_root(&["run", "tests/data/run/example1_unrecoverable.toml"]);
     assert_eq!(o.status.code(), Some(2));
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(out.contains("UNRECOVERABLE: the current state {p_robot_assm, p_obs_assm} already violates"), "{out}");
@@ -71,7 +55,7 @@ fn an_unrecoverable_run_exits_with_2_and_says_why() {
 
 #[test]
 fn a_missing_scenario_is_an_error() {
-    let o = mend(&["run", "examples/no_such.toml"]);
+    let o = mend_at_root(&["run", "examples/no_such.toml"]);
     assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stderr).contains("no_such.toml"));
 }
@@ -79,7 +63,7 @@ fn a_missing_scenario_is_an_error() {
 #[test]
 fn a_crashed_run_resumes_from_its_last_repaired_spec() {
     let log = tmp("crash.jsonl");
-    let o = mend(&["run", "examples/example1.toml", "--cycles", "1", "--log", log.to_str().unwrap()]);
+    let o = mend_at_root(&["run", "examples/example1.toml", "--cycles", "1", "--log", log.to_str().unwrap()]);
     assert!(o.status.success());
     // The crash: everything after the repaired spec was written is lost, the
     // last line half-written.
@@ -88,7 +72,7 @@ fn a_crashed_run_resumes_from_its_last_repaired_spec() {
         text.lines().take_while(|l| !l.contains("\"skill_started\"") || !l.contains("move2")).collect();
     assert!(keep.iter().any(|l| l.contains("spec_written")), "{text}");
     std::fs::write(&log, format!("{}\n{{\"t\":1.0,\"event\":\"ski", keep.join("\n"))).unwrap();
-    let o = mend(&["run", "--resume", log.to_str().unwrap(), "--cycles", "1"]);
+    let o = mend_at_root(&["run", "--resume", log.to_str().unwrap(), "--cycles", "1"]);
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(o.status.success(), "{out}\n{}", String::from_utf8_lossy(&o.stderr));
     assert!(String::from_utf8_lossy(&o.stderr).contains("cut short"));
@@ -102,19 +86,19 @@ fn a_crashed_run_resumes_from_its_last_repaired_spec() {
         "the resumed run appends to the same log"
     );
     // A finished run has nothing to resume.
-    let o = mend(&["run", "--resume", log.to_str().unwrap()]);
+    let o = mend_at_root(&["run", "--resume", log.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stderr).contains("nothing to resume"));
 }
 
 #[test]
 fn robot_adapters_are_chosen_with_a_clear_error() {
-    let o = mend(&["run", "examples/example1.toml", "--robot", "ros"]);
+    let o = mend_at_root(&["run", "examples/example1.toml", "--robot", "ros"]);
     assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stderr).contains("expected `sim`, `stdio` or `tcp:HOST:PORT`"));
     // Nobody listens on a port just bound and released.
     let port = std::net::TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port();
-    let o = mend(&["run", "examples/example1.toml", "--robot", &format!("tcp:127.0.0.1:{port}")]);
+    let o = mend_at_root(&["run", "examples/example1.toml", "--robot", &format!("tcp:127.0.0.1:{port}")]);
     assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stderr).contains(&format!("127.0.0.1:{port}")));
 }
@@ -123,9 +107,9 @@ fn robot_adapters_are_chosen_with_a_clear_error() {
 fn a_robot_on_stdio_drives_example1_to_its_goal() {
     use std::io::{BufRead, BufReader, Write};
     use std::process::Stdio;
-    let mut child = Command::new(env!("CARGO_BIN_EXE_mend"))
+    let mut child = command()
         .args(["run", "examples/example1.toml", "--robot", "stdio", "--cycles", "1"])
-        .current_dir(repo())
+        .current_dir(repo(""))
         .stdin(Stdio::piped())
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())

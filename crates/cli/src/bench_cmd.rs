@@ -1,0 +1,161 @@
+//! `mend bench`: solve every spec in folders or files and print a table;
+//! `mend bench monitor` and `mend bench recovery` time the other stages.
+
+use crate::{bench_monitor, bench_recovery, diag};
+use miette::{IntoDiagnostic, WrapErr};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+#[derive(clap::Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+pub struct BenchArgs {
+    #[command(subcommand)]
+    pub command: Option<BenchCommand>,
+    #[command(flatten)]
+    pub solve: SolveBench,
+}
+
+#[derive(clap::Subcommand)]
+pub enum BenchCommand {
+    /// Time the monitor: nanoseconds per checked step (X, Y, X').
+    Monitor {
+        /// The spec whose monitor is timed.
+        #[arg(long, value_name = "FILE", default_value = bench_monitor::DEFAULT_SPEC)]
+        spec: PathBuf,
+    },
+    /// Time the paper's four recoveries stage by stage.
+    Recovery,
+}
+
+/// The specs to solve and how.
+#[derive(clap::Args)]
+pub struct SolveBench {
+    /// Folder of specs (searched recursively), or spec files (a folder named
+    /// `monitor` or `recovery`: write `./monitor`).
+    #[arg(required = true)]
+    pub paths: Vec<PathBuf>,
+    /// Slugs' cooperative semantics.
+    #[arg(long = "cooperativeGR1Strategy", alias = "cooperative")]
+    pub cooperative: bool,
+    /// Also extract the explicit strategy of realizable specs.
+    #[arg(long = "explicitStrategy")]
+    pub explicit_strategy: bool,
+    /// Only specs whose path contains this text.
+    #[arg(long)]
+    pub filter: Option<String>,
+    /// Stop a spec after this many seconds (each spec runs in its own process, killed at the limit).
+    #[arg(long, default_value_t = 60.0)]
+    pub timeout: f64,
+}
+
+pub fn run(args: BenchArgs) -> miette::Result<()> {
+    match args.command {
+        Some(BenchCommand::Monitor { spec }) => bench_monitor::run(&spec),
+        Some(BenchCommand::Recovery) => bench_recovery::run(),
+        None => solve_all(&args.solve),
+    }
+}
+
+fn collect_specs(p: &Path, out: &mut Vec<PathBuf>) {
+    if p.is_dir() {
+        let mut entries: Vec<PathBuf> =
+            std::fs::read_dir(p).into_iter().flatten().flatten().map(|e| e.path()).collect();
+        entries.sort();
+        for e in entries {
+            if !e.ends_with("expected") {
+                collect_specs(&e, out);
+            }
+        }
+    } else if mend_logic::Format::from_extension(p).is_some() {
+        out.push(p.to_path_buf());
+    }
+}
+
+fn solve_all(args: &SolveBench) -> miette::Result<()> {
+    let mut specs = Vec::new();
+    for p in &args.paths {
+        if !p.exists() {
+            return Err(miette::miette!("{} does not exist", p.display()));
+        }
+        collect_specs(p, &mut specs);
+    }
+    if let Some(f) = &args.filter {
+        specs.retain(|p| p.display().to_string().contains(f.as_str()));
+    }
+    println!("{:<60} {:>6} {:>13} {:>9} {:>11}", "spec", "vars", "verdict", "seconds", "peak nodes");
+    let exe = std::env::current_exe().into_diagnostic().wrap_err("cannot find the mend binary")?;
+    for p in specs {
+        let name = p.display().to_string();
+        let short = if name.len() > 60 { format!("...{}", &name[name.len() - 57..]) } else { name.clone() };
+        let spec = match diag::load_spec(&p, None) {
+            Ok(s) => s,
+            Err(_) => {
+                println!("{short:<60} {:>6} {:>13} {:>9} {:>11}", "-", "parse error", "-", "-");
+                continue;
+            }
+        };
+        let run = solve_one(&exe, &p, args)?;
+        println!("{short:<60} {:>6} {:>13} {:>9.3} {:>11}", spec.vars.len(), run.verdict, run.seconds, run.peak);
+        let _ = std::io::stdout().flush();
+    }
+    Ok(())
+}
+
+struct SolveRun {
+    verdict: String,
+    seconds: f64,
+    peak: u64,
+}
+
+/// Solves one spec in a child `mend synth`, killed at the timeout. A
+/// deadline inside the solver is only checked between fixpoint steps, and
+/// one step of a large spec can run for minutes; a child process also gives
+/// every spec a fresh node store, so one spec's memory never slows the next.
+fn solve_one(exe: &Path, spec: &Path, args: &SolveBench) -> miette::Result<SolveRun> {
+    use std::process::{Command, Stdio};
+    let mut cmd = Command::new(exe);
+    cmd.arg("synth").arg("--timings");
+    if args.cooperative {
+        cmd.arg("--cooperativeGR1Strategy");
+    }
+    if args.explicit_strategy {
+        cmd.arg("--explicitStrategy");
+    }
+    cmd.arg(spec).stdin(Stdio::null()).stdout(Stdio::null()).stderr(Stdio::piped());
+    let start = Instant::now();
+    let mut child = cmd.spawn().into_diagnostic().wrap_err_with(|| format!("cannot run {}", exe.display()))?;
+    let limit = Duration::from_secs_f64(args.timeout.max(0.0));
+    let status = loop {
+        if let Some(status) = child.try_wait().into_diagnostic().wrap_err("waiting for mend synth")? {
+            break Some(status);
+        }
+        if start.elapsed() > limit {
+            let _ = child.kill();
+            let _ = child.wait();
+            break None;
+        }
+        std::thread::sleep(Duration::from_millis(2));
+    };
+    let seconds = start.elapsed().as_secs_f64();
+    let mut stderr = String::new();
+    if let Some(mut e) = child.stderr.take() {
+        use std::io::Read;
+        let _ = e.read_to_string(&mut stderr);
+    }
+    let peak = stderr
+        .lines()
+        .find_map(|l| l.trim().strip_prefix("peak BDD nodes"))
+        .and_then(|n| n.trim().parse().ok())
+        .unwrap_or(0);
+    let verdict = match status {
+        None => "TIMEOUT".to_string(),
+        Some(_) if stderr.contains("RESULT: Specification is realizable.") => "realizable".to_string(),
+        Some(_) if stderr.contains("RESULT: Specification is unrealizable.") => "unrealizable".to_string(),
+        Some(_) => {
+            let why = stderr.lines().find(|l| !l.trim().is_empty()).unwrap_or("no output").trim().to_string();
+            format!("error: {why}")
+        }
+    };
+    Ok(SolveRun { verdict, seconds, peak })
+}

@@ -1,80 +1,64 @@
-//! End-to-end runs of `mend monitor`, `mend relax` and `mend bench monitor`.
+//! `mend recover` end to end.
 
 mod common;
 
-use common::{arg, mend, stderr, stdout, temp_dir};
-use mend_test_support::data;
-
-const EXAMPLE1: &str = "recover/example1.structuredslugsplus";
-const VIOLATION: &str = "recover/example1_violation.json";
+use common::{command, tmp};
+use mend_test_support::{example, repo};
 
 #[test]
-fn monitor_names_the_violated_assumption_and_its_line() {
-    let o = mend(&["monitor", arg(&data(EXAMPLE1)), "--triplet", arg(&data(VIOLATION))]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let out = stdout(&o);
-    assert!(out.contains("violated: 1\n  [ENV_TRANS_HARD] line 42: p_obs_wlkwy -> p_obs_wlkwy'\n"), "{out}");
-    assert!(out.contains("the hard assumptions only"), "{out}");
-    let o = mend(&["monitor", arg(&data(EXAMPLE1)), "--triplet", arg(&data(VIOLATION)), "--skill-finished"]);
-    let out = stdout(&o);
-    assert!(out.contains("violated: 2\n  [ENV_TRANS] line 35: move1 & p_robot_assm"), "{out}");
+fn recover_prints_the_stages_and_writes_spec_and_strategy() {
+    let spec_out = tmp("recovered.structuredslugsplus");
+    let strat_out = tmp("recovered.json");
+    let r = command()
+        .arg("recover")
+        .arg(repo("tests/data/recover/example1.structuredslugsplus"))
+        .arg("--triplet")
+        .arg(repo("tests/data/recover/example1_violation.json"))
+        .arg("--feasible-transitions")
+        .arg(repo("tests/data/repair/example1/feasible_transitions.txt"))
+        .arg("-o")
+        .arg(&spec_out)
+        .arg("--strategy-out")
+        .arg(&strat_out)
+        .arg("--timings")
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&r.stdout);
+    assert!(r.status.success(), "{stdout}\n{}", String::from_utf8_lossy(&r.stderr));
+    assert!(stdout.contains("violated: p_obs_wlkwy -> p_obs_wlkwy'"), "{stdout}");
+    assert!(stdout.contains("relaxed in"), "{stdout}");
+    assert!(stdout.contains("repaired in") && stdout.contains("assm -> wlkwy; robot: wlkwy -> load"), "{stdout}");
+    assert!(stdout.contains("resynthesized in") && stdout.contains("timings:"), "{stdout}");
+    // The written strategy wins the written spec.
+    let v = command().arg("verify").arg(&spec_out).arg(&strat_out).output().unwrap();
+    assert!(v.status.success(), "{}", String::from_utf8_lossy(&v.stderr));
 }
 
 #[test]
-fn relax_writes_a_spec_that_admits_the_step() {
-    let dir = temp_dir("relax");
-    let out = dir.join("relaxed.structuredslugsplus");
-    let o = mend(&["relax", arg(&data(EXAMPLE1)), "--triplet", arg(&data(VIOLATION)), "-o", out.to_str().unwrap()]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    assert!(stderr(&o).contains("relaxed [ENV_TRANS_HARD] line 42 (Formula 2): p_obs_wlkwy -> p_obs_wlkwy'"));
-    let text = std::fs::read_to_string(&out).unwrap();
-    assert!(text.contains("(p_obs_wlkwy -> p_obs_wlkwy') | p_robot_assm & !p_robot_aisle"), "{text}");
-    let o = mend(&["monitor", out.to_str().unwrap(), "--triplet", arg(&data(VIOLATION))]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    assert!(stdout(&o).contains("violated: none"), "{}", stdout(&o));
-    let o = mend(&["synth", out.to_str().unwrap(), "--cooperativeGR1Strategy"]);
-    assert!(stderr(&o).contains("unrealizable"), "{}", stderr(&o));
-    std::fs::remove_dir_all(&dir).ok();
+fn recover_exits_2_when_unrecoverable() {
+    let spec = tmp("factory.structuredslugsplus");
+    let c = command().arg("compile").arg(example("factory.toml")).arg("-o").arg(&spec).output().unwrap();
+    assert!(c.status.success(), "{}", String::from_utf8_lossy(&c.stderr));
+    let r = command()
+        .arg("recover")
+        .arg(&spec)
+        .arg("--triplet")
+        .arg(repo("tests/data/repair/factory_cone_into_base.json"))
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&r.stdout);
+    assert_eq!(r.status.code(), Some(2), "{stdout}\n{}", String::from_utf8_lossy(&r.stderr));
+    assert!(stdout.contains("unrecoverable:") && stdout.contains("p_cone_x4"), "{stdout}");
 }
 
 #[test]
-fn monitor_follows_a_strategy() {
-    let dir = temp_dir("strategy");
-    let strategy = dir.join("s.json");
-    let o = mend(&[
-        "synth",
-        arg(&data(EXAMPLE1)),
-        "--cooperativeGR1Strategy",
-        "--explicitStrategy",
-        "--jsonOutput",
-        strategy.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    // Node 1 runs move1 in assm (Slugs' numbering is deterministic).
-    let (spec, violation) = (data(EXAMPLE1), data(VIOLATION));
-    let args = ["monitor", arg(&spec), "--triplet", arg(&violation), "--strategy", strategy.to_str().unwrap()];
-    let o = mend(&[&args[..], &["--node", "1"]].concat());
-    assert!(o.status.success(), "{}", stderr(&o));
-    assert!(stdout(&o).contains("X' leaves the strategy (node 1 has no successor for it)"), "{}", stdout(&o));
-    std::fs::remove_dir_all(&dir).ok();
-}
-
-#[test]
-fn bad_triplets_are_errors() {
-    let dir = temp_dir("bad");
-    let t = dir.join("t.json");
-    std::fs::write(&t, r#"{"x": ["p_robot_nowhere"], "y": [], "x_next": []}"#).unwrap();
-    let o = mend(&["monitor", arg(&data(EXAMPLE1)), "--triplet", t.to_str().unwrap()]);
-    assert_eq!(o.status.code(), Some(1));
-    assert!(stderr(&o).contains("`p_robot_nowhere` in \"x\" is not declared in the spec"), "{}", stderr(&o));
-    std::fs::remove_dir_all(&dir).ok();
-}
-
-#[test]
-fn bench_monitor_prints_the_timings() {
-    let o = mend(&["bench", "monitor", "--spec", arg(&data(EXAMPLE1))]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let out = stdout(&o);
-    assert!(out.contains("2 skill + 33 hard assumptions"), "{out}");
-    assert!(out.contains("ns/check") && out.contains("admitted") && out.contains("uniformly random"), "{out}");
+fn recover_reports_errors_with_exit_1() {
+    let r = command()
+        .arg("recover")
+        .arg(repo("tests/data/recover/example1.structuredslugsplus"))
+        .arg("--triplet")
+        .arg(repo("tests/data/recover/does_not_exist.json"))
+        .output()
+        .unwrap();
+    assert_eq!(r.status.code(), Some(1));
 }

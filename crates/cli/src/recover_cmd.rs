@@ -1,11 +1,10 @@
 //! `mend recover SPEC --triplet T.json`: one whole recovery of an observed
 //! violation (relax, repair if needed, resynthesize).
 
-use crate::repair_cmd::{parse_moves, Bar, Listed};
+use crate::repair_cmd::{feasibility, Bar};
 use crate::step_args::{GoalRank, ObservedStep};
 use crate::{diag, files};
 use mend_logic::Format;
-use mend_recover::repair::AcceptAll;
 use mend_recover::{Recovered, Recovery, RecoveryConfig, RecoveryOutcome};
 use miette::{IntoDiagnostic, WrapErr};
 use std::path::PathBuf;
@@ -47,15 +46,9 @@ pub fn run(args: RecoverArgs) -> miette::Result<()> {
     let triplet = args.step.triplet(&spec)?;
     let controllable = args.step.given_controllable(&spec)?;
     let recovery = Recovery::new(RecoveryConfig { controllable, ..Default::default() });
-    let rank = args.rank.rank;
+    let mut feasible = feasibility(args.feasible_transitions.as_deref())?;
     let mut bar = Bar::new();
-    let result = match &args.feasible_transitions {
-        Some(p) => {
-            let mut hook = Listed(parse_moves(&files::read(p)?));
-            recovery.recover(&spec, &triplet, rank, None, &mut hook, &mut bar)
-        }
-        None => recovery.recover(&spec, &triplet, rank, None, &mut AcceptAll, &mut bar),
-    };
+    let result = recovery.recover(&spec, &triplet, args.rank.rank, None, feasible.as_mut(), &mut bar);
     bar.finish();
     let out = result.into_diagnostic().wrap_err_with(|| args.spec.display().to_string())?;
     print_summary(&out, args.timings);

@@ -2,11 +2,11 @@
 
 use crate::{diag, files};
 use mend_recover::repair::{
-    repair, Feasibility, NewSkill, Progress, ProgressEvent, RepairOptions, RepairOutcome, Step,
+    repair, AcceptAll, Feasibility, NewSkill, Progress, ProgressEvent, RepairOptions, RepairOutcome, Step,
 };
 use miette::{IntoDiagnostic, WrapErr};
 use std::collections::BTreeSet;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 #[derive(clap::Args)]
@@ -38,7 +38,7 @@ pub struct RepairArgs {
 }
 
 /// Accepts a step when each of its moves is listed.
-pub(crate) struct Listed(pub(crate) BTreeSet<String>);
+struct Listed(BTreeSet<String>);
 
 impl Feasibility for Listed {
     fn feasible(&mut self, _: &NewSkill, step: &Step) -> bool {
@@ -46,12 +46,21 @@ impl Feasibility for Listed {
     }
 }
 
+/// What `--feasible-transitions FILE` allows: the moves the file lists, or
+/// every move without one.
+pub(crate) fn feasibility(file: Option<&Path>) -> miette::Result<Box<dyn Feasibility>> {
+    Ok(match file {
+        Some(path) => Box::new(Listed(parse_moves(&files::read(path)?))),
+        None => Box::new(AcceptAll),
+    })
+}
+
 /// A feasible-transitions file: one move per line, `#` comments.
-pub(crate) fn parse_moves(text: &str) -> BTreeSet<String> {
+fn parse_moves(text: &str) -> BTreeSet<String> {
     text.lines().map(str::trim).filter(|l| !l.is_empty() && !l.starts_with('#')).map(normalize).collect()
 }
 
-pub(crate) fn normalize(line: &str) -> String {
+fn normalize(line: &str) -> String {
     line.split_whitespace().collect::<Vec<_>>().join(" ")
 }
 
@@ -107,11 +116,9 @@ pub fn run(args: RepairArgs) -> miette::Result<()> {
         prefer_type: args.prefer_type.clone(),
         ..Default::default()
     };
+    let mut feasible = feasibility(args.feasible_transitions.as_deref())?;
     let mut bar = Bar::new();
-    let outcome = match &args.feasible_transitions {
-        Some(path) => repair(&spec, &opts, &mut Listed(parse_moves(&files::read(path)?)), &mut bar),
-        None => repair(&spec, &opts, &mut mend_recover::repair::AcceptAll, &mut bar),
-    };
+    let outcome = repair(&spec, &opts, feasible.as_mut(), &mut bar);
     bar.finish();
     let outcome = outcome.into_diagnostic().wrap_err_with(|| args.spec.display().to_string())?;
     match outcome {

@@ -1,11 +1,12 @@
 //! `mend repair SPEC`: new skills that make an unrealizable spec realizable.
 
-use crate::diag;
+use crate::{diag, files};
 use mend_recover::repair::{
-    repair, Feasibility, NewSkill, Progress, ProgressEvent, RepairOptions, RepairOutcome, Step,
+    repair, AcceptAll, Feasibility, NewSkill, Progress, ProgressEvent, RepairOptions, RepairOutcome, Step,
 };
+use miette::{IntoDiagnostic, WrapErr};
 use std::collections::BTreeSet;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 #[derive(clap::Args)]
@@ -37,7 +38,7 @@ pub struct RepairArgs {
 }
 
 /// Accepts a step when each of its moves is listed.
-pub(crate) struct Listed(pub(crate) BTreeSet<String>);
+struct Listed(BTreeSet<String>);
 
 impl Feasibility for Listed {
     fn feasible(&mut self, _: &NewSkill, step: &Step) -> bool {
@@ -45,12 +46,21 @@ impl Feasibility for Listed {
     }
 }
 
+/// What `--feasible-transitions FILE` allows: the moves the file lists, or
+/// every move without one.
+pub(crate) fn feasibility(file: Option<&Path>) -> miette::Result<Box<dyn Feasibility>> {
+    Ok(match file {
+        Some(path) => Box::new(Listed(parse_moves(&files::read(path)?))),
+        None => Box::new(AcceptAll),
+    })
+}
+
 /// A feasible-transitions file: one move per line, `#` comments.
-pub(crate) fn parse_moves(text: &str) -> BTreeSet<String> {
+fn parse_moves(text: &str) -> BTreeSet<String> {
     text.lines().map(str::trim).filter(|l| !l.is_empty() && !l.starts_with('#')).map(normalize).collect()
 }
 
-pub(crate) fn normalize(line: &str) -> String {
+fn normalize(line: &str) -> String {
     line.split_whitespace().collect::<Vec<_>>().join(" ")
 }
 
@@ -106,23 +116,15 @@ pub fn run(args: RepairArgs) -> miette::Result<()> {
         prefer_type: args.prefer_type.clone(),
         ..Default::default()
     };
-    let mut bar = Bar { start: Instant::now(), bar: None };
-    let outcome = match &args.feasible_transitions {
-        Some(path) => {
-            let text =
-                std::fs::read_to_string(path).map_err(|e| miette::miette!("cannot read {}: {e}", path.display()))?;
-            repair(&spec, &opts, &mut Listed(parse_moves(&text)), &mut bar)
-        }
-        None => repair(&spec, &opts, &mut mend_recover::repair::AcceptAll, &mut bar),
-    };
-    if let Some(b) = bar.bar.take() {
-        b.finish_and_clear();
-    }
-    let outcome = outcome.map_err(|e| miette::miette!("{}: {e}", args.spec.display()))?;
+    let mut feasible = feasibility(args.feasible_transitions.as_deref())?;
+    let mut bar = Bar::new();
+    let outcome = repair(&spec, &opts, feasible.as_mut(), &mut bar);
+    bar.finish();
+    let outcome = outcome.into_diagnostic().wrap_err_with(|| args.spec.display().to_string())?;
     match outcome {
         RepairOutcome::Repaired { skills, spec: repaired, stats } => {
             if args.json {
-                let text = serde_json::to_string_pretty(&skills).map_err(|e| miette::miette!("{e}"))?;
+                let text = serde_json::to_string_pretty(&skills).into_diagnostic()?;
                 println!("{text}");
             } else if skills.is_empty() {
                 println!("the spec is realizable already: no new skill needed");
@@ -143,9 +145,8 @@ pub fn run(args: RepairArgs) -> miette::Result<()> {
                 stats.realizability_checks
             );
             if let Some(out) = &args.output {
-                let text = mend_logic::print(&repaired, mend_logic::Format::StructuredSlugsPlus)
-                    .map_err(|e| miette::miette!("{e}"))?;
-                crate::write_atomically(out, &text)?;
+                let text = mend_logic::print(&repaired, mend_logic::Format::StructuredSlugsPlus).into_diagnostic()?;
+                files::write_atomically(out, &text)?;
             }
             Ok(())
         }

@@ -142,69 +142,13 @@ impl Recovery {
     ) -> Result<Recovered, RecoveryError> {
         let mut timings = RecoveryTimings::default();
         let ctrl = self.config.controllable.clone().unwrap_or_else(|| Controllable::infer(spec));
-        let t = Instant::now();
-        let monitor = Monitor::with_controllable(spec, ctrl.clone());
-        let violated = match violated {
-            Some(v) => v.to_vec(),
-            None => monitor.check(triplet)?,
-        };
-        timings.monitor = t.elapsed();
-        if violated.is_empty() {
-            return Err(RecoveryError::NoViolation);
-        }
-        let violated_text =
-            violated.iter().map(|id| monitor.assumption(*id).map_or_else(String::new, |a| a.text.clone())).collect();
+        let (violated, violated_text) = self.violated_set(spec, triplet, violated, &ctrl, &mut timings)?;
 
         let t = Instant::now();
         let relaxation = relax(spec, &violated, triplet, &ctrl, &RelaxOptions { rank })?;
         timings.relax = t.elapsed();
 
-        let mut opts = self.config.repair.clone();
-        // The resynthesis below checks the repaired spec.
-        opts.verify = false;
-        // Repair answers "realizable already" with the check this one
-        // would make (cooperative, standard semantics), on the manager it
-        // then repairs with: one encoding instead of two.
-        let synth = &self.config.synth;
-        let ask_repair = synth.cooperative && synth.semantics == mend_synth::Semantics::Standard;
-        let t = Instant::now();
-        let realizable = if ask_repair { None } else { Some(self.solve(&relaxation.spec)?.realizable) };
-        timings.realizability = t.elapsed();
-        let repaired = if realizable == Some(true) {
-            None
-        } else {
-            let t = Instant::now();
-            let mut attempt = || -> Result<RepairOutcome, RepairError> {
-                if opts.prefer_type.is_none() && self.config.prefer_type_from_step {
-                    opts.prefer_type = preferred_type(&relaxation.spec, &opts, triplet, &ctrl)?;
-                }
-                repair(&relaxation.spec, &opts, feasibility, progress)
-            };
-            match (attempt(), realizable) {
-                (Ok(out), _) => {
-                    timings.repair = t.elapsed();
-                    if let (None, RepairOutcome::Repaired { stats, .. } | RepairOutcome::Unrecoverable { stats, .. }) =
-                        (realizable, &out)
-                    {
-                        timings.realizability = stats.first_check;
-                        timings.repair = timings.repair.saturating_sub(stats.first_check);
-                    }
-                    Some(out)
-                }
-                // Repair could not start (no skill context, a constraint it
-                // cannot read): a realizable spec needs none, as before.
-                (Err(e), None) => {
-                    let t = Instant::now();
-                    let ok = self.solve(&relaxation.spec)?.realizable;
-                    timings.realizability = t.elapsed();
-                    if !ok {
-                        return Err(e.into());
-                    }
-                    None
-                }
-                (Err(e), Some(_)) => return Err(e.into()),
-            }
-        };
+        let repaired = self.repair_if_needed(&relaxation.spec, triplet, &ctrl, feasibility, progress, &mut timings)?;
         let (outcome, next) = match repaired {
             None => (RecoveryOutcome::Relaxed, relaxation.spec.clone()),
             Some(RepairOutcome::Repaired { skills, spec, .. }) if skills.is_empty() => {
@@ -226,8 +170,113 @@ impl Recovery {
             }
         };
 
+        let strategy = self.resynthesize_and_verify(&next, &outcome, &mut timings)?;
+        Ok(Recovered {
+            outcome,
+            violated,
+            violated_text,
+            relaxation,
+            spec: Some(next),
+            strategy: Some(strategy),
+            timings,
+        })
+    }
+
+    /// The violated set I (given, or the monitor's) with each assumption's
+    /// text; an empty set is an error, there is nothing to recover from.
+    fn violated_set(
+        &self,
+        spec: &Spec,
+        triplet: &Triplet,
+        given: Option<&[AssumptionId]>,
+        ctrl: &Controllable,
+        timings: &mut RecoveryTimings,
+    ) -> Result<(Vec<AssumptionId>, Vec<String>), RecoveryError> {
         let t = Instant::now();
-        let mut solved = self.solve(&next)?;
+        let monitor = Monitor::with_controllable(spec, ctrl.clone());
+        let violated = match given {
+            Some(v) => v.to_vec(),
+            None => monitor.check(triplet)?,
+        };
+        timings.monitor = t.elapsed();
+        if violated.is_empty() {
+            return Err(RecoveryError::NoViolation);
+        }
+        let text =
+            violated.iter().map(|id| monitor.assumption(*id).map_or_else(String::new, |a| a.text.clone())).collect();
+        Ok((violated, text))
+    }
+
+    /// Decides the relaxed spec and repairs it when it is unrealizable:
+    /// `None` when it needs no repair.
+    fn repair_if_needed(
+        &self,
+        relaxed: &Spec,
+        triplet: &Triplet,
+        ctrl: &Controllable,
+        feasibility: &mut dyn Feasibility,
+        progress: &mut dyn Progress,
+        timings: &mut RecoveryTimings,
+    ) -> Result<Option<RepairOutcome>, RecoveryError> {
+        let mut opts = self.config.repair.clone();
+        // The resynthesis checks the repaired spec.
+        opts.verify = false;
+        // Repair answers "realizable already" with the check this one
+        // would make (cooperative, standard semantics), on the manager it
+        // then repairs with: one encoding instead of two.
+        let synth = &self.config.synth;
+        let ask_repair = synth.cooperative && synth.semantics == mend_synth::Semantics::Standard;
+        let t = Instant::now();
+        let realizable = if ask_repair { None } else { Some(self.solve(relaxed)?.realizable) };
+        timings.realizability = t.elapsed();
+        if realizable == Some(true) {
+            return Ok(None);
+        }
+        let t = Instant::now();
+        let mut attempt = || -> Result<RepairOutcome, RepairError> {
+            if opts.prefer_type.is_none() && self.config.prefer_type_from_step {
+                opts.prefer_type = preferred_type(relaxed, &opts, triplet, ctrl)?;
+            }
+            repair(relaxed, &opts, feasibility, progress)
+        };
+        match (attempt(), realizable) {
+            (Ok(out), _) => {
+                timings.repair = t.elapsed();
+                if let (None, RepairOutcome::Repaired { stats, .. } | RepairOutcome::Unrecoverable { stats, .. }) =
+                    (realizable, &out)
+                {
+                    // Repair's first check was the realizability check.
+                    timings.realizability = stats.first_check;
+                    timings.repair = timings.repair.saturating_sub(stats.first_check);
+                }
+                Ok(Some(out))
+            }
+            // Repair could not start (no skill context, a constraint it
+            // cannot read): a realizable spec needs none, as before.
+            (Err(e), None) => {
+                let t = Instant::now();
+                let ok = self.solve(relaxed)?.realizable;
+                timings.realizability = t.elapsed();
+                if !ok {
+                    return Err(e.into());
+                }
+                Ok(None)
+            }
+            (Err(e), Some(_)) => Err(e.into()),
+        }
+    }
+
+    /// The strategy of the spec to run next, checked independently when
+    /// [`RecoveryConfig::verify`] asks for it. `outcome` says which stage
+    /// vouched for its realizability.
+    fn resynthesize_and_verify(
+        &self,
+        next: &Spec,
+        outcome: &RecoveryOutcome,
+        timings: &mut RecoveryTimings,
+    ) -> Result<Strategy, RecoveryError> {
+        let t = Instant::now();
+        let mut solved = self.solve(next)?;
         if !solved.realizable {
             return Err(RecoveryError::Inconsistent(match outcome {
                 RecoveryOutcome::Relaxed => "the realizability check",
@@ -247,19 +296,11 @@ impl Recovery {
             // the spec into BDDs is the same either way, so it reuses the
             // resynthesis' manager instead of building another.
             solved.enc.deadline = None;
-            mend_synth::verify::verify_encoded(&next, &strategy, &vopts, solved.enc)
+            mend_synth::verify::verify_encoded(next, &strategy, &vopts, solved.enc)
                 .map_err(|e| RecoveryError::Verify(e.to_string()))?;
             timings.verify = t.elapsed();
         }
-        Ok(Recovered {
-            outcome,
-            violated,
-            violated_text,
-            relaxation,
-            spec: Some(next),
-            strategy: Some(strategy),
-            timings,
-        })
+        Ok(strategy)
     }
 
     fn solve(&self, spec: &Spec) -> Result<mend_synth::Solved<mend_bdd::OxiddManager>, SynthError> {

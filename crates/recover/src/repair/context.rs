@@ -67,12 +67,14 @@ pub(crate) fn stay_set(f: &Formula) -> Option<BTreeSet<VarId>> {
     Some(out)
 }
 
-pub(crate) fn conjuncts(f: &Formula) -> Vec<Formula> {
+/// The operands of a chain of `op`s (`a & (b & c)`: `a`, `b`, `c`), left
+/// to right; a formula without `op` at the top is its own only operand.
+fn operands(f: &Formula, op: BinOp) -> Vec<Formula> {
     let mut out = Vec::new();
     let mut stack = vec![f.clone()];
     while let Some(g) = stack.pop() {
         match g.node() {
-            Node::Bin(BinOp::And, a, b) => {
+            Node::Bin(o, a, b) if *o == op => {
                 stack.push(b.clone());
                 stack.push(a.clone());
             }
@@ -82,19 +84,14 @@ pub(crate) fn conjuncts(f: &Formula) -> Vec<Formula> {
     out
 }
 
+/// The conjuncts of `f` (see [`operands`]).
+pub(crate) fn conjuncts(f: &Formula) -> Vec<Formula> {
+    operands(f, BinOp::And)
+}
+
+/// The disjuncts of `f` (see [`operands`]).
 pub(crate) fn disjuncts(f: &Formula) -> Vec<Formula> {
-    let mut out = Vec::new();
-    let mut stack = vec![f.clone()];
-    while let Some(g) = stack.pop() {
-        match g.node() {
-            Node::Bin(BinOp::Or, a, b) => {
-                stack.push(b.clone());
-                stack.push(a.clone());
-            }
-            _ => out.push(g),
-        }
-    }
-    out
+    operands(f, BinOp::Or)
 }
 
 impl SkillContext {

@@ -11,7 +11,7 @@ use super::context::SkillContext;
 use super::skills::{add_skills, env_lines, sys_lines, Addition, CState, Shape};
 use super::RepairError;
 use mend_bdd::{BddManager, BddOptions};
-use mend_logic::{Formula, Section, Spec, VarId, VarKind};
+use mend_logic::{Formula, Node, Section, Spec, VarId, VarKind};
 use mend_synth::decide::Iterates;
 use mend_synth::{Encoding, OrderChoice, Semantics};
 use std::collections::{BTreeSet, HashMap};
@@ -96,60 +96,16 @@ impl<M: BddManager> Game<M> {
         nar: &[Formula],
         bdd: &BddOptions,
     ) -> Result<Self, RepairError> {
-        let empty = Shape::default();
-        let mut names = Vec::new();
-        let mut plan = Vec::new();
-        for (t, ty) in ctx.types.iter().enumerate() {
-            let Some(template) = ty.skills.first() else { continue };
-            for k in 0..slots_per_type {
-                names.push(format!("mend_repair_slot_{t}_{k}"));
-                plan.push((t, *template));
-            }
-        }
-        let adds: Vec<Addition> =
-            names.iter().zip(&plan).map(|(n, (_, tpl))| Addition { name: n, template: *tpl, shape: &empty }).collect();
-        let (aug, slot_vars) = add_skills(spec, ctx, &adds)?;
-        let aug = aug.lowered();
+        let (aug, slots) = with_slots(spec, ctx, slots_per_type)?;
         let enc: Encoding<M> = Encoding::new(&aug, bdd, &OrderChoice::Heuristic)?;
-        let slots: Vec<Slot> = slot_vars.iter().zip(&plan).map(|(v, (t, _))| Slot { var: *v, type_idx: *t }).collect();
         let originals = spec.vars.of_kind(VarKind::Output);
         let outputs = aug.vars.of_kind(VarKind::Output);
         let bv = |v: VarId, p: u8| enc.bdd_var(mend_logic::Lit { var: v, primes: p });
         let c = [0u8, 1, 2].map(|p| ctx.controllable.iter().map(|v| bv(*v, p)).collect::<Vec<u32>>());
         let y0 = outputs.iter().map(|v| bv(*v, 0)).collect();
-        let mut memo = HashMap::new();
-        let m = &enc.mgr;
-        let mut conj = |fs: &mut dyn Iterator<Item = &Formula>| -> Result<M::Bdd, RepairError> {
-            let mut parts = Vec::new();
-            for f in fs {
-                parts.push(enc.formula(f, &mut memo)?);
-            }
-            Ok(enc.conjoin(parts)?)
-        };
-        let lowered_orig = spec.lowered();
-        let env_hard = conj(&mut aug.formulas(Section::EnvTransHard).map(|f| &f.formula))?;
-        let sys_hard_now =
-            conj(&mut aug.formulas(Section::SysTransHard).map(|f| &f.formula).filter(|f| f.max_primes() == 0))?;
-        let sys_hard_step =
-            conj(&mut aug.formulas(Section::SysTransHard).map(|f| &f.formula).filter(|f| f.max_primes() > 0))?;
-        let sys_hard = m.and(&sys_hard_now, &sys_hard_step)?;
-        let env_nh0 = conj(&mut lowered_orig.formulas(Section::EnvTrans).map(|f| &f.formula))?;
-        let sys_nh0 = conj(&mut lowered_orig.formulas(Section::SysTrans).map(|f| &f.formula))?;
-        let cc_b = conj(&mut cc.iter())?;
-        let nar_b = conj(&mut nar.iter())?;
-        let init = m.and(&enc.init_env, &enc.init_sys)?;
-        let inputs = aug.vars.of_kind(VarKind::Input);
-        let ren = |pairs: Vec<(u32, u32)>| m.renaming(&pairs);
-        let up = ren(inputs.iter().flat_map(|v| [(bv(*v, 0), bv(*v, 1)), (bv(*v, 1), bv(*v, 2))]).collect())?;
-        let one_two = ren(inputs.iter().map(|v| (bv(*v, 1), bv(*v, 2))).collect())?;
-        let zero_two = ren(inputs.iter().map(|v| (bv(*v, 0), bv(*v, 2))).collect())?;
-        let state_to_two = ren(inputs
-            .iter()
-            .map(|v| (bv(*v, 0), bv(*v, 2)))
-            .chain(outputs.iter().map(|v| (bv(*v, 0), bv(*v, 1))))
-            .collect())?;
-        let goals = enc.sys_goals.clone();
-        let env_goals = enc.env_goals.clone();
+        let rel = Relations::encode(&enc, &aug, spec, cc, nar)?;
+        let ren = Renamings::new(&enc, &aug, &outputs)?;
+        let init = enc.mgr.and(&enc.init_env, &enc.init_sys)?;
         let mut g = Game {
             spec: aug,
             ctx: ctx.clone(),
@@ -158,21 +114,21 @@ impl<M: BddManager> Game<M> {
             outputs,
             c,
             y0,
-            env_hard,
-            sys_hard,
-            sys_hard_now,
-            sys_hard_step,
-            env_nh0,
-            sys_nh0,
-            cc: cc_b,
-            nar: nar_b,
-            goals,
-            env_goals,
+            sys_hard: enc.mgr.and(&rel.sys_hard_now, &rel.sys_hard_step)?,
+            env_hard: rel.env_hard,
+            sys_hard_now: rel.sys_hard_now,
+            sys_hard_step: rel.sys_hard_step,
+            env_nh0: rel.env_nh0,
+            sys_nh0: rel.sys_nh0,
+            cc: rel.cc,
+            nar: rel.nar,
+            goals: enc.sys_goals.clone(),
+            env_goals: enc.env_goals.clone(),
             init,
-            up,
-            one_two,
-            zero_two,
-            state_to_two,
+            up: ren.up,
+            one_two: ren.one_two,
+            zero_two: ren.zero_two,
+            state_to_two: ren.state_to_two,
             original_shapes: Vec::new(),
             last_failed_goal: None,
             floor: None,
@@ -250,13 +206,7 @@ impl<M: BddManager> Game<M> {
     }
 
     fn formula_bdd(&self, fs: &[Formula]) -> Result<M::Bdd, RepairError> {
-        let mut memo = HashMap::new();
-        let mut acc = self.m().tt();
-        for f in fs {
-            let b = self.enc.formula(f, &mut memo)?;
-            acc = self.m().and(&acc, &b)?;
-        }
-        Ok(acc)
+        conjoin_formulas(&self.enc, fs, &mut HashMap::new())
     }
 
     /// The full environment and system transition relations with the
@@ -574,5 +524,107 @@ impl<M: BddManager> Game<M> {
             }
         }
         Ok(false)
+    }
+}
+
+/// `spec` with `slots_per_type` empty new skills of each type that has a
+/// skill to copy, and those slots.
+fn with_slots(spec: &Spec, ctx: &SkillContext, slots_per_type: usize) -> Result<(Spec, Vec<Slot>), RepairError> {
+    let empty = Shape::default();
+    let mut names = Vec::new();
+    let mut plan = Vec::new();
+    for (t, ty) in ctx.types.iter().enumerate() {
+        let Some(template) = ty.skills.first() else { continue };
+        for k in 0..slots_per_type {
+            names.push(format!("mend_repair_slot_{t}_{k}"));
+            plan.push((t, *template));
+        }
+    }
+    let adds: Vec<Addition> =
+        names.iter().zip(&plan).map(|(n, (_, tpl))| Addition { name: n, template: *tpl, shape: &empty }).collect();
+    let (aug, slot_vars) = add_skills(spec, ctx, &adds)?;
+    let slots = slot_vars.iter().zip(&plan).map(|(v, (t, _))| Slot { var: *v, type_idx: *t }).collect();
+    Ok((aug.lowered(), slots))
+}
+
+/// The conjunction of `fs` on `enc` (`memo` shares subformulas between
+/// calls).
+fn conjoin_formulas<'f, M: BddManager>(
+    enc: &Encoding<M>,
+    fs: impl IntoIterator<Item = &'f Formula>,
+    memo: &mut HashMap<*const Node, M::Bdd>,
+) -> Result<M::Bdd, RepairError> {
+    let mut parts = Vec::new();
+    for f in fs {
+        parts.push(enc.formula(f, memo)?);
+    }
+    Ok(enc.conjoin(parts)?)
+}
+
+/// The game's fixed relations: the hard parts of the spec with the slots,
+/// the skill parts of the spec without them, and the repair constraints.
+struct Relations<B> {
+    env_hard: B,
+    sys_hard_now: B,
+    sys_hard_step: B,
+    env_nh0: B,
+    sys_nh0: B,
+    cc: B,
+    nar: B,
+}
+
+impl<B> Relations<B> {
+    /// `aug` is `spec` with the slots, lowered.
+    fn encode<M: BddManager<Bdd = B>>(
+        enc: &Encoding<M>,
+        aug: &Spec,
+        spec: &Spec,
+        cc: &[Formula],
+        nar: &[Formula],
+    ) -> Result<Self, RepairError> {
+        let mut memo = HashMap::new();
+        let lowered_orig = spec.lowered();
+        let sys_hard = lines(aug, Section::SysTransHard);
+        Ok(Relations {
+            env_hard: conjoin_formulas(enc, lines(aug, Section::EnvTransHard), &mut memo)?,
+            sys_hard_now: conjoin_formulas(enc, sys_hard.iter().copied().filter(|f| f.max_primes() == 0), &mut memo)?,
+            sys_hard_step: conjoin_formulas(enc, sys_hard.iter().copied().filter(|f| f.max_primes() > 0), &mut memo)?,
+            env_nh0: conjoin_formulas(enc, lines(&lowered_orig, Section::EnvTrans), &mut memo)?,
+            sys_nh0: conjoin_formulas(enc, lines(&lowered_orig, Section::SysTrans), &mut memo)?,
+            cc: conjoin_formulas(enc, cc, &mut memo)?,
+            nar: conjoin_formulas(enc, nar, &mut memo)?,
+        })
+    }
+}
+
+/// The formulas of one section of `spec`.
+fn lines(spec: &Spec, sec: Section) -> Vec<&Formula> {
+    spec.formulas(sec).map(|f| &f.formula).collect()
+}
+
+/// The renamings between the copies x, x', x'' of the inputs.
+struct Renamings<R> {
+    up: R,
+    one_two: R,
+    zero_two: R,
+    state_to_two: R,
+}
+
+impl<R> Renamings<R> {
+    fn new<M: BddManager<Renaming = R>>(enc: &Encoding<M>, aug: &Spec, outputs: &[VarId]) -> Result<Self, RepairError> {
+        let m = &enc.mgr;
+        let bv = |v: VarId, p: u8| enc.bdd_var(mend_logic::Lit { var: v, primes: p });
+        let inputs = aug.vars.of_kind(VarKind::Input);
+        let ren = |pairs: Vec<(u32, u32)>| m.renaming(&pairs);
+        Ok(Renamings {
+            up: ren(inputs.iter().flat_map(|v| [(bv(*v, 0), bv(*v, 1)), (bv(*v, 1), bv(*v, 2))]).collect())?,
+            one_two: ren(inputs.iter().map(|v| (bv(*v, 1), bv(*v, 2))).collect())?,
+            zero_two: ren(inputs.iter().map(|v| (bv(*v, 0), bv(*v, 2))).collect())?,
+            state_to_two: ren(inputs
+                .iter()
+                .map(|v| (bv(*v, 0), bv(*v, 2)))
+                .chain(outputs.iter().map(|v| (bv(*v, 0), bv(*v, 1))))
+                .collect())?,
+        })
     }
 }

@@ -30,6 +30,18 @@ struct Candidate {
     x2: CState,
 }
 
+/// The sets both modifications are computed from.
+struct Basis<B> {
+    /// The skills of the repair type that may be edited.
+    skills: Vec<VarId>,
+    /// The attractor `w` over the next state.
+    wp: B,
+    /// Environment steps out of states some step reaches.
+    r: B,
+    /// The skills' own outcomes (see `Sets::outcome`).
+    outcome: B,
+}
+
 pub(crate) struct Sets<'a, M: BddManager> {
     pub game: &'a Game<M>,
     pub tenv: M::Bdd,
@@ -108,6 +120,29 @@ impl<M: BddManager> Sets<'_, M> {
         Ok(g.enc.swap(&img)?)
     }
 
+    /// What both modifications start from (`None`: no skill of the type
+    /// may be edited).
+    fn basis(&self, drafts: &Drafts) -> Result<Option<Basis<M::Bdd>>, RepairError> {
+        let g = self.game;
+        let skills = g.modifiable(self.type_idx, drafts);
+        if skills.is_empty() {
+            return Ok(None);
+        }
+        let wp = g.enc.swap(&self.w)?;
+        let r = g.m().and(&self.tenv, &self.reached()?)?;
+        let outcome = self.outcome(drafts, &skills)?;
+        Ok(Some(Basis { skills, wp, r, outcome }))
+    }
+
+    /// `f` and every one of `parts`.
+    fn and_all(&self, mut f: M::Bdd, parts: &[M::Bdd]) -> Result<M::Bdd, RepairError> {
+        let m = self.game.m();
+        for p in parts {
+            f = m.and(&f, p)?;
+        }
+        Ok(f)
+    }
+
     fn candidates(&self, cand: &M::Bdd) -> Result<Vec<Candidate>, RepairError> {
         let g = self.game;
         let n = g.c[0].len();
@@ -134,16 +169,10 @@ impl<M: BddManager> Sets<'_, M> {
     fn post_candidates(&self, drafts: &Drafts) -> Result<Vec<Candidate>, RepairError> {
         let g = self.game;
         let m = g.m();
-        let skills = g.modifiable(self.type_idx, drafts);
-        if skills.is_empty() {
-            return Ok(Vec::new());
-        }
+        let Some(Basis { skills, wp, r, outcome }) = self.basis(drafts)? else { return Ok(Vec::new()) };
         let t = Some(self.type_idx);
-        let wp = g.enc.swap(&self.w)?;
-        let r = m.and(&self.tenv, &self.reached()?)?;
-        let outcome = self.outcome(drafts, &skills)?;
-        let mut f = m.and(&m.and(&self.tsys_nh, &r)?, &outcome)?;
-        f = m.and(&f, &m.and(&m.not(&self.w)?, &m.not(&wp)?)?)?;
+        let f = m.and(&m.and(&self.tsys_nh, &r)?, &outcome)?;
+        let f = m.and(&f, &m.and(&m.not(&self.w)?, &m.not(&wp)?)?)?;
         let is_pre2 = m.rename(&self.states_of(drafts, &skills, 0, false)?, &g.zero_two)?;
         let is_out2 = m.rename(&outcome, &g.one_two)?;
         let parts = [
@@ -158,28 +187,19 @@ impl<M: BddManager> Sets<'_, M> {
             m.rename(&g.env_hard, &g.one_two)?,
             m.rename(&self.w, &g.state_to_two)?,
         ];
-        for p in &parts {
-            f = m.and(&f, p)?;
-        }
-        self.candidates(&f)
+        self.candidates(&self.and_all(f, &parts)?)
     }
 
     /// Move the waypoint before a winning step of a skill to a new state.
     fn pre_candidates(&self, drafts: &Drafts) -> Result<Vec<Candidate>, RepairError> {
         let g = self.game;
         let m = g.m();
-        let skills = g.modifiable(self.type_idx, drafts);
-        if skills.is_empty() {
-            return Ok(Vec::new());
-        }
+        let Some(Basis { skills, wp, r, outcome }) = self.basis(drafts)? else { return Ok(Vec::new()) };
         let t = Some(self.type_idx);
-        let wp = g.enc.swap(&self.w)?;
         let can_win = m.and_exists(&self.tsys_nh, &wp, &g.enc.post_out)?;
         let c1 = m.varset(&g.c[1])?;
         let always = m.forall(&m.or(&m.not(&self.tenv)?, &can_win)?, &c1)?;
         let always = m.and(&always, &self.any_of(&skills)?)?;
-        let r = m.and(&self.tenv, &self.reached()?)?;
-        let outcome = self.outcome(drafts, &skills)?;
         // Without the hard system constraints: a winning step out of a
         // forbidden waypoint is the one whose waypoint must move.
         let l4 = m.and(&m.and(&always, &r)?, &m.and(&wp, &self.tsys_nh)?)?;
@@ -196,10 +216,7 @@ impl<M: BddManager> Sets<'_, M> {
             m.not(&m.rename(&l4, &g.zero_two)?)?,
             m.not(&g.stays(None, 1, 2)?)?,
         ];
-        let mut f = l4;
-        for p in &parts {
-            f = m.and(&f, p)?;
-        }
+        let f = self.and_all(l4, &parts)?;
         // Moving a waypoint the robot already wins from changes nothing
         // that matters; waypoints outside the winning region go first.
         let losing = self.candidates(&m.and(&f, &m.not(&self.w)?)?)?;

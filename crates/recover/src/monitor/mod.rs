@@ -6,9 +6,12 @@
 //! which decides Definition 2 exactly (a triplet fixes every variable ψ may
 //! read, so "ψ ∧ X ∧ Y ∧ X' is unsatisfiable" is just "ψ is false here").
 
-use crate::program::{Layout, Program, Region, Root};
+mod compiled;
+
+use crate::program::{Layout, Program, Region};
 use crate::track::{StrategyTracker, TrackError};
 use crate::triplet::{has_skill_assumptions, Controllable, Triplet, TripletError};
+use compiled::{Eval, Group};
 use mend_logic::{Assignment, Compiled, Formula, Origin, Section, Spec, VarId, VarKind, VarTable};
 
 /// Which part of the environment safety an assumption belongs to.
@@ -89,133 +92,6 @@ pub fn env_safety(spec: &Spec) -> Vec<Assumption> {
 enum Source {
     Input(usize),
     Output(usize),
-}
-
-enum Eval {
-    Fast(Root),
-    /// Large shared DAGs keep the postfix evaluator, which keeps sharing.
-    Slow(Compiled),
-}
-
-/// One-word clauses on one word of the state, as parallel arrays: a
-/// branch-free loop the compiler can vectorise.
-struct WordClauses {
-    word: usize,
-    masks: Vec<u64>,
-    vals: Vec<u64>,
-    ids: Vec<u32>,
-}
-
-/// Mutual exclusions `!(a & b)` for every pair of a set of bits of one word
-/// (an object's locations at one time point): together "at most one of
-/// these bits", one test for all of them.
-struct AtMostOne {
-    word: usize,
-    mask: u64,
-    /// Each pair's mask and its assumption.
-    members: Vec<(u64, u32)>,
-}
-
-impl WordClauses {
-    /// Takes out the complete sets of pairwise exclusions.
-    fn take_at_most_one(&mut self) -> Vec<AtMostOne> {
-        let n = self.masks.len();
-        let is_pair = |k: usize| self.vals[k] == 0 && self.masks[k].count_ones() == 2;
-        let mut parent: [u8; 64] = std::array::from_fn(|i| i as u8);
-        fn find(p: &mut [u8; 64], mut x: u8) -> u8 {
-            while p[x as usize] != x {
-                p[x as usize] = p[p[x as usize] as usize];
-                x = p[x as usize];
-            }
-            x
-        }
-        for k in (0..n).filter(|&k| is_pair(k)) {
-            let m = self.masks[k];
-            let (a, b) = (m.trailing_zeros() as u8, 63 - m.leading_zeros() as u8);
-            let (ra, rb) = (find(&mut parent, a), find(&mut parent, b));
-            parent[ra as usize] = rb;
-        }
-        let mut components: std::collections::BTreeMap<u8, (u64, Vec<usize>)> = Default::default();
-        for k in (0..n).filter(|&k| is_pair(k)) {
-            let root = find(&mut parent, self.masks[k].trailing_zeros() as u8);
-            let c = components.entry(root).or_default();
-            c.0 |= self.masks[k];
-            c.1.push(k);
-        }
-        let mut taken = vec![false; n];
-        let mut out = Vec::new();
-        for (bits, members) in components.into_values() {
-            let nb = bits.count_ones() as usize;
-            let distinct: std::collections::BTreeSet<u64> = members.iter().map(|&k| self.masks[k]).collect();
-            // Only a complete set says "at most one"; three bits with two
-            // exclusions allow two of them.
-            if nb >= 3 && distinct.len() == nb * (nb - 1) / 2 {
-                for &k in &members {
-                    taken[k] = true;
-                }
-                let members = members.iter().map(|&k| (self.masks[k], self.ids[k])).collect();
-                out.push(AtMostOne { word: self.word, mask: bits, members });
-            }
-        }
-        let keep = |v: &mut Vec<u64>| {
-            let mut k = 0;
-            v.retain(|_| {
-                k += 1;
-                !taken[k - 1]
-            });
-        };
-        keep(&mut self.masks);
-        keep(&mut self.vals);
-        let mut k = 0;
-        self.ids.retain(|_| {
-            k += 1;
-            !taken[k - 1]
-        });
-        out
-    }
-}
-
-/// Assumptions of one kind, sorted by how they are evaluated.
-#[derive(Default)]
-struct Group {
-    at_most_one: Vec<AtMostOne>,
-    /// One-word clauses (most assumptions: mutual exclusion, static
-    /// obstacles), grouped by word.
-    words: Vec<WordClauses>,
-    /// The other compiled shapes.
-    roots: Vec<(Root, u32)>,
-    slow: Vec<u32>,
-}
-
-impl Group {
-    fn add(&mut self, eval: &Eval, i: u32) {
-        match eval {
-            Eval::Fast(Root::Clause(t)) => {
-                let word = t.word as usize;
-                let wc = match self.words.iter().position(|w| w.word == word) {
-                    Some(k) => &mut self.words[k],
-                    None => {
-                        self.words.push(WordClauses { word, masks: Vec::new(), vals: Vec::new(), ids: Vec::new() });
-                        let last = self.words.len() - 1;
-                        &mut self.words[last]
-                    }
-                };
-                wc.masks.push(t.mask);
-                wc.vals.push(t.val);
-                wc.ids.push(i);
-            }
-            Eval::Fast(root) => self.roots.push((*root, i)),
-            Eval::Slow(_) => self.slow.push(i),
-        }
-    }
-
-    fn finish(&mut self) {
-        for wc in &mut self.words {
-            let amo = wc.take_at_most_one();
-            self.at_most_one.extend(amo);
-        }
-        self.words.retain(|w| !w.ids.is_empty());
-    }
 }
 
 /// What one observed step tells: the violated assumptions (the set I), the
@@ -455,39 +331,7 @@ impl Monitor {
     }
 
     fn run_group(&self, g: &Group, s: &[u64], a: Option<&Assignment>, out: &mut Vec<AssumptionId>) {
-        for amo in &g.at_most_one {
-            let x = s[amo.word] & amo.mask;
-            if x & x.wrapping_sub(1) != 0 {
-                for &(m, i) in &amo.members {
-                    if s[amo.word] & m == m {
-                        out.push(self.assumptions[i as usize].id);
-                    }
-                }
-            }
-        }
-        for wc in &g.words {
-            let sw = s[wc.word];
-            let broken = |(m, v): (&u64, &u64)| !(sw ^ v) & m == 0;
-            // Violations are rare: find out whether there is one without
-            // branching, and only then which.
-            if wc.masks.iter().zip(&wc.vals).fold(false, |acc, mv| acc | broken(mv)) {
-                for (mv, &i) in wc.masks.iter().zip(&wc.vals).zip(&wc.ids) {
-                    if broken(mv) {
-                        out.push(self.assumptions[i as usize].id);
-                    }
-                }
-            }
-        }
-        for &(root, i) in &g.roots {
-            if !self.program.eval_root(root, s) {
-                out.push(self.assumptions[i as usize].id);
-            }
-        }
-        for &i in &g.slow {
-            if !self.holds(i, s, a) {
-                out.push(self.assumptions[i as usize].id);
-            }
-        }
+        g.violations(s, &self.program, |i| self.holds(i, s, a), |i| out.push(self.assumptions[i as usize].id));
     }
 
     fn holds(&self, i: u32, s: &[u64], a: Option<&Assignment>) -> bool {
@@ -557,64 +401,4 @@ impl Triplet {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use mend_logic::Format;
-
-    const SPEC: &str = "[INPUT]\na\nb\nc\n[OUTPUT]\ns\n[ENV_TRANS]\ns & a -> b' & !a'\n\
-        [ENV_TRANS_HARD]\nc -> c'\n!(a & b)\n!(a' & b')\n!s -> (a <-> a') & (b <-> b')\n";
-
-    fn monitor() -> (Spec, Monitor) {
-        let spec = mend_logic::parse_str("t", SPEC, Format::StructuredSlugsPlus).unwrap();
-        let m = Monitor::new(&spec);
-        (spec, m)
-    }
-
-    fn t(spec: &Spec, x: &[&str], y: &[&str], xn: &[&str]) -> Triplet {
-        Triplet::from_true_names(&spec.vars, x, y, xn).unwrap()
-    }
-
-    #[test]
-    fn finds_exactly_the_violated_assumptions() {
-        let (spec, m) = monitor();
-        let hard = |index| AssumptionId { section: Section::EnvTransHard, index };
-        let skill = AssumptionId { section: Section::EnvTrans, index: 0 };
-        assert_eq!(m.check(&t(&spec, &["a", "c"], &["s"], &["b", "c"])).unwrap(), vec![]);
-        assert_eq!(m.check(&t(&spec, &["a", "c"], &["s"], &["b"])).unwrap(), vec![hard(0)]);
-        // The skill ended elsewhere: a controllable input changed, so the
-        // skill assumption is checked.
-        assert_eq!(m.check(&t(&spec, &["a"], &["s"], &[])).unwrap(), vec![skill]);
-        // Nothing controllable changed: the skill is still running.
-        assert_eq!(m.check(&t(&spec, &["a", "c"], &["s"], &["a"])).unwrap(), vec![hard(0)]);
-        assert_eq!(m.check_scope(&t(&spec, &["a", "c"], &["s"], &["a"]), Scope::Full).unwrap(), vec![skill, hard(0)]);
-        assert_eq!(m.check(&t(&spec, &["a"], &[], &["b"])).unwrap(), vec![hard(3)]);
-        assert_eq!(m.assumption(hard(3)).unwrap().line, Some(13));
-    }
-
-    #[test]
-    fn reports_impossible_next_states() {
-        let (spec, m) = monitor();
-        let x_next = t(&spec, &[], &[], &["a", "b"]).x_next;
-        let ids: Vec<usize> = m.impossible(&x_next).unwrap().iter().map(|id| id.index).collect();
-        assert_eq!(ids, [1, 2]);
-        assert!(m.impossible(&[true]).is_err());
-    }
-
-    #[test]
-    fn rejects_triplets_of_the_wrong_shape() {
-        let (_, m) = monitor();
-        let bad = Triplet { x: vec![false; 2], y: vec![false], x_next: vec![false; 3] };
-        assert!(matches!(m.check(&bad), Err(MonitorError::Triplet(TripletError::Length { .. }))));
-    }
-
-    #[test]
-    fn slugs_formats_have_hard_assumptions_only() {
-        let spec =
-            mend_logic::parse_str("t", "[INPUT]\na\n[OUTPUT]\ns\n[ENV_TRANS]\na -> a'\n", Format::StructuredSlugs)
-                .unwrap();
-        let m = Monitor::new(&spec);
-        assert_eq!(m.assumptions()[0].kind, Kind::Hard);
-        let tr = Triplet { x: vec![true], y: vec![false], x_next: vec![false] };
-        assert_eq!(m.check(&tr).unwrap().len(), 1);
-    }
-}
+mod tests;

@@ -132,24 +132,10 @@ impl Triplet {
     }
 }
 
+/// Sets `out` (one part of a triplet, in the order of `kind`'s variables)
+/// from its JSON form `v`: a list of true names or an object of values.
 fn fill(vars: &VarTable, field: &'static str, kind: VarKind, v: &Value, out: &mut [bool]) -> Result<(), TripletError> {
     let pos = vars.kind_positions();
-    let resolve = |name: &str| -> Result<Symbol, TripletError> {
-        let sym = vars.lookup(name).ok_or_else(|| TripletError::Unknown { field, name: name.into() })?;
-        let found = match sym {
-            Symbol::Bool(id) => vars.kind(id),
-            Symbol::Int(int) => vars.int_var(int).kind,
-        };
-        if found != kind {
-            return Err(TripletError::WrongKind {
-                field,
-                name: name.into(),
-                found: kind_word(found),
-                expected: kind_word(kind),
-            });
-        }
-        Ok(sym)
-    };
     let mut set = |id: VarId, b: bool| out[pos[id.0 as usize]] = b;
     match v {
         Value::Array(items) => {
@@ -157,7 +143,7 @@ fn fill(vars: &VarTable, field: &'static str, kind: VarKind, v: &Value, out: &mu
                 let name = item
                     .as_str()
                     .ok_or_else(|| TripletError::Shape(format!("\"{field}\" lists {item}, expected names")))?;
-                match resolve(name)? {
+                match resolve(vars, field, kind, name)? {
                     Symbol::Bool(id) => set(id, true),
                     Symbol::Int(_) => return Err(TripletError::IntInList { field, name: name.into() }),
                 }
@@ -165,39 +151,11 @@ fn fill(vars: &VarTable, field: &'static str, kind: VarKind, v: &Value, out: &mu
         }
         Value::Object(m) => {
             for (name, value) in m {
-                match resolve(name)? {
-                    Symbol::Bool(id) => {
-                        let b = match value {
-                            Value::Bool(b) => *b,
-                            Value::Number(n) if n.as_u64() == Some(0) => false,
-                            Value::Number(n) if n.as_u64() == Some(1) => true,
-                            other => {
-                                return Err(TripletError::BadValue {
-                                    field,
-                                    name: name.clone(),
-                                    value: other.to_string(),
-                                })
-                            }
-                        };
-                        set(id, b);
-                    }
+                match resolve(vars, field, kind, name)? {
+                    Symbol::Bool(id) => set(id, bool_value(field, name, value)?),
                     Symbol::Int(int) => {
                         let iv = vars.int_var(int);
-                        let n = value.as_u64().ok_or_else(|| TripletError::BadValue {
-                            field,
-                            name: name.clone(),
-                            value: value.to_string(),
-                        })?;
-                        if n < iv.min || n > iv.max {
-                            return Err(TripletError::IntRange {
-                                field,
-                                name: name.clone(),
-                                value: n,
-                                min: iv.min,
-                                max: iv.max,
-                            });
-                        }
-                        let raw = n - iv.min;
+                        let raw = int_value(field, name, value, iv.min, iv.max)? - iv.min;
                         for (i, bit) in iv.bits.iter().enumerate() {
                             set(*bit, raw >> i & 1 == 1);
                         }
@@ -212,6 +170,44 @@ fn fill(vars: &VarTable, field: &'static str, kind: VarKind, v: &Value, out: &mu
         }
     }
     Ok(())
+}
+
+/// The declared symbol `name` of `field`, which must be of `kind`.
+fn resolve(vars: &VarTable, field: &'static str, kind: VarKind, name: &str) -> Result<Symbol, TripletError> {
+    let sym = vars.lookup(name).ok_or_else(|| TripletError::Unknown { field, name: name.into() })?;
+    let found = match sym {
+        Symbol::Bool(id) => vars.kind(id),
+        Symbol::Int(int) => vars.int_var(int).kind,
+    };
+    if found != kind {
+        return Err(TripletError::WrongKind {
+            field,
+            name: name.into(),
+            found: kind_word(found),
+            expected: kind_word(kind),
+        });
+    }
+    Ok(sym)
+}
+
+/// A Boolean's value: true/false or 0/1.
+fn bool_value(field: &'static str, name: &str, value: &Value) -> Result<bool, TripletError> {
+    match value {
+        Value::Bool(b) => Ok(*b),
+        Value::Number(n) if n.as_u64() == Some(0) => Ok(false),
+        Value::Number(n) if n.as_u64() == Some(1) => Ok(true),
+        other => Err(TripletError::BadValue { field, name: name.into(), value: other.to_string() }),
+    }
+}
+
+/// An integer's value, within `min..=max`.
+fn int_value(field: &'static str, name: &str, value: &Value, min: u64, max: u64) -> Result<u64, TripletError> {
+    let n =
+        value.as_u64().ok_or_else(|| TripletError::BadValue { field, name: name.into(), value: value.to_string() })?;
+    if n < min || n > max {
+        return Err(TripletError::IntRange { field, name: name.into(), value: n, min, max });
+    }
+    Ok(n)
 }
 
 /// Where a [`Controllable`] set came from.

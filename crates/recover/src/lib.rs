@@ -4,6 +4,8 @@
 //! (Modify-Preconditions / Modify-Postconditions, minimisation, repair
 //! constraints).
 
+#![warn(missing_docs)]
+
 pub mod monitor;
 mod program;
 pub mod relax;

@@ -16,20 +16,30 @@ use mend_logic::{Spec, VarKind};
 use mend_synth::{Strategy, SynthError, SynthOptions};
 use std::time::{Duration, Instant};
 
+/// Why a recovery stopped without an answer (an unrecoverable spec is an
+/// answer: [`RecoveryOutcome::Unrecoverable`]).
 #[derive(Debug, thiserror::Error)]
 pub enum RecoveryError {
+    /// The monitor could not check the step.
     #[error(transparent)]
     Monitor(#[from] MonitorError),
+    /// The violated assumptions could not be relaxed.
     #[error(transparent)]
     Relax(#[from] RelaxError),
+    /// Repair could not run.
     #[error(transparent)]
     Repair(#[from] RepairError),
+    /// A synthesis (realizability check or resynthesis) failed.
     #[error(transparent)]
     Synth(#[from] SynthError),
+    /// The new strategy fails `mend_synth::verify`.
     #[error("the strategy of the recovered spec fails the independent check: {0}")]
     Verify(String),
+    /// The monitor found no violated assumption.
     #[error("the observed step violates no environment safety assumption: nothing to recover from")]
     NoViolation,
+    /// The resynthesis disagrees with the stage (named) that found the
+    /// spec realizable: a bug in mend.
     #[error("the recovered spec is unrealizable although {0} said it is realizable")]
     Inconsistent(&'static str),
 }
@@ -43,6 +53,8 @@ pub struct RecoveryConfig {
     /// The controllable inputs (Formula 3 and the monitor's scope);
     /// `None`: inferred from the skill assumptions.
     pub controllable: Option<Controllable>,
+    /// Repair settings (its own check of the answer is turned off: the
+    /// resynthesis checks it).
     pub repair: RepairOptions,
     /// Run `mend_synth::verify` on the new strategy (cooperative checks
     /// when the semantics is cooperative).
@@ -73,45 +85,69 @@ impl Default for RecoveryConfig {
 /// Wall time of each stage (zero for stages that did not run).
 #[derive(Clone, Debug, Default, PartialEq, Eq, serde::Serialize)]
 pub struct RecoveryTimings {
+    /// Compiling the monitor and checking the step.
     pub monitor: Duration,
+    /// Relaxing the violated assumptions.
     pub relax: Duration,
+    /// Deciding the relaxed spec (repair's first check when repair decides).
     pub realizability: Duration,
+    /// Repair, without its first check.
     pub repair: Duration,
+    /// Synthesizing the strategy of the spec to run next.
     pub resynthesis: Duration,
+    /// Checking that strategy.
     pub verify: Duration,
 }
 
 impl RecoveryTimings {
+    /// The sum of the stages.
     pub fn total(&self) -> Duration {
         self.monitor + self.relax + self.realizability + self.repair + self.resynthesis + self.verify
     }
 }
 
+/// What a recovery did to the spec.
 #[derive(Clone, Debug)]
 pub enum RecoveryOutcome {
     /// Relaxation alone kept the spec realizable.
     Relaxed,
     /// New skills were added.
-    Repaired { skills: Vec<NewSkill>, stats: RepairStats },
+    Repaired {
+        /// The new skills.
+        skills: Vec<NewSkill>,
+        /// What repair did.
+        stats: RepairStats,
+    },
     /// No skill can help; the run must stop and tell the user why.
-    Unrecoverable { reason: Unrecoverable, stats: RepairStats },
+    Unrecoverable {
+        /// Why.
+        reason: Unrecoverable,
+        /// What repair tried.
+        stats: RepairStats,
+    },
 }
 
 /// The result of one recovery.
 #[derive(Debug)]
 pub struct Recovered {
+    /// What was done to the spec.
     pub outcome: RecoveryOutcome,
-    /// The violated set I, and each assumption's text.
+    /// The violated set I.
     pub violated: Vec<AssumptionId>,
+    /// Each violated assumption's text, in the order of `violated`.
     pub violated_text: Vec<String>,
+    /// The relaxation of I.
     pub relaxation: Relaxation,
-    /// The spec to run next and its strategy (`None` when unrecoverable).
+    /// The spec to run next (`None` when unrecoverable).
     pub spec: Option<Spec>,
+    /// Its strategy (`None` when unrecoverable).
     pub strategy: Option<Strategy>,
+    /// Wall time of each stage.
     pub timings: RecoveryTimings,
 }
 
 impl Recovered {
+    /// Whether there is a spec to run next.
     pub fn is_recovered(&self) -> bool {
         !matches!(self.outcome, RecoveryOutcome::Unrecoverable { .. })
     }
@@ -120,10 +156,12 @@ impl Recovered {
 /// The recovery pipeline with one configuration.
 #[derive(Clone, Debug, Default)]
 pub struct Recovery {
+    /// The configuration every recovery uses.
     pub config: RecoveryConfig,
 }
 
 impl Recovery {
+    /// The pipeline with `config`.
     pub fn new(config: RecoveryConfig) -> Self {
         Recovery { config }
     }

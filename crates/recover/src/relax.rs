@@ -13,6 +13,7 @@ use crate::monitor::{AssumptionId, Kind};
 use crate::triplet::{has_skill_assumptions, Controllable, Triplet, TripletError};
 use mend_logic::{Assignment, CmpOp, Entry, Formula, IntExpr, Origin, Section, Spec, Symbol, VarId, VarKind, VarTable};
 
+/// How a relaxation reorders the goals.
 #[derive(Clone, Debug, Default)]
 pub struct RelaxOptions {
     /// The rank of the strategy node at the violation: the index of the
@@ -23,15 +24,21 @@ pub struct RelaxOptions {
 /// One assumption that was relaxed.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Relaxed {
+    /// The assumption.
     pub id: AssumptionId,
+    /// Its kind, which decides the disjunct: the whole triplet (hard,
+    /// Formula 2) or its controllable part (skill, Formula 3).
     pub kind: Kind,
     /// The observed step added as a disjunct (ψ_r).
     pub disjunct: Formula,
 }
 
+/// The relaxed spec and what was done to get it.
 #[derive(Clone, Debug)]
 pub struct Relaxation {
+    /// The spec with the violated assumptions relaxed and the goals rotated.
     pub spec: Spec,
+    /// The assumptions that got a disjunct, in the order of I.
     pub relaxed: Vec<Relaxed>,
     /// Assumptions in I that the triplet already satisfies, left as they
     /// were (a second disjunct would only repeat the first).
@@ -40,14 +47,25 @@ pub struct Relaxation {
     pub rotation: usize,
 }
 
+/// Why a relaxation could not be made.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum RelaxError {
+    /// The triplet does not fit the spec.
     #[error(transparent)]
     Triplet(#[from] TripletError),
+    /// An assumption id names a section other than the environment safety.
     #[error("{} holds no environment safety assumptions: only [ENV_TRANS] and [ENV_TRANS_HARD] can be relaxed", .0.header())]
     NotEnvSafety(Section),
+    /// An assumption id past its section's formulas.
     #[error("{} has no formula number {index} (it has {count})", section.header())]
-    NoSuchFormula { section: Section, index: usize, count: usize },
+    NoSuchFormula {
+        /// The section.
+        section: Section,
+        /// The position asked for.
+        index: usize,
+        /// How many formulas the section has.
+        count: usize,
+    },
 }
 
 /// Relaxes the assumptions `violated` (the set I of the monitor) with the

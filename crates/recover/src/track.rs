@@ -5,18 +5,47 @@ use crate::triplet::Triplet;
 use mend_logic::{VarKind, VarTable};
 use mend_synth::{Strategy, StrategyNode};
 
+/// Why a strategy cannot be followed against a spec, or a query about it
+/// makes no sense.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum TrackError {
+    /// The strategy's variables are not the spec's.
     #[error("the strategy's variables do not match the spec: {0}")]
     Variables(String),
+    /// A node index past the strategy's nodes.
     #[error("the strategy has no node {node} (it has {count})")]
-    NoNode { node: usize, count: usize },
+    NoNode {
+        /// The index asked for.
+        node: usize,
+        /// How many nodes there are.
+        count: usize,
+    },
+    /// A node whose state is not one value per variable.
     #[error("node {node} has {got} values, the strategy declares {expected} variables")]
-    NodeWidth { node: usize, got: usize, expected: usize },
+    NodeWidth {
+        /// The node.
+        node: usize,
+        /// Its number of values.
+        got: usize,
+        /// The strategy's number of variables.
+        expected: usize,
+    },
+    /// An edge to a node that does not exist.
     #[error("node {node} has a successor {target} that does not exist")]
-    BadEdge { node: usize, target: usize },
+    BadEdge {
+        /// The node the edge leaves.
+        node: usize,
+        /// The missing successor.
+        target: usize,
+    },
+    /// Next input values of the wrong length.
     #[error("{got} next input values given, the spec declares {expected} inputs")]
-    Width { got: usize, expected: usize },
+    Width {
+        /// Values given.
+        got: usize,
+        /// Inputs declared.
+        expected: usize,
+    },
 }
 
 /// A strategy read against a spec's variables. The strategy's JSON lists
@@ -31,6 +60,8 @@ pub struct StrategyTracker<'s> {
 }
 
 impl<'s> StrategyTracker<'s> {
+    /// Reads `strategy` against the spec's variables `vars`, checking that
+    /// every node and edge is well formed.
     pub fn new(vars: &VarTable, strategy: &'s Strategy) -> Result<Self, TrackError> {
         let col = |name: &str| {
             strategy
@@ -61,6 +92,7 @@ impl<'s> StrategyTracker<'s> {
         Ok(StrategyTracker { strategy, input_cols, output_cols })
     }
 
+    /// The strategy followed.
     pub fn strategy(&self) -> &Strategy {
         self.strategy
     }

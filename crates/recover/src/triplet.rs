@@ -11,29 +11,87 @@ use std::collections::BTreeSet;
 /// as [`VarTable::of_kind`] lists them.
 #[derive(Clone, Debug, PartialEq, Eq, Hash)]
 pub struct Triplet {
+    /// The inputs before the step.
     pub x: Vec<bool>,
+    /// The outputs the strategy chose.
     pub y: Vec<bool>,
+    /// The inputs observed after the step.
     pub x_next: Vec<bool>,
 }
 
+/// Why a triplet (or a set of controllable inputs) could not be read or
+/// does not fit the spec. `field` is always the JSON key being read (`x`,
+/// `y`, `x_next`, `controllable`) and `name` the proposition named there.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum TripletError {
+    /// The text is not JSON.
     #[error("triplet JSON: {0}")]
     Json(String),
+    /// The JSON is not of the expected shape.
     #[error("triplet JSON: expected an object with keys \"x\", \"y\" and \"x_next\"; {0}")]
     Shape(String),
+    /// A name the spec does not declare.
     #[error("`{name}` in \"{field}\" is not declared in the spec")]
-    Unknown { field: &'static str, name: String },
+    Unknown {
+        /// The JSON key.
+        field: &'static str,
+        /// The undeclared name.
+        name: String,
+    },
+    /// An input where an output belongs, or the other way round.
     #[error("`{name}` in \"{field}\" is an {found}, expected an {expected}")]
-    WrongKind { field: &'static str, name: String, found: &'static str, expected: &'static str },
+    WrongKind {
+        /// The JSON key.
+        field: &'static str,
+        /// The misplaced name.
+        name: String,
+        /// `input` or `output`: what it is.
+        found: &'static str,
+        /// What `field` holds.
+        expected: &'static str,
+    },
+    /// A Boolean's value is neither true/false nor 0/1.
     #[error("\"{field}\": the value of `{name}` must be true/false or 0/1, not {value}")]
-    BadValue { field: &'static str, name: String, value: String },
+    BadValue {
+        /// The JSON key.
+        field: &'static str,
+        /// The variable.
+        name: String,
+        /// The value given, as JSON.
+        value: String,
+    },
+    /// An integer's value outside its declared range.
     #[error("\"{field}\": integer `{name}` = {value} is outside {min}...{max}")]
-    IntRange { field: &'static str, name: String, value: u64, min: u64, max: u64 },
+    IntRange {
+        /// The JSON key.
+        field: &'static str,
+        /// The integer variable.
+        name: String,
+        /// The value given.
+        value: u64,
+        /// Its smallest declared value.
+        min: u64,
+        /// Its largest declared value.
+        max: u64,
+    },
+    /// An integer named in a list of true names (it needs a value).
     #[error("\"{field}\": integer `{name}` needs the object form with a number (`{{\"{name}\": 3}}`)")]
-    IntInList { field: &'static str, name: String },
+    IntInList {
+        /// The JSON key.
+        field: &'static str,
+        /// The integer variable.
+        name: String,
+    },
+    /// A part of the triplet has the wrong number of values.
     #[error("the triplet has {got} {what}, the spec declares {expected}")]
-    Length { what: &'static str, got: usize, expected: usize },
+    Length {
+        /// Which part (`inputs in x`, ...).
+        what: &'static str,
+        /// Its length.
+        got: usize,
+        /// The length the spec needs.
+        expected: usize,
+    },
 }
 
 fn kind_word(k: VarKind) -> &'static str {
@@ -91,6 +149,7 @@ impl Triplet {
         Self::from_value(vars, &v)
     }
 
+    /// [`Triplet::from_json`] of parsed JSON.
     pub fn from_value(vars: &VarTable, v: &Value) -> Result<Self, TripletError> {
         let obj = v.as_object().ok_or_else(|| TripletError::Shape("the top level is not an object".into()))?;
         for key in obj.keys() {
@@ -227,6 +286,7 @@ pub enum ControllableSource {
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Controllable {
     by_var: Vec<bool>,
+    /// Where the set came from.
     pub source: ControllableSource,
 }
 
@@ -259,6 +319,7 @@ impl Controllable {
         }
     }
 
+    /// Every input of `vars` (no skill assumptions to learn from).
     pub fn all(vars: &VarTable) -> Self {
         let by_var = vars.bools().map(|(_, v)| v.kind == VarKind::Input).collect();
         Controllable { by_var, source: ControllableSource::AllInputs }
@@ -315,6 +376,7 @@ impl Controllable {
         Self::from_names(vars, &names)
     }
 
+    /// Whether input `id` is controllable (false for ids past the table).
     pub fn contains(&self, id: VarId) -> bool {
         self.by_var.get(id.0 as usize).copied().unwrap_or(false)
     }
@@ -324,6 +386,7 @@ impl Controllable {
         (0..self.by_var.len() as u32).map(VarId).filter(|v| self.contains(*v)).collect()
     }
 
+    /// The names of the controllable inputs of `vars`, sorted.
     pub fn names<'a>(&self, vars: &'a VarTable) -> BTreeSet<&'a str> {
         self.vars().into_iter().filter(|v| (v.0 as usize) < vars.len()).map(|v| vars.name(v)).collect()
     }

@@ -29,19 +29,24 @@ pub enum Kind {
 /// that section's formulas (comments not counted).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct AssumptionId {
+    /// `[ENV_TRANS]` or `[ENV_TRANS_HARD]`.
     pub section: Section,
+    /// The position among the section's formulas, 0 first.
     pub index: usize,
 }
 
 /// One environment safety assumption `□ψ`.
 #[derive(Clone, Debug)]
 pub struct Assumption {
+    /// Where it is in the spec.
     pub id: AssumptionId,
+    /// Skill or hard assumption.
     pub kind: Kind,
     /// The source line, for formulas read from a file.
     pub line: Option<u32>,
     /// As written, or printed back for generated formulas.
     pub text: String,
+    /// ψ.
     pub formula: Formula,
 }
 
@@ -57,10 +62,13 @@ pub enum Scope {
     HardOnly,
 }
 
+/// Why a check could not be made.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum MonitorError {
+    /// The triplet does not fit the spec.
     #[error(transparent)]
     Triplet(#[from] TripletError),
+    /// The strategy node or next inputs do not fit the strategy.
     #[error(transparent)]
     Track(#[from] TrackError),
 }
@@ -88,6 +96,7 @@ pub fn env_safety(spec: &Spec) -> Vec<Assumption> {
     out
 }
 
+/// Where one variable's values are read from in a triplet.
 #[derive(Clone, Copy, Debug)]
 enum Source {
     Input(usize),
@@ -99,10 +108,15 @@ enum Source {
 /// assumptions X' breaks on its own.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Observation {
+    /// The step: the node's inputs and outputs and the observed inputs.
     pub triplet: Triplet,
+    /// The scope the check used.
     pub scope: Scope,
+    /// The set I, in spec order.
     pub violated: Vec<AssumptionId>,
+    /// The strategy node the step leads to; `None`: it leaves the strategy.
     pub successor: Option<usize>,
+    /// The hard assumptions X' violates by itself ([`Monitor::impossible`]).
     pub impossible: Vec<AssumptionId>,
     /// The rank of the node the step started from (the goal pursued).
     pub rank: usize,
@@ -142,6 +156,8 @@ impl Monitor {
         Self::with_controllable(spec, Controllable::infer(spec))
     }
 
+    /// Compiles a spec's environment safety assumptions, with the given
+    /// controllable inputs (they decide the scope of a check).
     pub fn with_controllable(spec: &Spec, controllable: Controllable) -> Self {
         let layout = Layout::new(spec.vars.len());
         let assumptions = env_safety(spec);
@@ -205,10 +221,12 @@ impl Monitor {
         }
     }
 
+    /// The spec's variables.
     pub fn vars(&self) -> &VarTable {
         &self.vars
     }
 
+    /// The controllable inputs the monitor was compiled with.
     pub fn controllable(&self) -> &Controllable {
         &self.controllable
     }
@@ -218,6 +236,7 @@ impl Monitor {
         &self.assumptions
     }
 
+    /// The assumption with this id, if the spec has one.
     pub fn assumption(&self, id: AssumptionId) -> Option<&Assumption> {
         self.assumptions.binary_search_by_key(&id, |a| a.id).ok().map(|i| &self.assumptions[i])
     }
@@ -244,6 +263,7 @@ impl Monitor {
         Ok(out)
     }
 
+    /// [`Monitor::check`] under a scope the caller chooses.
     pub fn check_scope(&self, t: &Triplet, scope: Scope) -> Result<Vec<AssumptionId>, MonitorError> {
         let mut out = Vec::new();
         self.check_into(t, Some(scope), &mut out)?;

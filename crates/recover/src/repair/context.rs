@@ -15,8 +15,12 @@ use std::collections::BTreeSet;
 /// controllable symbols they move.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct SkillType {
+    /// `mobile`, `manipulation` (derived for two types, one moving the end
+    /// effector), `type{k}` otherwise, `any` for a single type.
     pub name: String,
+    /// Its skills (outputs), in declaration order.
     pub skills: Vec<VarId>,
+    /// The controllable inputs its skills may change.
     pub symbols: Vec<VarId>,
 }
 
@@ -29,7 +33,9 @@ pub struct SkillType {
 ///   change `t`'s symbols; the other controllable symbols stay.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct SkillContext {
+    /// The controllable inputs, in declaration order.
     pub controllable: Vec<VarId>,
+    /// The skill types.
     pub types: Vec<SkillType>,
 }
 
@@ -208,10 +214,12 @@ impl SkillContext {
         Ok(())
     }
 
+    /// The index of the type `skill` belongs to, if any.
     pub fn type_of(&self, skill: VarId) -> Option<usize> {
         self.types.iter().position(|t| t.skills.contains(&skill))
     }
 
+    /// The index of the type called `name`, if any.
     pub fn type_index(&self, name: &str) -> Option<usize> {
         self.types.iter().position(|t| t.name == name)
     }

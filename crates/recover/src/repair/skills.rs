@@ -14,19 +14,24 @@ pub struct CState(pub Vec<bool>);
 /// it may go next. States without outgoing steps are final postconditions.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct Shape {
+    /// The initial preconditions: where the skill may be started.
     pub init: BTreeSet<CState>,
+    /// For each waypoint, the states the skill may reach from it in one step.
     pub trans: BTreeMap<CState, BTreeSet<CState>>,
 }
 
 impl Shape {
+    /// Every step `(from, to)`, by waypoint.
     pub fn transitions(&self) -> impl Iterator<Item = (&CState, &CState)> {
         self.trans.iter().flat_map(|(p, qs)| qs.iter().map(move |q| (p, q)))
     }
 
+    /// How many steps the skill has.
     pub fn num_transitions(&self) -> usize {
         self.trans.values().map(BTreeSet::len).sum()
     }
 
+    /// Whether the skill has no step at all.
     pub fn is_empty(&self) -> bool {
         self.num_transitions() == 0
     }
@@ -41,6 +46,8 @@ impl Shape {
         s
     }
 
+    /// The final postconditions: states a step reaches that are no
+    /// waypoint, or that a step stays in.
     pub fn finals(&self) -> BTreeSet<CState> {
         let mut out = BTreeSet::new();
         for (p, q) in self.transitions() {
@@ -140,8 +147,11 @@ pub fn sys_lines(ctx: &SkillContext, skill: VarId, shape: &Shape) -> Vec<Formula
 /// A skill to add: its name, shape and the existing skill whose frame
 /// axioms it shares.
 pub struct Addition<'a> {
+    /// The new output's name.
     pub name: &'a str,
+    /// The existing skill it is copied from.
     pub template: VarId,
+    /// What the new skill does.
     pub shape: &'a Shape,
 }
 

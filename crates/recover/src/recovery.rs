@@ -414,8 +414,9 @@ mod tests {
 
     #[test]
     fn the_stone_leaving_a_table_prefers_manipulation_repair() {
-        let text = include_str!("../../../tests/data/fixtures/env_repair/three_violations/spec.structuredslugsplus");
-        let spec = mend_logic::parse_str("f", text, mend_logic::Format::StructuredSlugsPlus).unwrap();
+        let path = mend_test_support::data("fixtures/env_repair/three_violations/spec.structuredslugsplus");
+        let text = std::fs::read_to_string(path).unwrap();
+        let spec = mend_logic::parse_str("f", &text, mend_logic::Format::StructuredSlugsPlus).unwrap();
         let ctrl = Controllable::infer(&spec);
         let names: Vec<&str> = spec.vars.of_kind(VarKind::Input).iter().map(|v| spec.vars.name(*v)).collect();
         let stone: Vec<&str> = names.iter().copied().filter(|n| n.starts_with("p_plate_")).collect();

@@ -6,51 +6,27 @@
 
 use mend_logic::{Spec, VarKind};
 use mend_recover::{relax, Controllable, Monitor, RelaxOptions, Scope, StrategyTracker, Triplet};
-use mend_world::{ObjectType, Scenario};
-use std::path::PathBuf;
+use mend_world::ObjectType;
 use std::sync::OnceLock;
 
-fn root(rel: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..").join(rel)
-}
-
-struct World {
-    scenario: Scenario,
-    spec: Spec,
-}
-
-fn world(name: &str) -> World {
-    let scenario = mend_world::load_scenario(&root(&format!("examples/{name}.toml"))).expect("scenario loads");
-    let spec = mend_world::compile(&scenario).expect("scenario compiles").spec;
-    World { scenario, spec }
-}
+mod common;
+use common::{controllable, triplet, world, World};
 
 fn factory() -> &'static World {
     static F: OnceLock<World> = OnceLock::new();
     F.get_or_init(|| world("factory"))
 }
 
-/// The scenario's controllable inputs (its objects' categories).
-fn controllable(w: &World) -> Controllable {
-    let names: Vec<String> = w.scenario.propositions().into_iter().filter(|p| p.controllable).map(|p| p.name).collect();
-    Controllable::from_names(&w.spec.vars, &names).expect("scenario names are spec inputs")
-}
-
-fn triplet(w: &World, file: &str) -> Triplet {
-    let text = std::fs::read_to_string(root(&format!("tests/data/recover/{file}"))).expect("test data");
-    Triplet::from_json(&w.spec.vars, &text).expect("triplet")
-}
-
 /// The texts of the violated assumptions.
 fn violated(w: &World, t: &Triplet) -> Vec<String> {
-    let m = Monitor::with_controllable(&w.spec, controllable(w));
+    let m = Monitor::with_controllable(&w.spec, controllable(w, &w.spec));
     m.check(t).unwrap().iter().map(|id| m.assumption(*id).unwrap().text.clone()).collect()
 }
 
 #[test]
 fn the_inferred_controllable_inputs_are_the_scenarios() {
     for w in [&world("example1"), factory()] {
-        assert_eq!(Controllable::infer(&w.spec).vars(), controllable(w).vars(), "{}", w.scenario.name);
+        assert_eq!(Controllable::infer(&w.spec).vars(), controllable(w, &w.spec).vars(), "{}", w.scenario.name);
     }
 }
 
@@ -65,25 +41,25 @@ fn example_1_obstacle_moves_into_the_aisle() {
     )
     .unwrap();
     assert_eq!(violated(&w, &t), ["p_obs_wlkwy -> p_obs_wlkwy'"]);
-    assert_eq!(t, triplet(&w, "example1_violation.json"));
+    assert_eq!(t, triplet(&w.spec, "example1_violation.json"));
 }
 
 #[test]
 fn violation_1_the_stone_leaves_t0() {
     let w = factory();
-    assert_eq!(violated(w, &triplet(w, "factory_violation1.json")), ["p_stone_t0 -> p_stone_t0'"]);
+    assert_eq!(violated(w, &triplet(&w.spec, "factory_violation1.json")), ["p_stone_t0 -> p_stone_t0'"]);
 }
 
 #[test]
 fn violation_2_the_cup_empties_in_x2() {
     let w = factory();
-    assert_eq!(violated(w, &triplet(w, "factory_violation2.json")), ["!empty & empty' -> p_cup_t4"]);
+    assert_eq!(violated(w, &triplet(&w.spec, "factory_violation2.json")), ["!empty & empty' -> p_cup_t4"]);
 }
 
 #[test]
 fn violation_3_the_cone_moves_to_x2() {
     let w = factory();
-    assert_eq!(violated(w, &triplet(w, "factory_violation3.json")), ["p_cone_x3 -> p_cone_x3'"]);
+    assert_eq!(violated(w, &triplet(&w.spec, "factory_violation3.json")), ["p_cone_x3 -> p_cone_x3'"]);
 }
 
 /// Mobile objects' propositions, then the skills, the user inputs, and the
@@ -111,14 +87,14 @@ fn violation_1_relaxed_is_unrealizable() {
     let mut solved = solve(w, &w.spec);
     assert!(solved.realizable, "the factory task is realizable before the violation");
     let strategy = solved.strategy().unwrap();
-    let t = triplet(w, "factory_violation1.json");
+    let t = triplet(&w.spec, "factory_violation1.json");
     // The strategy node at the violation: the robot starts pick3 once the
     // cup is full (Section V, Behavior).
     let tracker = StrategyTracker::new(&w.spec.vars, &strategy).unwrap();
     let node = (0..strategy.nodes.len())
         .find(|&n| tracker.inputs(n).unwrap() == t.x && tracker.outputs(n).unwrap() == t.y)
         .expect("the strategy executes pick3 in the paper's state");
-    let ctrl = controllable(w);
+    let ctrl = controllable(w, &w.spec);
     let m = Monitor::with_controllable(&w.spec, ctrl.clone());
     let step = m.observe(&tracker, node, &t.x_next, None).unwrap();
     assert_eq!(step.scope, Scope::HardOnly);

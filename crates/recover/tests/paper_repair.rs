@@ -124,7 +124,7 @@ fn violations_1_2_3_in_sequence() {
 fn the_cone_moving_onto_the_base_is_unrecoverable() {
     let w = world("factory");
     let spec = &w.spec;
-    let text = std::fs::read_to_string(root("tests/data/repair/factory_cone_into_base.json")).unwrap();
+    let text = std::fs::read_to_string(mend_test_support::data("repair/factory_cone_into_base.json")).unwrap();
     let t = Triplet::from_json(&spec.vars, &text).unwrap();
     let config = RecoveryConfig { controllable: Some(controllable(&w, spec)), ..Default::default() };
     let out =

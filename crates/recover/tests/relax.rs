@@ -9,7 +9,8 @@ use proptest::prelude::*;
 use std::sync::OnceLock;
 
 mod common;
-use common::{data, load, EXAMPLE1, FIXTURE};
+use common::{load, EXAMPLE1, FIXTURE};
+use mend_test_support::data;
 
 struct Case {
     spec: Spec,

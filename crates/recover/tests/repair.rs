@@ -3,14 +3,9 @@
 
 use mend_logic::{Format, Spec};
 use mend_recover::repair::{repair, AcceptAll, NewSkill, NoProgress, RepairOptions, RepairOutcome, Unrecoverable};
-use std::path::PathBuf;
-
-fn data(rel: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests/data").join(rel)
-}
 
 fn load(rel: &str) -> Spec {
-    let path = data(rel);
+    let path = mend_test_support::data(rel);
     let format = Format::from_extension(&path).unwrap();
     mend_logic::read_spec(&path, format).unwrap()
 }

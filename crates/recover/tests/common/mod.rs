@@ -6,13 +6,8 @@
 use mend_logic::Spec;
 use mend_recover::repair::{Feasibility, NewSkill, Step};
 use mend_recover::{Controllable, Triplet};
+use mend_test_support::{data, example};
 use mend_world::{RegionType, Scenario};
-use std::path::PathBuf;
-
-/// A file under `tests/data/`.
-pub fn data(rel: &str) -> PathBuf {
-    root("tests/data").join(rel)
-}
 
 /// A structuredslugsplus spec under `tests/data/`.
 pub fn load(rel: &str) -> Spec {
@@ -23,17 +18,13 @@ pub fn load(rel: &str) -> Spec {
 pub const FIXTURE: &str = "fixtures/env_repair/three_violations/spec.structuredslugsplus";
 pub const EXAMPLE1: &str = "recover/example1.structuredslugsplus";
 
-pub fn root(rel: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..").join(rel)
-}
-
 pub struct World {
     pub scenario: Scenario,
     pub spec: Spec,
 }
 
 pub fn world(name: &str) -> World {
-    let scenario = mend_world::load_scenario(&root(&format!("examples/{name}.toml"))).expect("scenario loads");
+    let scenario = mend_world::load_scenario(&example(format!("{name}.toml"))).expect("scenario loads");
     let spec = mend_world::compile(&scenario).expect("scenario compiles").spec;
     World { scenario, spec }
 }
@@ -44,7 +35,7 @@ pub fn controllable(w: &World, spec: &Spec) -> Controllable {
 }
 
 pub fn triplet(spec: &Spec, file: &str) -> Triplet {
-    let text = std::fs::read_to_string(root(&format!("tests/data/recover/{file}"))).expect("test data");
+    let text = std::fs::read_to_string(data(format!("recover/{file}"))).expect("test data");
     Triplet::from_json(&spec.vars, &text).expect("triplet")
 }
 

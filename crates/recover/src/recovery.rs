@@ -16,20 +16,30 @@ use mend_logic::{Spec, VarKind};
 use mend_synth::{Strategy, SynthError, SynthOptions};
 use std::time::{Duration, Instant};
 
+/// Why a recovery stopped without an answer (an unrecoverable spec is an
+/// answer: [`RecoveryOutcome::Unrecoverable`]).
 #[derive(Debug, thiserror::Error)]
 pub enum RecoveryError {
+    /// The monitor could not check the step.
     #[error(transparent)]
     Monitor(#[from] MonitorError),
+    /// The violated assumptions could not be relaxed.
     #[error(transparent)]
     Relax(#[from] RelaxError),
+    /// Repair could not run.
     #[error(transparent)]
     Repair(#[from] RepairError),
+    /// A synthesis (realizability check or resynthesis) failed.
     #[error(transparent)]
     Synth(#[from] SynthError),
+    /// The new strategy fails `mend_synth::verify`.
     #[error("the strategy of the recovered spec fails the independent check: {0}")]
     Verify(String),
+    /// The monitor found no violated assumption.
     #[error("the observed step violates no environment safety assumption: nothing to recover from")]
     NoViolation,
+    /// The resynthesis disagrees with the stage (named) that found the
+    /// spec realizable: a bug in mend.
     #[error("the recovered spec is unrealizable although {0} said it is realizable")]
     Inconsistent(&'static str),
 }
@@ -43,6 +53,8 @@ pub struct RecoveryConfig {
     /// The controllable inputs (Formula 3 and the monitor's scope);
     /// `None`: inferred from the skill assumptions.
     pub controllable: Option<Controllable>,
+    /// Repair settings (its own check of the answer is turned off: the
+    /// resynthesis checks it).
     pub repair: RepairOptions,
     /// Run `mend_synth::verify` on the new strategy (cooperative checks
     /// when the semantics is cooperative).
@@ -73,45 +85,69 @@ impl Default for RecoveryConfig {
 /// Wall time of each stage (zero for stages that did not run).
 #[derive(Clone, Debug, Default, PartialEq, Eq, serde::Serialize)]
 pub struct RecoveryTimings {
+    /// Compiling the monitor and checking the step.
     pub monitor: Duration,
+    /// Relaxing the violated assumptions.
     pub relax: Duration,
+    /// Deciding the relaxed spec (repair's first check when repair decides).
     pub realizability: Duration,
+    /// Repair, without its first check.
     pub repair: Duration,
+    /// Synthesizing the strategy of the spec to run next.
     pub resynthesis: Duration,
+    /// Checking that strategy.
     pub verify: Duration,
 }
 
 impl RecoveryTimings {
+    /// The sum of the stages.
     pub fn total(&self) -> Duration {
         self.monitor + self.relax + self.realizability + self.repair + self.resynthesis + self.verify
     }
 }
 
+/// What a recovery did to the spec.
 #[derive(Clone, Debug)]
 pub enum RecoveryOutcome {
     /// Relaxation alone kept the spec realizable.
     Relaxed,
     /// New skills were added.
-    Repaired { skills: Vec<NewSkill>, stats: RepairStats },
+    Repaired {
+        /// The new skills.
+        skills: Vec<NewSkill>,
+        /// What repair did.
+        stats: RepairStats,
+    },
     /// No skill can help; the run must stop and tell the user why.
-    Unrecoverable { reason: Unrecoverable, stats: RepairStats },
+    Unrecoverable {
+        /// Why.
+        reason: Unrecoverable,
+        /// What repair tried.
+        stats: RepairStats,
+    },
 }
 
 /// The result of one recovery.
 #[derive(Debug)]
 pub struct Recovered {
+    /// What was done to the spec.
     pub outcome: RecoveryOutcome,
-    /// The violated set I, and each assumption's text.
+    /// The violated set I.
     pub violated: Vec<AssumptionId>,
+    /// Each violated assumption's text, in the order of `violated`.
     pub violated_text: Vec<String>,
+    /// The relaxation of I.
     pub relaxation: Relaxation,
-    /// The spec to run next and its strategy (`None` when unrecoverable).
+    /// The spec to run next (`None` when unrecoverable).
     pub spec: Option<Spec>,
+    /// Its strategy (`None` when unrecoverable).
     pub strategy: Option<Strategy>,
+    /// Wall time of each stage.
     pub timings: RecoveryTimings,
 }
 
 impl Recovered {
+    /// Whether there is a spec to run next.
     pub fn is_recovered(&self) -> bool {
         !matches!(self.outcome, RecoveryOutcome::Unrecoverable { .. })
     }
@@ -120,10 +156,12 @@ impl Recovered {
 /// The recovery pipeline with one configuration.
 #[derive(Clone, Debug, Default)]
 pub struct Recovery {
+    /// The configuration every recovery uses.
     pub config: RecoveryConfig,
 }
 
 impl Recovery {
+    /// The pipeline with `config`.
     pub fn new(config: RecoveryConfig) -> Self {
         Recovery { config }
     }
@@ -142,69 +180,13 @@ impl Recovery {
     ) -> Result<Recovered, RecoveryError> {
         let mut timings = RecoveryTimings::default();
         let ctrl = self.config.controllable.clone().unwrap_or_else(|| Controllable::infer(spec));
-        let t = Instant::now();
-        let monitor = Monitor::with_controllable(spec, ctrl.clone());
-        let violated = match violated {
-            Some(v) => v.to_vec(),
-            None => monitor.check(triplet)?,
-        };
-        timings.monitor = t.elapsed();
-        if violated.is_empty() {
-            return Err(RecoveryError::NoViolation);
-        }
-        let violated_text =
-            violated.iter().map(|id| monitor.assumption(*id).map_or_else(String::new, |a| a.text.clone())).collect();
+        let (violated, violated_text) = self.violated_set(spec, triplet, violated, &ctrl, &mut timings)?;
 
         let t = Instant::now();
         let relaxation = relax(spec, &violated, triplet, &ctrl, &RelaxOptions { rank })?;
         timings.relax = t.elapsed();
 
-        let mut opts = self.config.repair.clone();
-        // The resynthesis below checks the repaired spec.
-        opts.verify = false;
-        // Repair answers "realizable already" with the check this one
-        // would make (cooperative, standard semantics), on the manager it
-        // then repairs with: one encoding instead of two.
-        let synth = &self.config.synth;
-        let ask_repair = synth.cooperative && synth.semantics == mend_synth::Semantics::Standard;
-        let t = Instant::now();
-        let realizable = if ask_repair { None } else { Some(self.solve(&relaxation.spec)?.realizable) };
-        timings.realizability = t.elapsed();
-        let repaired = if realizable == Some(true) {
-            None
-        } else {
-            let t = Instant::now();
-            let mut attempt = || -> Result<RepairOutcome, RepairError> {
-                if opts.prefer_type.is_none() && self.config.prefer_type_from_step {
-                    opts.prefer_type = preferred_type(&relaxation.spec, &opts, triplet, &ctrl)?;
-                }
-                repair(&relaxation.spec, &opts, feasibility, progress)
-            };
-            match (attempt(), realizable) {
-                (Ok(out), _) => {
-                    timings.repair = t.elapsed();
-                    if let (None, RepairOutcome::Repaired { stats, .. } | RepairOutcome::Unrecoverable { stats, .. }) =
-                        (realizable, &out)
-                    {
-                        timings.realizability = stats.first_check;
-                        timings.repair = timings.repair.saturating_sub(stats.first_check);
-                    }
-                    Some(out)
-                }
-                // Repair could not start (no skill context, a constraint it
-                // cannot read): a realizable spec needs none, as before.
-                (Err(e), None) => {
-                    let t = Instant::now();
-                    let ok = self.solve(&relaxation.spec)?.realizable;
-                    timings.realizability = t.elapsed();
-                    if !ok {
-                        return Err(e.into());
-                    }
-                    None
-                }
-                (Err(e), Some(_)) => return Err(e.into()),
-            }
-        };
+        let repaired = self.repair_if_needed(&relaxation.spec, triplet, &ctrl, feasibility, progress, &mut timings)?;
         let (outcome, next) = match repaired {
             None => (RecoveryOutcome::Relaxed, relaxation.spec.clone()),
             Some(RepairOutcome::Repaired { skills, spec, .. }) if skills.is_empty() => {
@@ -226,8 +208,113 @@ impl Recovery {
             }
         };
 
+        let strategy = self.resynthesize_and_verify(&next, &outcome, &mut timings)?;
+        Ok(Recovered {
+            outcome,
+            violated,
+            violated_text,
+            relaxation,
+            spec: Some(next),
+            strategy: Some(strategy),
+            timings,
+        })
+    }
+
+    /// The violated set I (given, or the monitor's) with each assumption's
+    /// text; an empty set is an error, there is nothing to recover from.
+    fn violated_set(
+        &self,
+        spec: &Spec,
+        triplet: &Triplet,
+        given: Option<&[AssumptionId]>,
+        ctrl: &Controllable,
+        timings: &mut RecoveryTimings,
+    ) -> Result<(Vec<AssumptionId>, Vec<String>), RecoveryError> {
         let t = Instant::now();
-        let mut solved = self.solve(&next)?;
+        let monitor = Monitor::with_controllable(spec, ctrl.clone());
+        let violated = match given {
+            Some(v) => v.to_vec(),
+            None => monitor.check(triplet)?,
+        };
+        timings.monitor = t.elapsed();
+        if violated.is_empty() {
+            return Err(RecoveryError::NoViolation);
+        }
+        let text =
+            violated.iter().map(|id| monitor.assumption(*id).map_or_else(String::new, |a| a.text.clone())).collect();
+        Ok((violated, text))
+    }
+
+    /// Decides the relaxed spec and repairs it when it is unrealizable:
+    /// `None` when it needs no repair.
+    fn repair_if_needed(
+        &self,
+        relaxed: &Spec,
+        triplet: &Triplet,
+        ctrl: &Controllable,
+        feasibility: &mut dyn Feasibility,
+        progress: &mut dyn Progress,
+        timings: &mut RecoveryTimings,
+    ) -> Result<Option<RepairOutcome>, RecoveryError> {
+        let mut opts = self.config.repair.clone();
+        // The resynthesis checks the repaired spec.
+        opts.verify = false;
+        // Repair answers "realizable already" with the check this one
+        // would make (cooperative, standard semantics), on the manager it
+        // then repairs with: one encoding instead of two.
+        let synth = &self.config.synth;
+        let ask_repair = synth.cooperative && synth.semantics == mend_synth::Semantics::Standard;
+        let t = Instant::now();
+        let realizable = if ask_repair { None } else { Some(self.solve(relaxed)?.realizable) };
+        timings.realizability = t.elapsed();
+        if realizable == Some(true) {
+            return Ok(None);
+        }
+        let t = Instant::now();
+        let mut attempt = || -> Result<RepairOutcome, RepairError> {
+            if opts.prefer_type.is_none() && self.config.prefer_type_from_step {
+                opts.prefer_type = preferred_type(relaxed, &opts, triplet, ctrl)?;
+            }
+            repair(relaxed, &opts, feasibility, progress)
+        };
+        match (attempt(), realizable) {
+            (Ok(out), _) => {
+                timings.repair = t.elapsed();
+                if let (None, RepairOutcome::Repaired { stats, .. } | RepairOutcome::Unrecoverable { stats, .. }) =
+                    (realizable, &out)
+                {
+                    // Repair's first check was the realizability check.
+                    timings.realizability = stats.first_check;
+                    timings.repair = timings.repair.saturating_sub(stats.first_check);
+                }
+                Ok(Some(out))
+            }
+            // Repair could not start (no skill context, a constraint it
+            // cannot read): a realizable spec needs none, as before.
+            (Err(e), None) => {
+                let t = Instant::now();
+                let ok = self.solve(relaxed)?.realizable;
+                timings.realizability = t.elapsed();
+                if !ok {
+                    return Err(e.into());
+                }
+                Ok(None)
+            }
+            (Err(e), Some(_)) => Err(e.into()),
+        }
+    }
+
+    /// The strategy of the spec to run next, checked independently when
+    /// [`RecoveryConfig::verify`] asks for it. `outcome` says which stage
+    /// vouched for its realizability.
+    fn resynthesize_and_verify(
+        &self,
+        next: &Spec,
+        outcome: &RecoveryOutcome,
+        timings: &mut RecoveryTimings,
+    ) -> Result<Strategy, RecoveryError> {
+        let t = Instant::now();
+        let mut solved = self.solve(next)?;
         if !solved.realizable {
             return Err(RecoveryError::Inconsistent(match outcome {
                 RecoveryOutcome::Relaxed => "the realizability check",
@@ -247,19 +334,11 @@ impl Recovery {
             // the spec into BDDs is the same either way, so it reuses the
             // resynthesis' manager instead of building another.
             solved.enc.deadline = None;
-            mend_synth::verify::verify_encoded(&next, &strategy, &vopts, solved.enc)
+            mend_synth::verify::verify_encoded(next, &strategy, &vopts, solved.enc)
                 .map_err(|e| RecoveryError::Verify(e.to_string()))?;
             timings.verify = t.elapsed();
         }
-        Ok(Recovered {
-            outcome,
-            violated,
-            violated_text,
-            relaxation,
-            spec: Some(next),
-            strategy: Some(strategy),
-            timings,
-        })
+        Ok(strategy)
     }
 
     fn solve(&self, spec: &Spec) -> Result<mend_synth::Solved<mend_bdd::OxiddManager>, SynthError> {
@@ -335,8 +414,9 @@ mod tests {
 
     #[test]
     fn the_stone_leaving_a_table_prefers_manipulation_repair() {
-        let text = include_str!("../../../tests/data/fixtures/env_repair/three_violations/spec.structuredslugsplus");
-        let spec = mend_logic::parse_str("f", text, mend_logic::Format::StructuredSlugsPlus).unwrap();
+        let path = mend_test_support::data("fixtures/env_repair/three_violations/spec.structuredslugsplus");
+        let text = std::fs::read_to_string(path).unwrap();
+        let spec = mend_logic::parse_str("f", &text, mend_logic::Format::StructuredSlugsPlus).unwrap();
         let ctrl = Controllable::infer(&spec);
         let names: Vec<&str> = spec.vars.of_kind(VarKind::Input).iter().map(|v| spec.vars.name(*v)).collect();
         let stone: Vec<&str> = names.iter().copied().filter(|n| n.starts_with("p_plate_")).collect();

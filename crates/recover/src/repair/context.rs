@@ -15,8 +15,12 @@ use std::collections::BTreeSet;
 /// controllable symbols they move.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct SkillType {
+    /// `mobile`, `manipulation` (derived for two types, one moving the end
+    /// effector), `type{k}` otherwise, `any` for a single type.
     pub name: String,
+    /// Its skills (outputs), in declaration order.
     pub skills: Vec<VarId>,
+    /// The controllable inputs its skills may change.
     pub symbols: Vec<VarId>,
 }
 
@@ -29,7 +33,9 @@ pub struct SkillType {
 ///   change `t`'s symbols; the other controllable symbols stay.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct SkillContext {
+    /// The controllable inputs, in declaration order.
     pub controllable: Vec<VarId>,
+    /// The skill types.
     pub types: Vec<SkillType>,
 }
 
@@ -67,12 +73,14 @@ pub(crate) fn stay_set(f: &Formula) -> Option<BTreeSet<VarId>> {
     Some(out)
 }
 
-pub(crate) fn conjuncts(f: &Formula) -> Vec<Formula> {
+/// The operands of a chain of `op`s (`a & (b & c)`: `a`, `b`, `c`), left
+/// to right; a formula without `op` at the top is its own only operand.
+fn operands(f: &Formula, op: BinOp) -> Vec<Formula> {
     let mut out = Vec::new();
     let mut stack = vec![f.clone()];
     while let Some(g) = stack.pop() {
         match g.node() {
-            Node::Bin(BinOp::And, a, b) => {
+            Node::Bin(o, a, b) if *o == op => {
                 stack.push(b.clone());
                 stack.push(a.clone());
             }
@@ -82,19 +90,14 @@ pub(crate) fn conjuncts(f: &Formula) -> Vec<Formula> {
     out
 }
 
+/// The conjuncts of `f` (see [`operands`]).
+pub(crate) fn conjuncts(f: &Formula) -> Vec<Formula> {
+    operands(f, BinOp::And)
+}
+
+/// The disjuncts of `f` (see [`operands`]).
 pub(crate) fn disjuncts(f: &Formula) -> Vec<Formula> {
-    let mut out = Vec::new();
-    let mut stack = vec![f.clone()];
-    while let Some(g) = stack.pop() {
-        match g.node() {
-            Node::Bin(BinOp::Or, a, b) => {
-                stack.push(b.clone());
-                stack.push(a.clone());
-            }
-            _ => out.push(g),
-        }
-    }
-    out
+    operands(f, BinOp::Or)
 }
 
 impl SkillContext {
@@ -211,10 +214,12 @@ impl SkillContext {
         Ok(())
     }
 
+    /// The index of the type `skill` belongs to, if any.
     pub fn type_of(&self, skill: VarId) -> Option<usize> {
         self.types.iter().position(|t| t.skills.contains(&skill))
     }
 
+    /// The index of the type called `name`, if any.
     pub fn type_index(&self, name: &str) -> Option<usize> {
         self.types.iter().position(|t| t.name == name)
     }

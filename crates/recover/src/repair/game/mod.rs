@@ -8,13 +8,17 @@
 //! be reached at all (that goal is what repair works on).
 
 use super::context::SkillContext;
-use super::skills::{add_skills, env_lines, sys_lines, Addition, CState, Shape};
+use super::skills::{env_lines, sys_lines, CState, Shape};
 use super::RepairError;
-use mend_bdd::{BddManager, BddOptions};
-use mend_logic::{Formula, Section, Spec, VarId, VarKind};
+use mend_bdd::BddManager;
+use mend_logic::{Formula, Spec, VarId, VarKind};
 use mend_synth::decide::Iterates;
-use mend_synth::{Encoding, OrderChoice, Semantics};
+use mend_synth::{Encoding, Semantics};
 use std::collections::{BTreeSet, HashMap};
+
+mod build;
+
+use build::conjoin_formulas;
 
 /// A spare output for a new skill of one type.
 #[derive(Clone, Debug)]
@@ -85,116 +89,6 @@ pub(crate) struct Game<M: BddManager> {
 }
 
 impl<M: BddManager> Game<M> {
-    /// Encodes `spec` with `slots_per_type` spare skills per type. `cc` and
-    /// `nar` are the repair constraints over (x, x') (the caller has already
-    /// dropped the lines it replaces by the repair type's own).
-    pub fn new(
-        spec: &Spec,
-        ctx: &SkillContext,
-        slots_per_type: usize,
-        cc: &[Formula],
-        nar: &[Formula],
-        bdd: &BddOptions,
-    ) -> Result<Self, RepairError> {
-        let empty = Shape::default();
-        let mut names = Vec::new();
-        let mut plan = Vec::new();
-        for (t, ty) in ctx.types.iter().enumerate() {
-            let Some(template) = ty.skills.first() else { continue };
-            for k in 0..slots_per_type {
-                names.push(format!("mend_repair_slot_{t}_{k}"));
-                plan.push((t, *template));
-            }
-        }
-        let adds: Vec<Addition> =
-            names.iter().zip(&plan).map(|(n, (_, tpl))| Addition { name: n, template: *tpl, shape: &empty }).collect();
-        let (aug, slot_vars) = add_skills(spec, ctx, &adds)?;
-        let aug = aug.lowered();
-        let enc: Encoding<M> = Encoding::new(&aug, bdd, &OrderChoice::Heuristic)?;
-        let slots: Vec<Slot> = slot_vars.iter().zip(&plan).map(|(v, (t, _))| Slot { var: *v, type_idx: *t }).collect();
-        let originals = spec.vars.of_kind(VarKind::Output);
-        let outputs = aug.vars.of_kind(VarKind::Output);
-        let bv = |v: VarId, p: u8| enc.bdd_var(mend_logic::Lit { var: v, primes: p });
-        let c = [0u8, 1, 2].map(|p| ctx.controllable.iter().map(|v| bv(*v, p)).collect::<Vec<u32>>());
-        let y0 = outputs.iter().map(|v| bv(*v, 0)).collect();
-        let mut memo = HashMap::new();
-        let m = &enc.mgr;
-        let mut conj = |fs: &mut dyn Iterator<Item = &Formula>| -> Result<M::Bdd, RepairError> {
-            let mut parts = Vec::new();
-            for f in fs {
-                parts.push(enc.formula(f, &mut memo)?);
-            }
-            Ok(enc.conjoin(parts)?)
-        };
-        let lowered_orig = spec.lowered();
-        let env_hard = conj(&mut aug.formulas(Section::EnvTransHard).map(|f| &f.formula))?;
-        let sys_hard_now =
-            conj(&mut aug.formulas(Section::SysTransHard).map(|f| &f.formula).filter(|f| f.max_primes() == 0))?;
-        let sys_hard_step =
-            conj(&mut aug.formulas(Section::SysTransHard).map(|f| &f.formula).filter(|f| f.max_primes() > 0))?;
-        let sys_hard = m.and(&sys_hard_now, &sys_hard_step)?;
-        let env_nh0 = conj(&mut lowered_orig.formulas(Section::EnvTrans).map(|f| &f.formula))?;
-        let sys_nh0 = conj(&mut lowered_orig.formulas(Section::SysTrans).map(|f| &f.formula))?;
-        let cc_b = conj(&mut cc.iter())?;
-        let nar_b = conj(&mut nar.iter())?;
-        let init = m.and(&enc.init_env, &enc.init_sys)?;
-        let inputs = aug.vars.of_kind(VarKind::Input);
-        let ren = |pairs: Vec<(u32, u32)>| m.renaming(&pairs);
-        let up = ren(inputs.iter().flat_map(|v| [(bv(*v, 0), bv(*v, 1)), (bv(*v, 1), bv(*v, 2))]).collect())?;
-        let one_two = ren(inputs.iter().map(|v| (bv(*v, 1), bv(*v, 2))).collect())?;
-        let zero_two = ren(inputs.iter().map(|v| (bv(*v, 0), bv(*v, 2))).collect())?;
-        let state_to_two = ren(inputs
-            .iter()
-            .map(|v| (bv(*v, 0), bv(*v, 2)))
-            .chain(outputs.iter().map(|v| (bv(*v, 0), bv(*v, 1))))
-            .collect())?;
-        let goals = enc.sys_goals.clone();
-        let env_goals = enc.env_goals.clone();
-        let mut g = Game {
-            spec: aug,
-            ctx: ctx.clone(),
-            slots,
-            originals,
-            outputs,
-            c,
-            y0,
-            env_hard,
-            sys_hard,
-            sys_hard_now,
-            sys_hard_step,
-            env_nh0,
-            sys_nh0,
-            cc: cc_b,
-            nar: nar_b,
-            goals,
-            env_goals,
-            init,
-            up,
-            one_two,
-            zero_two,
-            state_to_two,
-            original_shapes: Vec::new(),
-            last_failed_goal: None,
-            floor: None,
-            enc,
-        };
-        g.enc.care = g.reachable_somehow(mend_synth::REACHABLE_MAX_NODES)?;
-        g.original_shapes = g.originals.clone().iter().map(|s| g.extract_shape(*s)).collect::<Result<_, _>>()?;
-        Ok(g)
-    }
-
-    /// The states reachable from the initial ones when any output may be
-    /// on and the controllable inputs may change in any way the hard
-    /// assumptions and constraints allow: every transition of every draft
-    /// lies in that relation, so the game never leaves this set, whatever
-    /// skills are added. Fixpoints computed inside it stay small: outside
-    /// it the obstacles stand anywhere, inside only where they are now.
-    /// Given up on (`None`) past `max_nodes` nodes.
-    fn reachable_somehow(&self, max_nodes: usize) -> Result<Option<M::Bdd>, RepairError> {
-        let trans = self.m().and(&self.env_hard, &self.sys_hard_step)?;
-        self.enc.reach_forward(&self.init, &self.sys_hard_now, &trans, max_nodes, |_| Ok::<_, RepairError>(true))
-    }
-
     pub fn m(&self) -> &M {
         &self.enc.mgr
     }
@@ -250,13 +144,7 @@ impl<M: BddManager> Game<M> {
     }
 
     fn formula_bdd(&self, fs: &[Formula]) -> Result<M::Bdd, RepairError> {
-        let mut memo = HashMap::new();
-        let mut acc = self.m().tt();
-        for f in fs {
-            let b = self.enc.formula(f, &mut memo)?;
-            acc = self.m().and(&acc, &b)?;
-        }
-        Ok(acc)
+        conjoin_formulas(&self.enc, fs, &mut HashMap::new())
     }
 
     /// The full environment and system transition relations with the
@@ -462,43 +350,6 @@ impl<M: BddManager> Game<M> {
             self.last_failed_goal = d.failed_goal;
         }
         Ok(d.realizable)
-    }
-
-    fn to_cstate(v: Vec<bool>) -> CState {
-        CState(v)
-    }
-
-    /// An existing skill as an explicit graph: where its assumption
-    /// constrains the next state, the outcomes it allows (within the hard
-    /// assumptions, so frame axioms fix what it does not move), and where it
-    /// can be selected while no skill runs.
-    fn extract_shape(&self, skill: VarId) -> Result<Shape, RepairError> {
-        let m = self.m();
-        let ys = self.only(skill, 0)?;
-        let base = m.and(&ys, &self.env_hard)?;
-        let constrained = m.and(&base, &m.not(&self.env_nh0)?)?;
-        let pres = self.minterms(&self.project(&constrained, &self.c[0])?, &self.c[0], usize::MAX)?;
-        // The allowed steps over the controllable inputs only, projected
-        // once: a pre-state's outcomes are then a cofactor of a small BDD.
-        let both: Vec<u32> = self.c[0].iter().chain(&self.c[1]).copied().collect();
-        let allowed = self.project(&m.and(&base, &self.env_nh0)?, &both)?;
-        let sel = m.and(&m.and(&self.none_active(0)?, &self.only(skill, 1)?)?, &self.sys_nh0)?;
-        let selectable = self.project(&sel, &self.c[1])?;
-        let c0 = self.m().varset(&self.c[0])?;
-        let mut shape = Shape::default();
-        for p in pres {
-            let p = Self::to_cstate(p);
-            let from = m.and_exists(&allowed, &self.cstate(&p, 0)?, &c0)?;
-            let posts = self.minterms(&from, &self.c[1], usize::MAX)?;
-            if posts.is_empty() {
-                continue;
-            }
-            if !m.is_false(&m.and(&selectable, &self.cstate(&p, 1)?)?) {
-                shape.init.insert(p.clone());
-            }
-            shape.trans.insert(p, posts.into_iter().map(Self::to_cstate).collect());
-        }
-        Ok(shape)
     }
 
     /// The shape a skill (original or slot) has under `drafts`.

@@ -49,7 +49,7 @@ impl SimRobot {
         let mut out = Vec::new();
         for e in events {
             match e.kind {
-                mend_sim::EventKind::SkillStarted { skill, action } => {
+                mend_sim::SimEventKind::SkillStarted { skill, action } => {
                     let (primitive, path, object, target) = match action {
                         Action::Drive { regions } => ("move_base", regions, None, None),
                         Action::Pick { object, from } => ("pick", Vec::new(), Some(object), Some(from)),
@@ -57,18 +57,18 @@ impl SimRobot {
                     };
                     out.push(EventKind::SkillStarted { skill, primitive: primitive.into(), path, object, target });
                 }
-                mend_sim::EventKind::SkillFinished { skill } => out.push(EventKind::SkillFinished { skill }),
-                mend_sim::EventKind::SkillFailed { skill, reason } => {
+                mend_sim::SimEventKind::SkillFinished { skill } => out.push(EventKind::SkillFinished { skill }),
+                mend_sim::SimEventKind::SkillFailed { skill, reason } => {
                     out.push(EventKind::SkillFailed { skill, reason: reason.to_string() })
                 }
-                mend_sim::EventKind::SkillStopped { skill } => {
+                mend_sim::SimEventKind::SkillStopped { skill } => {
                     out.push(EventKind::SkillFailed { skill, reason: "stopped".into() })
                 }
-                mend_sim::EventKind::BaseEntered { .. } => {
+                mend_sim::SimEventKind::BaseEntered { .. } => {
                     self.since_pose = 0;
                     out.extend(self.base_pose());
                 }
-                mend_sim::EventKind::DisturbanceFired { name, effects, .. } => {
+                mend_sim::SimEventKind::DisturbanceFired { name, effects, .. } => {
                     let mut moved = Vec::new();
                     let effects = effects
                         .into_iter()
@@ -84,11 +84,11 @@ impl SimRobot {
                     out.push(EventKind::Disturbance { name, effects });
                     out.extend(moved);
                 }
-                mend_sim::EventKind::Picked { .. }
-                | mend_sim::EventKind::Placed { .. }
-                | mend_sim::EventKind::BaseLeft { .. }
-                | mend_sim::EventKind::Replanned { .. }
-                | mend_sim::EventKind::TimeLimit => {}
+                mend_sim::SimEventKind::Picked { .. }
+                | mend_sim::SimEventKind::Placed { .. }
+                | mend_sim::SimEventKind::BaseLeft { .. }
+                | mend_sim::SimEventKind::Replanned { .. }
+                | mend_sim::SimEventKind::TimeLimit => {}
             }
         }
         out

@@ -10,7 +10,7 @@
 use mend_world::{InputState, Primitive, RegionType, Scenario, Shape, Skill, State};
 use serde::Serialize;
 
-use crate::sim_error::SimError;
+use crate::error::SimError;
 
 /// A primitive and its arguments.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize)]

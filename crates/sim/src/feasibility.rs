@@ -6,10 +6,10 @@
 
 use mend_world::{InputState, Object, RegionType, Scenario, State};
 
-use crate::geometry::Aabb;
-use crate::planner::{Feasibility, Prm, PrmConfig};
+use crate::error::SimError;
+use crate::geometry::PlaneBox;
+use crate::planner::{Prm, PrmConfig, TransitionVerdict};
 use crate::scene::Scene;
-use crate::sim_error::SimError;
 
 /// Answers "can the base go from region A to region B now?" over a roadmap
 /// of the scenario's floor regions, avoiding the regions that hold
@@ -17,12 +17,12 @@ use crate::sim_error::SimError;
 #[derive(Clone, Debug)]
 pub struct TransitionChecker {
     prm: Prm,
-    floors: Vec<(String, Aabb)>,
+    floors: Vec<(String, PlaneBox)>,
     robot: Option<Object>,
     /// The uncontrollable mobile objects' propositions and the box each
     /// stands for.
-    obstacle_props: Vec<(String, Aabb)>,
-    obstacles: Vec<Aabb>,
+    obstacle_props: Vec<(String, PlaneBox)>,
+    obstacles: Vec<PlaneBox>,
 }
 
 impl TransitionChecker {
@@ -35,7 +35,7 @@ impl TransitionChecker {
     }
 
     pub(crate) fn from_parts(scene: &Scene, prm: Prm) -> TransitionChecker {
-        let floors: Vec<(String, Aabb)> = scene.floors.iter().map(|f| (f.name.clone(), f.plane)).collect();
+        let floors: Vec<(String, PlaneBox)> = scene.floors.iter().map(|f| (f.name.clone(), f.plane)).collect();
         let mut obstacle_props = Vec::new();
         for (i, o) in scene.scen.objects.iter().enumerate() {
             if o.controllable() || o.kind != RegionType::Mobile || Some(i) == scene.robot {
@@ -57,7 +57,7 @@ impl TransitionChecker {
     }
 
     /// The boxes every check avoids.
-    pub fn obstacles(&self) -> &[Aabb] {
+    pub fn obstacles(&self) -> &[PlaneBox] {
         &self.obstacles
     }
 
@@ -73,7 +73,7 @@ impl TransitionChecker {
         self.obstacles = self.obstacle_props.iter().filter(|(p, _)| state.is_true(p)).map(|(_, b)| *b).collect();
     }
 
-    fn floor(&self, name: &str) -> Result<Aabb, SimError> {
+    fn floor(&self, name: &str) -> Result<PlaneBox, SimError> {
         self.floors.iter().find(|(n, _)| n == name).map(|(_, b)| *b).ok_or_else(|| SimError::WrongRegion {
             region: name.into(),
             message: "not a floor region with a box".into(),
@@ -82,7 +82,7 @@ impl TransitionChecker {
 
     /// Whether the base can go from floor region `from` to floor region
     /// `to` without leaving their union or touching an obstacle.
-    pub fn check(&self, from: &str, to: &str) -> Result<Feasibility, SimError> {
+    pub fn check(&self, from: &str, to: &str) -> Result<TransitionVerdict, SimError> {
         let (a, b) = (self.floor(from)?, self.floor(to)?);
         Ok(self.prm.feasible(&a, &b, &self.obstacles)?)
     }
@@ -90,7 +90,7 @@ impl TransitionChecker {
     /// The check of one symbolic transition: `None` when it does not move
     /// the base (nothing to drive), else [`TransitionChecker::check`]
     /// between the base's regions in `pre` and `post`.
-    pub fn check_step(&self, pre: &State, post: &State) -> Result<Option<Feasibility>, SimError> {
+    pub fn check_step(&self, pre: &State, post: &State) -> Result<Option<TransitionVerdict>, SimError> {
         let Some(robot) = &self.robot else { return Ok(None) };
         let at = |s: &State| -> Option<String> {
             let mut it = robot.locations.iter().filter(|l| s.get(&robot.prop(l)) == Some(true));

@@ -2,7 +2,7 @@
 //! exact segment tests the planner's edges are checked with.
 //!
 //! The base moves in the plane, so everything here is 2-D. Regions of the
-//! abstraction may have 1 to 3 dimensions; [`Aabb::from_bounds`] projects
+//! abstraction may have 1 to 3 dimensions; [`PlaneBox::from_bounds`] projects
 //! them: a 3-D region keeps its footprint (x, y), a 1-D region (an interval
 //! along x) spans the whole workspace along y.
 //!
@@ -15,19 +15,30 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::GeometryError;
-
 /// A position of the base in the plane.
 pub type Point = [f64; 2];
+
+/// A box or a point that is not usable as geometry.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum GeometryError {
+    #[error("{what}: coordinates must be finite numbers, got {value:?}")]
+    NotFinite { what: String, value: Vec<f64> },
+    #[error("{what}: lower corner {min:?} is above upper corner {max:?}")]
+    Inverted { what: String, min: Point, max: Point },
+    #[error("{what}: a box has 1 to 3 dimensions, this one has {dims}")]
+    Dimensions { what: String, dims: usize },
+    #[error("a path needs at least one point")]
+    EmptyPath,
+}
 
 /// A closed axis-aligned box in the plane, `min <= max` componentwise.
 ///
 /// The fields are public so that other crates convert their boxes with a
 /// struct literal; every planner entry point validates the boxes it is given
-/// ([`Aabb::validate`]), so a hand-built box with `NaN` or `min > max` is
+/// ([`PlaneBox::validate`]), so a hand-built box with `NaN` or `min > max` is
 /// reported, not trusted.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Aabb {
+pub struct PlaneBox {
     pub min: Point,
     pub max: Point,
 }
@@ -41,15 +52,15 @@ pub enum Contact {
     Corner,
     /// They share a piece of boundary of positive length (the returned box
     /// is that piece, with zero extent across it).
-    Face(Aabb),
+    Face(PlaneBox),
     /// Their interiors overlap (the returned box is the overlap).
-    Overlap(Aabb),
+    Overlap(PlaneBox),
 }
 
-impl Aabb {
+impl PlaneBox {
     /// A box from two corners, or why it is not one.
-    pub fn new(min: Point, max: Point) -> Result<Aabb, GeometryError> {
-        let b = Aabb { min, max };
+    pub fn new(min: Point, max: Point) -> Result<PlaneBox, GeometryError> {
+        let b = PlaneBox { min, max };
         b.validate("box")?;
         Ok(b)
     }
@@ -71,10 +82,10 @@ impl Aabb {
     /// (the shape regions of the abstraction have), onto the plane the base
     /// drives in. A missing y extent is taken from `plane` (usually the
     /// workspace bounds); a z extent is dropped.
-    pub fn from_bounds(bounds: &[(f64, f64)], plane: &Aabb) -> Result<Aabb, GeometryError> {
+    pub fn from_bounds(bounds: &[(f64, f64)], plane: &PlaneBox) -> Result<PlaneBox, GeometryError> {
         let b = match bounds {
-            [x] => Aabb { min: [x.0, plane.min[1]], max: [x.1, plane.max[1]] },
-            [x, y] | [x, y, _] => Aabb { min: [x.0, y.0], max: [x.1, y.1] },
+            [x] => PlaneBox { min: [x.0, plane.min[1]], max: [x.1, plane.max[1]] },
+            [x, y] | [x, y, _] => PlaneBox { min: [x.0, y.0], max: [x.1, y.1] },
             _ => return Err(GeometryError::Dimensions { what: "region".to_string(), dims: bounds.len() }),
         };
         b.validate("region")?;
@@ -113,13 +124,13 @@ impl Aabb {
     }
 
     /// Whether `other` lies inside this box (grown by `eps`).
-    pub fn contains_box(&self, other: &Aabb, eps: f64) -> bool {
+    pub fn contains_box(&self, other: &PlaneBox, eps: f64) -> bool {
         self.contains_eps(other.min, eps) && self.contains_eps(other.max, eps)
     }
 
     /// The box grown by `r >= 0` on every side.
-    pub fn inflate(&self, r: f64) -> Aabb {
-        Aabb { min: [self.min[0] - r, self.min[1] - r], max: [self.max[0] + r, self.max[1] + r] }
+    pub fn inflate(&self, r: f64) -> PlaneBox {
+        PlaneBox { min: [self.min[0] - r, self.min[1] - r], max: [self.max[0] + r, self.max[1] + r] }
     }
 
     /// Euclidean distance from `p` to the box (0 inside).
@@ -135,15 +146,15 @@ impl Aabb {
     }
 
     /// The closed intersection, possibly of zero extent, if any.
-    pub fn intersection(&self, other: &Aabb) -> Option<Aabb> {
+    pub fn intersection(&self, other: &PlaneBox) -> Option<PlaneBox> {
         let min = [self.min[0].max(other.min[0]), self.min[1].max(other.min[1])];
         let max = [self.max[0].min(other.max[0]), self.max[1].min(other.max[1])];
-        (min[0] <= max[0] && min[1] <= max[1]).then_some(Aabb { min, max })
+        (min[0] <= max[0] && min[1] <= max[1]).then_some(PlaneBox { min, max })
     }
 
     /// How the two boxes meet when gaps and extents up to `eps` count as
     /// zero.
-    pub fn contact(&self, other: &Aabb, eps: f64) -> Contact {
+    pub fn contact(&self, other: &PlaneBox, eps: f64) -> Contact {
         let mut lo = [0.0; 2];
         let mut hi = [0.0; 2];
         let mut thin = [false; 2];
@@ -161,7 +172,7 @@ impl Aabb {
                 hi[i] = mid;
             }
         }
-        let b = Aabb { min: lo, max: hi };
+        let b = PlaneBox { min: lo, max: hi };
         match thin {
             [true, true] => Contact::Corner,
             [false, false] => Contact::Overlap(b),
@@ -224,7 +235,7 @@ pub fn validate_point(p: Point, what: &str) -> Result<(), GeometryError> {
 /// `eps`): subtract the boxes one by one and see whether any piece of
 /// positive area is left. Exact, and cheap for the handful of boxes a region
 /// touches.
-pub fn box_covered(target: &Aabb, boxes: &[Aabb], eps: f64) -> bool {
+pub fn box_covered(target: &PlaneBox, boxes: &[PlaneBox], eps: f64) -> bool {
     let mut pieces = vec![*target];
     for b in boxes {
         let b = b.inflate(eps);
@@ -243,7 +254,7 @@ pub fn box_covered(target: &Aabb, boxes: &[Aabb], eps: f64) -> bool {
 /// Pushes closed pieces whose union is the closure of `p \ b`, each of
 /// positive area (pieces of zero area are points the closed `b` covers, or
 /// boundaries of pieces already pushed).
-fn subtract(p: &Aabb, b: &Aabb, out: &mut Vec<Aabb>) {
+fn subtract(p: &PlaneBox, b: &PlaneBox, out: &mut Vec<PlaneBox>) {
     let overlaps = p.min[0] < b.max[0] && b.min[0] < p.max[0] && p.min[1] < b.max[1] && b.min[1] < p.max[1];
     if !overlaps {
         if p.width() > 0.0 && p.height() > 0.0 {
@@ -252,18 +263,18 @@ fn subtract(p: &Aabb, b: &Aabb, out: &mut Vec<Aabb>) {
         return;
     }
     if p.min[0] < b.min[0] {
-        out.push(Aabb { min: p.min, max: [b.min[0], p.max[1]] });
+        out.push(PlaneBox { min: p.min, max: [b.min[0], p.max[1]] });
     }
     if p.max[0] > b.max[0] {
-        out.push(Aabb { min: [b.max[0], p.min[1]], max: p.max });
+        out.push(PlaneBox { min: [b.max[0], p.min[1]], max: p.max });
     }
     let x0 = p.min[0].max(b.min[0]);
     let x1 = p.max[0].min(b.max[0]);
     if p.min[1] < b.min[1] {
-        out.push(Aabb { min: [x0, p.min[1]], max: [x1, b.min[1]] });
+        out.push(PlaneBox { min: [x0, p.min[1]], max: [x1, b.min[1]] });
     }
     if p.max[1] > b.max[1] {
-        out.push(Aabb { min: [x0, b.max[1]], max: [x1, p.max[1]] });
+        out.push(PlaneBox { min: [x0, b.max[1]], max: [x1, p.max[1]] });
     }
 }
 
@@ -288,7 +299,7 @@ pub struct UnionTolerance {
 /// common corner of two diagonal boxes, so where the segment changes boxes
 /// and no single box holds it for `margin` either side of the crossing, the
 /// neighbourhood of the crossing must be covered too.
-pub fn segment_within_union(a: Point, b: Point, boxes: &[Aabb], tol: UnionTolerance) -> bool {
+pub fn segment_within_union(a: Point, b: Point, boxes: &[PlaneBox], tol: UnionTolerance) -> bool {
     let len = distance(a, b);
     if len == 0.0 {
         return boxes.iter().any(|bx| bx.contains_eps(a, tol.eps));
@@ -313,7 +324,7 @@ pub fn segment_within_union(a: Point, b: Point, boxes: &[Aabb], tol: UnionTolera
             if !straddled {
                 let q = lerp(a, b, reach);
                 let m = tol.margin;
-                let around = Aabb { min: [q[0] - m, q[1] - m], max: [q[0] + m, q[1] + m] };
+                let around = PlaneBox { min: [q[0] - m, q[1] - m], max: [q[0] + m, q[1] + m] };
                 if !box_covered(&around, boxes, tol.eps) {
                     return false;
                 }
@@ -327,13 +338,13 @@ pub fn segment_within_union(a: Point, b: Point, boxes: &[Aabb], tol: UnionTolera
 }
 
 /// Whether the segment touches any of the (closed) obstacles.
-pub fn segment_hits_any(a: Point, b: Point, obstacles: &[Aabb]) -> bool {
+pub fn segment_hits_any(a: Point, b: Point, obstacles: &[PlaneBox]) -> bool {
     obstacles.iter().any(|o| o.touches_segment(a, b))
 }
 
 /// The straight-edge test of the planner: inside the allowed union and
 /// touching no obstacle.
-pub fn segment_is_free(a: Point, b: Point, allowed: &[Aabb], obstacles: &[Aabb], tol: UnionTolerance) -> bool {
+pub fn segment_is_free(a: Point, b: Point, allowed: &[PlaneBox], obstacles: &[PlaneBox], tol: UnionTolerance) -> bool {
     !segment_hits_any(a, b, obstacles) && segment_within_union(a, b, allowed, tol)
 }
 
@@ -341,27 +352,30 @@ pub fn segment_is_free(a: Point, b: Point, allowed: &[Aabb], obstacles: &[Aabb],
 mod tests {
     use super::*;
 
-    fn bx(x0: f64, y0: f64, x1: f64, y1: f64) -> Aabb {
-        Aabb::new([x0, y0], [x1, y1]).unwrap()
+    fn bx(x0: f64, y0: f64, x1: f64, y1: f64) -> PlaneBox {
+        PlaneBox::new([x0, y0], [x1, y1]).unwrap()
     }
 
     const TOL: UnionTolerance = UnionTolerance { eps: 1e-9, margin: 1e-6 };
 
     #[test]
     fn malformed_boxes_are_rejected() {
-        assert!(matches!(Aabb::new([1.0, 0.0], [0.0, 1.0]), Err(GeometryError::Inverted { .. })));
-        assert!(matches!(Aabb::new([0.0, f64::NAN], [1.0, 1.0]), Err(GeometryError::NotFinite { .. })));
-        assert!(matches!(Aabb::new([0.0, 0.0], [f64::INFINITY, 1.0]), Err(GeometryError::NotFinite { .. })));
-        assert!(Aabb::new([0.0, 0.0], [0.0, 1.0]).is_ok(), "zero width is a valid (degenerate) box");
+        assert!(matches!(PlaneBox::new([1.0, 0.0], [0.0, 1.0]), Err(GeometryError::Inverted { .. })));
+        assert!(matches!(PlaneBox::new([0.0, f64::NAN], [1.0, 1.0]), Err(GeometryError::NotFinite { .. })));
+        assert!(matches!(PlaneBox::new([0.0, 0.0], [f64::INFINITY, 1.0]), Err(GeometryError::NotFinite { .. })));
+        assert!(PlaneBox::new([0.0, 0.0], [0.0, 1.0]).is_ok(), "zero width is a valid (degenerate) box");
     }
 
     #[test]
     fn projection_of_one_and_three_dimensional_regions() {
         let plane = bx(0.0, -1.0, 10.0, 4.0);
-        assert_eq!(Aabb::from_bounds(&[(2.0, 3.0)], &plane).unwrap(), bx(2.0, -1.0, 3.0, 4.0));
-        assert_eq!(Aabb::from_bounds(&[(2.0, 3.0), (0.0, 1.0), (0.5, 0.9)], &plane).unwrap(), bx(2.0, 0.0, 3.0, 1.0));
-        assert!(matches!(Aabb::from_bounds(&[], &plane), Err(GeometryError::Dimensions { dims: 0, .. })));
-        assert!(Aabb::from_bounds(&[(3.0, 2.0), (0.0, 1.0)], &plane).is_err());
+        assert_eq!(PlaneBox::from_bounds(&[(2.0, 3.0)], &plane).unwrap(), bx(2.0, -1.0, 3.0, 4.0));
+        assert_eq!(
+            PlaneBox::from_bounds(&[(2.0, 3.0), (0.0, 1.0), (0.5, 0.9)], &plane).unwrap(),
+            bx(2.0, 0.0, 3.0, 1.0)
+        );
+        assert!(matches!(PlaneBox::from_bounds(&[], &plane), Err(GeometryError::Dimensions { dims: 0, .. })));
+        assert!(PlaneBox::from_bounds(&[(3.0, 2.0), (0.0, 1.0)], &plane).is_err());
     }
 
     #[test]

@@ -13,27 +13,25 @@
 //! - [`TransitionChecker`]: repair's physical-feasibility hook.
 //! - [`planner`]: the PRM. The geometry is the crate's own and 2-D (the base
 //!   drives in the plane): regions of the abstraction, axis-aligned boxes of
-//!   1 to 3 dimensions, are projected with [`Aabb::from_bounds`] (a 3-D
+//!   1 to 3 dimensions, are projected with [`PlaneBox::from_bounds`] (a 3-D
 //!   region keeps its footprint, a 1-D one spans the workspace along y).
 
 pub mod action;
 pub mod error;
 pub mod feasibility;
 pub mod geometry;
-pub mod path;
 pub mod planner;
+pub mod polyline;
 mod scene;
 mod script;
 pub mod sensing;
-pub mod sim_error;
 pub mod simulator;
 
 pub use action::Action;
-pub use error::{GeometryError, PlanError};
+pub use error::{FailReason, GeometryError, PlanError, SimError};
 pub use feasibility::TransitionChecker;
-pub use geometry::{Aabb, Point};
-pub use path::Path;
-pub use planner::{check_transition, Feasibility, Prm, PrmConfig, Reason, Workspace};
+pub use geometry::{PlaneBox, Point};
+pub use planner::{check_transition, Prm, PrmConfig, Reason, TransitionVerdict, Workspace};
+pub use polyline::Polyline;
 pub use sensing::{Fault, Noise, SimOptions};
-pub use sim_error::{FailReason, SimError};
-pub use simulator::{Applied, EventKind, SimEvent, Simulator, SkillState};
+pub use simulator::{Applied, SimEvent, SimEventKind, Simulator, SkillState};

@@ -7,15 +7,15 @@ use std::collections::BTreeMap;
 use mend_world::grounding::locate_object;
 use mend_world::{InputState, Placement, RegionType, Scenario, Shape};
 
-use crate::geometry::{Aabb, Point};
+use crate::error::SimError;
+use crate::geometry::{PlaneBox, Point};
 use crate::planner::{Prm, PrmConfig, Workspace};
-use crate::sim_error::SimError;
 
 /// A floor region as the planner sees it.
 #[derive(Clone, Debug)]
 pub(crate) struct Floor {
     pub name: String,
-    pub plane: Aabb,
+    pub plane: PlaneBox,
 }
 
 #[derive(Clone, Debug)]
@@ -24,7 +24,7 @@ pub(crate) struct Scene {
     /// Floor regions with a box, in scenario order, projected to the plane.
     pub floors: Vec<Floor>,
     /// The bounding box of the floor regions.
-    pub plane: Option<Aabb>,
+    pub plane: Option<PlaneBox>,
     /// Index of the robot base in `scen.objects`.
     pub robot: Option<usize>,
     /// Name of the end-effector location, when objects can be held.
@@ -52,14 +52,14 @@ impl Scene {
         if y.0 > y.1 {
             y = (0.0, 1.0);
         }
-        let strip = Aabb { min: [f64::NEG_INFINITY, y.0], max: [f64::INFINITY, y.1] };
+        let strip = PlaneBox { min: [f64::NEG_INFINITY, y.0], max: [f64::INFINITY, y.1] };
         for r in flat {
             if let Some(b) = r.aabb() {
-                let plane = Aabb::from_bounds(&b.bounds, &strip).map_err(crate::PlanError::from)?;
+                let plane = PlaneBox::from_bounds(&b.bounds, &strip).map_err(crate::PlanError::from)?;
                 floors.push(Floor { name: r.name.clone(), plane });
             }
         }
-        let plane = floors.iter().map(|f| f.plane).reduce(|a, b| Aabb {
+        let plane = floors.iter().map(|f| f.plane).reduce(|a, b| PlaneBox {
             min: [a.min[0].min(b.min[0]), a.min[1].min(b.min[1])],
             max: [a.max[0].max(b.max[0]), a.max[1].max(b.max[1])],
         });
@@ -209,7 +209,7 @@ impl Scene {
 
     /// The floor boxes the base must avoid now: those holding an
     /// uncontrollable mobile object.
-    pub fn obstacles(&self) -> Vec<Aabb> {
+    pub fn obstacles(&self) -> Vec<PlaneBox> {
         let mut out = Vec::new();
         for (i, o) in self.scen.objects.iter().enumerate() {
             if o.controllable() || o.kind != RegionType::Mobile || Some(i) == self.robot {
@@ -296,7 +296,7 @@ ee_offset = [0.0, 0.0, 2.0]
         assert_eq!(s.ee_pose(), Some(vec![0.5, 0.5, 2.0]));
         assert_eq!(s.held, s.object_index("cup"));
         assert_eq!(s.base_region(), Some("a"));
-        assert_eq!(s.obstacles(), vec![Aabb { min: [1.0, 0.0], max: [2.0, 1.0] }]);
+        assert_eq!(s.obstacles(), vec![PlaneBox { min: [1.0, 0.0], max: [2.0, 1.0] }]);
         assert_eq!(s.grounded(), InputState::from_true(["p_base_a", "p_cone_b", "p_cup_ee"]));
         let truth = s.truth();
         assert_eq!(mend_world::inverse_ground(&s.scen, &truth).unwrap(), s.grounded());

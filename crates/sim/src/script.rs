@@ -10,7 +10,7 @@ use mend_logic::eval::eval;
 use mend_logic::{Assignment, Formula, Section, Symbol, VarTable};
 use mend_world::{InputState, Scenario};
 
-use crate::sim_error::SimError;
+use crate::error::SimError;
 
 /// A `when.condition` compiled against the scenario's propositions.
 #[derive(Clone, Debug)]

@@ -8,8 +8,8 @@ use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
+use crate::error::SimError;
 use crate::planner::PrmConfig;
-use crate::sim_error::SimError;
 
 /// Noise added to every coordinate of every object's pose (not to the end
 /// effector's, which comes from the robot's own joint readings).

@@ -19,26 +19,26 @@ use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
 use crate::action::Action;
+use crate::error::{FailReason, SimError};
 use crate::feasibility::TransitionChecker;
-use crate::geometry::{segment_hits_any, Aabb, Point};
-use crate::path::Path;
+use crate::geometry::{segment_hits_any, PlaneBox, Point};
 use crate::planner::{Prm, PrmConfig};
+use crate::polyline::Polyline;
 use crate::scene::Scene;
 use crate::script::{Moment, Script};
 use crate::sensing::{read, Fault, Reading, SimOptions};
-use crate::sim_error::{FailReason, SimError};
 
 /// Something that happened, at simulated time `time` (seconds).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct SimEvent {
     pub time: f64,
     #[serde(flatten)]
-    pub kind: EventKind,
+    pub kind: SimEventKind,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
 #[serde(tag = "event", rename_all = "snake_case")]
-pub enum EventKind {
+pub enum SimEventKind {
     SkillStarted {
         skill: String,
         action: Action,
@@ -104,7 +104,7 @@ pub enum SkillState {
 
 #[derive(Clone, Debug)]
 enum Motion {
-    Drive { route: Vec<String>, boxes: Vec<Aabb>, path: Path, s: f64, stage: usize, travelled: f64 },
+    Drive { route: Vec<String>, boxes: Vec<PlaneBox>, path: Polyline, s: f64, stage: usize, travelled: f64 },
     Arm { pick: bool, object: usize, region: String, elapsed: f64 },
 }
 
@@ -261,7 +261,7 @@ impl Simulator {
     }
 
     /// The path of the drive in progress.
-    pub fn planned_path(&self) -> Option<&Path> {
+    pub fn planned_path(&self) -> Option<&Polyline> {
         match &self.task.as_ref()?.motion {
             Motion::Drive { path, .. } => Some(path),
             Motion::Arm { .. } => None,
@@ -270,7 +270,7 @@ impl Simulator {
 
     /// The floor boxes the base must avoid now (regions holding an
     /// uncontrollable mobile object), in the planner's plane.
-    pub fn obstacles(&self) -> Vec<Aabb> {
+    pub fn obstacles(&self) -> Vec<PlaneBox> {
         self.scene.obstacles()
     }
 
@@ -317,7 +317,7 @@ impl Simulator {
         });
         events.push(SimEvent {
             time: now,
-            kind: EventKind::SkillStarted { skill: skill.into(), action: action.clone() },
+            kind: SimEventKind::SkillStarted { skill: skill.into(), action: action.clone() },
         });
         match self.prepare(&action) {
             Ok(motion) => {
@@ -334,7 +334,7 @@ impl Simulator {
     pub fn stop(&mut self) -> Option<SimEvent> {
         let t = self.task.take()?;
         self.state = SkillState::Stopped { skill: t.skill.clone() };
-        Some(SimEvent { time: self.time(), kind: EventKind::SkillStopped { skill: t.skill } })
+        Some(SimEvent { time: self.time(), kind: SimEventKind::SkillStopped { skill: t.skill } })
     }
 
     /// Sets a user input from outside (a keyboard). Like every change, the
@@ -368,7 +368,7 @@ impl Simulator {
         self.track_base(&mut events);
         if !self.time_up && self.time() >= self.max_time - self.tolerance() {
             self.time_up = true;
-            events.push(SimEvent { time: self.time(), kind: EventKind::TimeLimit });
+            events.push(SimEvent { time: self.time(), kind: SimEventKind::TimeLimit });
         }
         self.take_reading();
         events
@@ -386,13 +386,13 @@ impl Simulator {
     fn fail(&mut self, skill: &str, reason: FailReason) -> SimEvent {
         self.task = None;
         self.state = SkillState::Failed { skill: skill.into(), reason: reason.clone() };
-        SimEvent { time: self.time(), kind: EventKind::SkillFailed { skill: skill.into(), reason } }
+        SimEvent { time: self.time(), kind: SimEventKind::SkillFailed { skill: skill.into(), reason } }
     }
 
     fn finish(&mut self, skill: &str) -> SimEvent {
         self.task = None;
         self.state = SkillState::Finished { skill: skill.into() };
-        SimEvent { time: self.time(), kind: EventKind::SkillFinished { skill: skill.into() } }
+        SimEvent { time: self.time(), kind: SimEventKind::SkillFinished { skill: skill.into() } }
     }
 
     fn check_action(&self, action: &Action) -> Result<(), SimError> {
@@ -452,7 +452,7 @@ impl Simulator {
     }
 
     fn plan_drive(&mut self, route: &[String]) -> Result<Motion, FailReason> {
-        let boxes: Vec<Aabb> = route.iter().filter_map(|r| self.scene.floor(r)).map(|f| f.plane).collect();
+        let boxes: Vec<PlaneBox> = route.iter().filter_map(|r| self.scene.floor(r)).map(|f| f.plane).collect();
         let (Some(q), Some(first), Some(prm)) = (self.scene.base_point(), boxes.first(), self.prm.as_mut()) else {
             return Err(FailReason::NoPath { route: route.to_vec(), detail: Some("no base or no roadmap".into()) });
         };
@@ -564,7 +564,7 @@ impl Simulator {
             }
             events.push(SimEvent {
                 time: now,
-                kind: EventKind::DisturbanceFired { name: d.name.clone(), index: i, effects: applied },
+                kind: SimEventKind::DisturbanceFired { name: d.name.clone(), index: i, effects: applied },
             });
         }
         let Some(task) = self.task.as_mut() else { return };
@@ -578,7 +578,7 @@ impl Simulator {
         } else if obstacles_moved {
             match self.recheck() {
                 Ok(false) => {}
-                Ok(true) => events.push(SimEvent { time: now, kind: EventKind::Replanned { skill } }),
+                Ok(true) => events.push(SimEvent { time: now, kind: SimEventKind::Replanned { skill } }),
                 Err(reason) => events.push(self.fail(&skill, reason)),
             }
         }
@@ -674,13 +674,13 @@ impl Simulator {
                 if pick {
                     self.scene.held = Some(object);
                     self.scene.carry();
-                    events.push(SimEvent { time: t, kind: EventKind::Picked { object: name, from: region } });
+                    events.push(SimEvent { time: t, kind: SimEventKind::Picked { object: name, from: region } });
                 } else {
                     if let Some(p) = self.scene.representative(&region) {
                         self.scene.poses[object] = p;
                     }
                     self.scene.held = None;
-                    events.push(SimEvent { time: t, kind: EventKind::Placed { object: name, on: region } });
+                    events.push(SimEvent { time: t, kind: SimEventKind::Placed { object: name, on: region } });
                 }
                 events.push(self.end_of_step(|sim, t| sim.finish_at(&skill, t)));
             }
@@ -708,7 +708,7 @@ impl Simulator {
     /// A base resting exactly on a face between two regions grounds to
     /// both (an error of inverse grounding); move it on by at most a
     /// millimetre so that it is in one.
-    fn off_face(&self, path: &Path, s: f64) -> f64 {
+    fn off_face(&self, path: &Polyline, s: f64) -> f64 {
         let len = path.length();
         let mut t = s;
         for _ in 0..1000 {
@@ -724,7 +724,7 @@ impl Simulator {
     /// on it however far it goes on; such a point is pulled a micrometre
     /// towards the centre of the route region it is in, so that it grounds
     /// to one region.
-    fn inside(&self, q: Point, route: &[Aabb]) -> Point {
+    fn inside(&self, q: Point, route: &[PlaneBox]) -> Point {
         if self.scene.base_regions_at(q).len() <= 1 {
             return q;
         }
@@ -749,15 +749,15 @@ impl Simulator {
         }
         let t = self.time();
         if let Some(old) = self.base_at.take() {
-            events.push(SimEvent { time: t, kind: EventKind::BaseLeft { region: old } });
+            events.push(SimEvent { time: t, kind: SimEventKind::BaseLeft { region: old } });
         }
-        events.push(SimEvent { time: t, kind: EventKind::BaseEntered { region: now.clone() } });
+        events.push(SimEvent { time: t, kind: SimEventKind::BaseEntered { region: now.clone() } });
         self.base_at = Some(now);
     }
 }
 
 /// The rest of a path from distance `s`, where the base is at `q`.
-fn remaining(path: &Path, s: f64, q: Point) -> Vec<Point> {
+fn remaining(path: &Polyline, s: f64, q: Point) -> Vec<Point> {
     let mut out = vec![q];
     let mut acc = 0.0;
     let pts = path.points();

@@ -3,18 +3,18 @@
 //! factory-like workspace (Section V).
 
 use mend_sim::geometry::{distance, lerp};
-use mend_sim::{Aabb, Path, PlanError, Point, Prm, PrmConfig, Reason, Workspace};
+use mend_sim::{PlanError, PlaneBox, Point, Polyline, Prm, PrmConfig, Reason, Workspace};
 use proptest::prelude::*;
 
-fn bx(x0: f64, y0: f64, x1: f64, y1: f64) -> Aabb {
-    Aabb::new([x0, y0], [x1, y1]).unwrap()
+fn bx(x0: f64, y0: f64, x1: f64, y1: f64) -> PlaneBox {
+    PlaneBox::new([x0, y0], [x1, y1]).unwrap()
 }
 
 fn config(seed: u64) -> PrmConfig {
     PrmConfig { seed, samples: 200, min_samples_per_region: 20, ..PrmConfig::default() }
 }
 
-fn build(bounds: Aabb, regions: &[Aabb], obstacles: &[Aabb], seed: u64) -> Prm {
+fn build(bounds: PlaneBox, regions: &[PlaneBox], obstacles: &[PlaneBox], seed: u64) -> Prm {
     let ws = Workspace { bounds, regions: regions.to_vec(), obstacles: obstacles.to_vec() };
     Prm::build(ws, config(seed)).unwrap()
 }
@@ -22,7 +22,7 @@ fn build(bounds: Aabb, regions: &[Aabb], obstacles: &[Aabb], seed: u64) -> Prm {
 /// Checked independently of the planner's own exact test: points every
 /// `step` along each segment lie in an allowed box (grown by `slack`), and
 /// no segment touches an obstacle.
-fn assert_within(path: &Path, allowed: &[Aabb], obstacles: &[Aabb]) {
+fn assert_within(path: &Polyline, allowed: &[PlaneBox], obstacles: &[PlaneBox]) {
     let slack = 1e-7;
     for (a, b) in path.segments() {
         for o in obstacles {
@@ -41,7 +41,7 @@ fn assert_within(path: &Path, allowed: &[Aabb], obstacles: &[Aabb]) {
 
 /// Densely sampled, the path moves through `route` in order: each point
 /// lies in the current region or the next, and each region is visited.
-fn assert_follows(path: &Path, route: &[Aabb]) {
+fn assert_follows(path: &Polyline, route: &[PlaneBox]) {
     let slack = 1e-7;
     let mut stage = 0;
     let mut visited = vec![false; route.len()];
@@ -79,7 +79,7 @@ fn a_straight_corridor_of_three_boxes_is_driven_straight() {
     assert!((through.length() - distance([0.5, 0.5], [5.0, 0.5])).abs() < 1e-9, "{through:?}");
 }
 
-fn l_shape() -> [Aabb; 3] {
+fn l_shape() -> [PlaneBox; 3] {
     [bx(0.0, 0.0, 1.0, 1.0), bx(1.0, 0.0, 3.0, 1.0), bx(2.0, 1.0, 3.0, 3.0)]
 }
 
@@ -176,7 +176,7 @@ fn errors_instead_of_panics_on_bad_input() {
     let all = [bx(0.0, 0.0, 2.0, 1.0)];
     assert!(matches!(prm.path([3.0, 0.5], [1.0, 0.5], &all), Err(PlanError::StartNotFree { .. })));
     assert!(matches!(prm.path([0.5, 0.5], [f64::INFINITY, 0.5], &all), Err(PlanError::Geometry(_))));
-    let inverted = Aabb { min: [1.0, 1.0], max: [0.0, 0.0] };
+    let inverted = PlaneBox { min: [1.0, 1.0], max: [0.0, 0.0] };
     assert!(matches!(prm.path([0.5, 0.5], [1.0, 0.5], &[inverted]), Err(PlanError::Geometry(_))));
     assert!(matches!(prm.feasible(&inverted, &all[0], &[]), Err(PlanError::Geometry(_))));
 }
@@ -185,7 +185,7 @@ fn errors_instead_of_panics_on_bad_input() {
 /// middle region: x0 (assembly side, left), x2 (middle), x4 (loading side,
 /// right), x1 across the top and x3 across the bottom. `move_1` and
 /// `move_2` go through x2; the repaired skills go around it.
-fn factory() -> [Aabb; 5] {
+fn factory() -> [PlaneBox; 5] {
     [
         bx(0.0, 1.0, 2.0, 3.0), // x0
         bx(0.0, 3.0, 6.0, 4.0), // x1
@@ -251,12 +251,12 @@ fn factory_with_a_small_cone_footprint_drives_move_2_around_it() {
 }
 
 /// A 4 x 3 grid of unit cells; `cells` picks the allowed ones.
-fn grid_cell(i: usize) -> Aabb {
+fn grid_cell(i: usize) -> PlaneBox {
     let (cx, cy) = ((i % 4) as f64, (i / 4) as f64);
     bx(cx, cy, cx + 1.0, cy + 1.0)
 }
 
-fn layout() -> impl Strategy<Value = (Vec<usize>, Vec<Aabb>, Point, Point, u64)> {
+fn layout() -> impl Strategy<Value = (Vec<usize>, Vec<PlaneBox>, Point, Point, u64)> {
     let cells = proptest::sample::subsequence((0..12).collect::<Vec<_>>(), 2..=12);
     let obstacle =
         (0.0..4.0f64, 0.0..3.0f64, 0.05..0.8f64, 0.05..0.8f64).prop_map(|(x, y, w, h)| bx(x, y, x + w, y + h));
@@ -278,12 +278,12 @@ proptest! {
     fn every_returned_path_stays_in_the_allowed_cells_and_off_the_obstacles(
         (cells, obstacles, from, to, seed) in layout()
     ) {
-        let all: Vec<Aabb> = (0..12).map(grid_cell).collect();
+        let all: Vec<PlaneBox> = (0..12).map(grid_cell).collect();
         let ws = Workspace { bounds: bx(0.0, 0.0, 4.0, 3.0), regions: all, obstacles: vec![] };
         let cfg = PrmConfig { seed, samples: 150, min_samples_per_region: 10, ..PrmConfig::default() };
         let mut prm = Prm::build(ws, cfg).unwrap();
         prm.set_obstacles(obstacles.clone()).unwrap();
-        let allowed: Vec<Aabb> = cells.iter().map(|&i| grid_cell(i)).collect();
+        let allowed: Vec<PlaneBox> = cells.iter().map(|&i| grid_cell(i)).collect();
         match prm.path(from, to, &allowed) {
             Ok(Some(path)) => {
                 prop_assert_eq!(path.start(), from);

@@ -5,7 +5,7 @@
 
 use std::path::PathBuf;
 
-use mend_sim::{Action, Applied, EventKind, FailReason, Fault, Noise, SimEvent, SimOptions, Simulator, SkillState};
+use mend_sim::{Action, Applied, FailReason, Fault, Noise, SimEvent, SimEventKind, SimOptions, Simulator, SkillState};
 use mend_world::{inverse_ground, InputState, Scenario};
 
 fn scenario(name: &str) -> Scenario {
@@ -84,7 +84,7 @@ fn fired(events: &[SimEvent]) -> Vec<&str> {
     events
         .iter()
         .filter_map(|e| match &e.kind {
-            EventKind::DisturbanceFired { name, .. } => Some(name.as_str()),
+            SimEventKind::DisturbanceFired { name, .. } => Some(name.as_str()),
             _ => None,
         })
         .collect()
@@ -92,7 +92,7 @@ fn fired(events: &[SimEvent]) -> Vec<&str> {
 
 fn failure(events: &[SimEvent]) -> Option<&FailReason> {
     events.iter().find_map(|e| match &e.kind {
-        EventKind::SkillFailed { reason, .. } => Some(reason),
+        SimEventKind::SkillFailed { reason, .. } => Some(reason),
         _ => None,
     })
 }
@@ -113,11 +113,11 @@ fn example1_move1_drives_from_assm_through_aisle_to_load() {
             state(&["p_robot_load", "p_obs_wlkwy"]),
         ]
     );
-    let entered: Vec<&EventKind> =
-        events.iter().map(|e| &e.kind).filter(|k| matches!(k, EventKind::BaseEntered { .. })).collect();
+    let entered: Vec<&SimEventKind> =
+        events.iter().map(|e| &e.kind).filter(|k| matches!(k, SimEventKind::BaseEntered { .. })).collect();
     assert_eq!(
         entered,
-        [&EventKind::BaseEntered { region: "aisle".into() }, &EventKind::BaseEntered { region: "load".into() }]
+        [&SimEventKind::BaseEntered { region: "aisle".into() }, &SimEventKind::BaseEntered { region: "load".into() }]
     );
     // Driven at base_speed: the time taken is the path's length over it.
     let q = sim.base_point().unwrap();
@@ -136,8 +136,8 @@ fn example1_the_obstacle_moves_into_the_aisle_while_the_robot_is_in_assm() {
     // The triplet of the paper's Example 1.
     assert_eq!(before, state(&["p_robot_assm", "p_obs_wlkwy"]));
     assert_eq!(after, state(&["p_robot_assm", "p_obs_aisle"]));
-    let Some(EventKind::DisturbanceFired { effects, index: 0, .. }) =
-        events.iter().map(|e| &e.kind).find(|k| matches!(k, EventKind::DisturbanceFired { .. }))
+    let Some(SimEventKind::DisturbanceFired { effects, index: 0, .. }) =
+        events.iter().map(|e| &e.kind).find(|k| matches!(k, SimEventKind::DisturbanceFired { .. }))
     else {
         panic!("{events:?}")
     };
@@ -293,7 +293,7 @@ fn factory_the_papers_run_with_its_three_violations() {
     let picked: Vec<(&str, &str)> = log
         .iter()
         .filter_map(|e| match &e.kind {
-            EventKind::Picked { object, from } => Some((object.as_str(), from.as_str())),
+            SimEventKind::Picked { object, from } => Some((object.as_str(), from.as_str())),
             _ => None,
         })
         .collect();
@@ -301,7 +301,7 @@ fn factory_the_papers_run_with_its_three_violations() {
     let placed: Vec<(&str, &str)> = log
         .iter()
         .filter_map(|e| match &e.kind {
-            EventKind::Placed { object, on } => Some((object.as_str(), on.as_str())),
+            SimEventKind::Placed { object, on } => Some((object.as_str(), on.as_str())),
             _ => None,
         })
         .collect();

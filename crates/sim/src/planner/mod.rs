@@ -11,8 +11,8 @@
 //!
 //! The base is a point in the plane: the regions given to the planner are
 //! where its reference point may be. To account for the base's footprint, a
-//! caller grows the obstacles by the base's radius ([`Aabb::inflate`]).
-//! Regions of other dimensions are projected with [`Aabb::from_bounds`].
+//! caller grows the obstacles by the base's radius ([`PlaneBox::inflate`]).
+//! Regions of other dimensions are projected with [`PlaneBox::from_bounds`].
 //!
 //! Obstacles come in three layers, all closed boxes a path may not touch:
 //! those given at build time (samples inside them are never made), those of
@@ -33,8 +33,8 @@ use std::fmt;
 use serde::{Deserialize, Serialize};
 
 use crate::error::PlanError;
-use crate::geometry::{box_covered, validate_point, Aabb, Contact, Point, UnionTolerance};
-use crate::path::Path;
+use crate::geometry::{box_covered, validate_point, Contact, PlaneBox, Point, UnionTolerance};
+use crate::polyline::Polyline;
 use roadmap::{BuildInput, Roadmap};
 use search::{solve, Problem, Stage, Target};
 
@@ -42,13 +42,13 @@ use search::{solve, Problem, Stage, Target};
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Workspace {
     /// The outer bounds; every free region must lie inside.
-    pub bounds: Aabb,
+    pub bounds: PlaneBox,
     /// Boxes the base may drive in (the floor regions). Empty means the
     /// whole of `bounds` is free.
-    pub regions: Vec<Aabb>,
+    pub regions: Vec<PlaneBox>,
     /// Boxes the base may never touch (e.g. a region holding an obstacle
     /// object that does not move).
-    pub obstacles: Vec<Aabb>,
+    pub obstacles: Vec<PlaneBox>,
 }
 
 /// Settings of the roadmap. The defaults suit a handful of regions of
@@ -122,17 +122,17 @@ impl fmt::Display for Reason {
 
 /// The planner's answer to repair's question about one new transition.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Feasibility {
+pub struct TransitionVerdict {
     pub feasible: bool,
     /// The path that makes it feasible, ending inside the target region
     /// and outside the source region.
-    pub path: Option<Path>,
+    pub path: Option<Polyline>,
     pub reason: Reason,
 }
 
-impl Feasibility {
-    fn no(reason: Reason) -> Feasibility {
-        Feasibility { feasible: false, path: None, reason }
+impl TransitionVerdict {
+    fn no(reason: Reason) -> TransitionVerdict {
+        TransitionVerdict { feasible: false, path: None, reason }
     }
 }
 
@@ -145,7 +145,7 @@ pub struct Prm {
     /// How far off an obstacle's corners the extra nodes around it lie.
     clearance: f64,
     roadmap: Roadmap,
-    current: Vec<Aabb>,
+    current: Vec<PlaneBox>,
 }
 
 const MAX_SAMPLES: usize = 1_000_000;
@@ -185,7 +185,7 @@ fn check_workspace(ws: &mut Workspace, eps: f64) -> Result<(), PlanError> {
     Ok(())
 }
 
-fn check_boxes(boxes: &[Aabb], what: &str) -> Result<(), PlanError> {
+fn check_boxes(boxes: &[PlaneBox], what: &str) -> Result<(), PlanError> {
     for (i, b) in boxes.iter().enumerate() {
         b.validate(&format!("{what} {i}"))?;
     }
@@ -242,19 +242,19 @@ impl Prm {
     }
 
     /// The obstacles of the moment (see [`Prm::set_obstacles`]).
-    pub fn obstacles(&self) -> &[Aabb] {
+    pub fn obstacles(&self) -> &[PlaneBox] {
         &self.current
     }
 
     /// Replaces the obstacles of the moment, which every later query avoids
     /// in addition to the workspace's own. Cheap: nothing is rebuilt.
-    pub fn set_obstacles(&mut self, obstacles: Vec<Aabb>) -> Result<(), PlanError> {
+    pub fn set_obstacles(&mut self, obstacles: Vec<PlaneBox>) -> Result<(), PlanError> {
         check_boxes(&obstacles, "obstacle")?;
         self.current = obstacles;
         Ok(())
     }
 
-    fn all_obstacles(&self, extra: &[Aabb]) -> Vec<Aabb> {
+    fn all_obstacles(&self, extra: &[PlaneBox]) -> Vec<PlaneBox> {
         let mut v = self.workspace.obstacles.clone();
         v.extend_from_slice(&self.current);
         v.extend_from_slice(extra);
@@ -263,11 +263,11 @@ impl Prm {
 
     /// Whether `p` is a pose the base may take within `allowed`: inside one
     /// of those boxes and touching no obstacle.
-    pub fn is_free(&self, p: Point, allowed: &[Aabb]) -> bool {
+    pub fn is_free(&self, p: Point, allowed: &[PlaneBox]) -> bool {
         self.free_among(p, allowed, &self.all_obstacles(&[]))
     }
 
-    fn free_among(&self, p: Point, allowed: &[Aabb], obstacles: &[Aabb]) -> bool {
+    fn free_among(&self, p: Point, allowed: &[PlaneBox], obstacles: &[PlaneBox]) -> bool {
         p.iter().all(|c| c.is_finite())
             && allowed.iter().any(|a| a.contains_eps(p, self.tol.eps))
             && !obstacles.iter().any(|o| o.contains(p))
@@ -275,7 +275,13 @@ impl Prm {
 
     /// A query against `obstacles`, all of them, whose last ones (past the
     /// workspace's own) the roadmap was not built with.
-    fn problem<'a>(&'a self, stages: Vec<Stage>, obstacles: &'a [Aabb], start: Point, target: Target) -> Problem<'a> {
+    fn problem<'a>(
+        &'a self,
+        stages: Vec<Stage>,
+        obstacles: &'a [PlaneBox],
+        start: Point,
+        target: Target,
+    ) -> Problem<'a> {
         Problem {
             roadmap: &self.roadmap,
             stages,
@@ -296,7 +302,7 @@ impl Prm {
     /// regions, so `allowed` should be (a selection of) those. `Ok(None)`
     /// when the roadmap has no such path; an error when an end point is not
     /// a free pose within `allowed`.
-    pub fn path(&self, from: Point, to: Point, allowed: &[Aabb]) -> Result<Option<Path>, PlanError> {
+    pub fn path(&self, from: Point, to: Point, allowed: &[PlaneBox]) -> Result<Option<Polyline>, PlanError> {
         validate_point(from, "start")?;
         validate_point(to, "goal")?;
         check_boxes(allowed, "allowed region")?;
@@ -312,7 +318,7 @@ impl Prm {
         }
         let stages = vec![Stage { allowed: allowed.to_vec(), enter_next: None }];
         let pts = solve(&self.problem(stages, &obstacles, from, Target::Point(to)));
-        Ok(pts.map(Path::new).transpose()?)
+        Ok(pts.map(Polyline::new).transpose()?)
     }
 
     /// Drives a skill's region sequence `regions[0] -> regions[1] -> ...`:
@@ -322,7 +328,12 @@ impl Prm {
     /// region) or, without one, at the last region's center, or, when that
     /// is blocked, at the first free point past the previous region.
     /// `Ok(None)` when no such path is found.
-    pub fn path_through(&self, from: Point, regions: &[Aabb], goal: Option<Point>) -> Result<Option<Path>, PlanError> {
+    pub fn path_through(
+        &self,
+        from: Point,
+        regions: &[PlaneBox],
+        goal: Option<Point>,
+    ) -> Result<Option<Polyline>, PlanError> {
         validate_point(from, "start")?;
         check_boxes(regions, "route region")?;
         let (Some(first), Some(last)) = (regions.first(), regions.last()) else {
@@ -356,7 +367,7 @@ impl Prm {
                 .collect()
         };
         let pts = solve(&self.problem(stages, &obstacles, from, target));
-        Ok(pts.map(Path::new).transpose()?)
+        Ok(pts.map(Polyline::new).transpose()?)
     }
 
     /// Repair's physical-feasibility hook: can the base go from region
@@ -365,7 +376,12 @@ impl Prm {
     /// `obstacles`)? The path starts at the center of `from` (or, when that
     /// is blocked, at the free roadmap node of `from` nearest to it) and
     /// ends inside `to`, clear of `from`.
-    pub fn feasible(&self, from: &Aabb, to: &Aabb, obstacles: &[Aabb]) -> Result<Feasibility, PlanError> {
+    pub fn feasible(
+        &self,
+        from: &PlaneBox,
+        to: &PlaneBox,
+        obstacles: &[PlaneBox],
+    ) -> Result<TransitionVerdict, PlanError> {
         self.feasible_inner(None, from, to, obstacles)
     }
 
@@ -373,10 +389,10 @@ impl Prm {
     pub fn feasible_from(
         &self,
         start: Point,
-        from: &Aabb,
-        to: &Aabb,
-        obstacles: &[Aabb],
-    ) -> Result<Feasibility, PlanError> {
+        from: &PlaneBox,
+        to: &PlaneBox,
+        obstacles: &[PlaneBox],
+    ) -> Result<TransitionVerdict, PlanError> {
         validate_point(start, "start")?;
         if !from.contains_eps(start, self.tol.eps) {
             return Err(PlanError::StartNotFree { point: start });
@@ -387,10 +403,10 @@ impl Prm {
     fn feasible_inner(
         &self,
         start: Option<Point>,
-        from: &Aabb,
-        to: &Aabb,
-        obstacles: &[Aabb],
-    ) -> Result<Feasibility, PlanError> {
+        from: &PlaneBox,
+        to: &PlaneBox,
+        obstacles: &[PlaneBox],
+    ) -> Result<TransitionVerdict, PlanError> {
         from.validate("source region")?;
         to.validate("target region")?;
         check_boxes(obstacles, "obstacle")?;
@@ -401,40 +417,42 @@ impl Prm {
             }
         }
         match from.contact(to, eps) {
-            Contact::Disjoint => return Ok(Feasibility::no(Reason::Disjoint)),
-            Contact::Corner => return Ok(Feasibility::no(Reason::CornerOnly)),
+            Contact::Disjoint => return Ok(TransitionVerdict::no(Reason::Disjoint)),
+            Contact::Corner => return Ok(TransitionVerdict::no(Reason::CornerOnly)),
             Contact::Face(_) | Contact::Overlap(_) => {}
         }
         let all = self.all_obstacles(obstacles);
         let allowed = [*from, *to];
         let start = match start {
             Some(s) if self.free_among(s, &allowed, &all) => s,
-            Some(_) => return Ok(Feasibility::no(Reason::StartBlocked)),
+            Some(_) => return Ok(TransitionVerdict::no(Reason::StartBlocked)),
             None => match self.start_in(from, &all) {
                 Some(s) => s,
-                None => return Ok(Feasibility::no(Reason::StartBlocked)),
+                None => return Ok(TransitionVerdict::no(Reason::StartBlocked)),
             },
         };
         // The base must really leave `from`, unless `to` lies within it.
         let outside = (!box_covered(to, std::slice::from_ref(from), eps)).then_some(*from);
-        let goal_area: Vec<Aabb> = match outside {
+        let goal_area: Vec<PlaneBox> = match outside {
             Some(f) => pieces_outside(to, &f),
             None => vec![*to],
         };
         if goal_area.iter().all(|g| box_covered(g, &all, 0.0)) {
-            return Ok(Feasibility::no(Reason::GoalBlocked));
+            return Ok(TransitionVerdict::no(Reason::GoalBlocked));
         }
         let stages = vec![Stage { allowed: allowed.to_vec(), enter_next: None }];
         let target = Target::Region { inside: *to, outside };
         match solve(&self.problem(stages, &all, start, target)) {
-            Some(pts) => Ok(Feasibility { feasible: true, path: Some(Path::new(pts)?), reason: Reason::PathFound }),
-            None => Ok(Feasibility::no(Reason::NoPath)),
+            Some(pts) => {
+                Ok(TransitionVerdict { feasible: true, path: Some(Polyline::new(pts)?), reason: Reason::PathFound })
+            }
+            None => Ok(TransitionVerdict::no(Reason::NoPath)),
         }
     }
 
     /// The center of `region` if free, else the free roadmap node of
     /// `region` nearest to it (ties by index).
-    fn start_in(&self, region: &Aabb, obstacles: &[Aabb]) -> Option<Point> {
+    fn start_in(&self, region: &PlaneBox, obstacles: &[PlaneBox]) -> Option<Point> {
         let c = region.center();
         let one = std::slice::from_ref(region);
         if self.free_among(c, one, obstacles) {
@@ -450,39 +468,39 @@ impl Prm {
 }
 
 /// The closed pieces of `to` outside `from` (up to four boxes).
-fn pieces_outside(to: &Aabb, from: &Aabb) -> Vec<Aabb> {
+fn pieces_outside(to: &PlaneBox, from: &PlaneBox) -> Vec<PlaneBox> {
     let mut out = Vec::new();
     if to.min[0] < from.min[0] {
-        out.push(Aabb { min: to.min, max: [from.min[0].min(to.max[0]), to.max[1]] });
+        out.push(PlaneBox { min: to.min, max: [from.min[0].min(to.max[0]), to.max[1]] });
     }
     if to.max[0] > from.max[0] {
-        out.push(Aabb { min: [from.max[0].max(to.min[0]), to.min[1]], max: to.max });
+        out.push(PlaneBox { min: [from.max[0].max(to.min[0]), to.min[1]], max: to.max });
     }
     let x0 = to.min[0].max(from.min[0]);
     let x1 = to.max[0].min(from.max[0]);
     if x0 < x1 {
         if to.min[1] < from.min[1] {
-            out.push(Aabb { min: [x0, to.min[1]], max: [x1, from.min[1].min(to.max[1])] });
+            out.push(PlaneBox { min: [x0, to.min[1]], max: [x1, from.min[1].min(to.max[1])] });
         }
         if to.max[1] > from.max[1] {
-            out.push(Aabb { min: [x0, from.max[1].max(to.min[1])], max: [x1, to.max[1]] });
+            out.push(PlaneBox { min: [x0, from.max[1].max(to.min[1])], max: [x1, to.max[1]] });
         }
     }
     out
 }
 
-/// Feasibility of a transition between two regions without a prebuilt
+/// The verdict on a transition between two regions without a prebuilt
 /// roadmap: a small roadmap over just the two regions, seeded from
 /// `config`. For repair, which may ask about regions of any workspace.
 pub fn check_transition(
-    from: &Aabb,
-    to: &Aabb,
-    obstacles: &[Aabb],
+    from: &PlaneBox,
+    to: &PlaneBox,
+    obstacles: &[PlaneBox],
     config: &PrmConfig,
-) -> Result<Feasibility, PlanError> {
+) -> Result<TransitionVerdict, PlanError> {
     from.validate("source region")?;
     to.validate("target region")?;
-    let bounds = Aabb {
+    let bounds = PlaneBox {
         min: [from.min[0].min(to.min[0]), from.min[1].min(to.min[1])],
         max: [from.max[0].max(to.max[0]), from.max[1].max(to.max[1])],
     };

@@ -5,7 +5,7 @@
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use crate::geometry::{lerp, segment_hits_any, segment_within_union, Aabb, Contact, Point, UnionTolerance};
+use crate::geometry::{lerp, segment_hits_any, segment_within_union, Contact, PlaneBox, Point, UnionTolerance};
 
 /// The roadmap graph. Everything is in vectors filled in a fixed order, so
 /// the same inputs and seed give the same graph bit for bit.
@@ -23,8 +23,8 @@ pub(crate) struct Roadmap {
 
 /// What the builder needs to know, already validated by the caller.
 pub(crate) struct BuildInput<'a> {
-    pub regions: &'a [Aabb],
-    pub obstacles: &'a [Aabb],
+    pub regions: &'a [PlaneBox],
+    pub obstacles: &'a [PlaneBox],
     pub seed: u64,
     pub samples: usize,
     pub min_samples_per_region: usize,
@@ -88,7 +88,7 @@ pub(crate) fn build(input: &BuildInput) -> Roadmap {
 }
 
 /// Index pairs `i < j` of regions that share a face or overlap.
-pub(crate) fn adjacent_pairs(regions: &[Aabb], eps: f64) -> Vec<(usize, usize)> {
+pub(crate) fn adjacent_pairs(regions: &[PlaneBox], eps: f64) -> Vec<(usize, usize)> {
     let mut out = Vec::new();
     for i in 0..regions.len() {
         for j in i + 1..regions.len() {
@@ -100,7 +100,7 @@ pub(crate) fn adjacent_pairs(regions: &[Aabb], eps: f64) -> Vec<(usize, usize)> 
     out
 }
 
-fn uniform(rng: &mut ChaCha8Rng, r: &Aabb) -> Point {
+fn uniform(rng: &mut ChaCha8Rng, r: &PlaneBox) -> Point {
     let x = r.min[0] + rng.gen::<f64>() * r.width();
     let y = r.min[1] + rng.gen::<f64>() * r.height();
     [x, y]
@@ -115,7 +115,7 @@ fn uniform(rng: &mut ChaCha8Rng, r: &Aabb) -> Point {
 /// inside an obstacle or outside every region are dropped.
 fn sample(input: &BuildInput) -> Vec<Point> {
     let mut rng = ChaCha8Rng::seed_from_u64(input.seed);
-    let total: f64 = input.regions.iter().map(Aabb::area).sum();
+    let total: f64 = input.regions.iter().map(PlaneBox::area).sum();
     let mut pts = Vec::new();
     for r in input.regions {
         pts.push(r.center());
@@ -198,11 +198,11 @@ pub(crate) fn nearest(cand: &mut Vec<(f64, u32)>, k: usize) {
 mod tests {
     use super::*;
 
-    fn bx(x0: f64, y0: f64, x1: f64, y1: f64) -> Aabb {
-        Aabb::new([x0, y0], [x1, y1]).unwrap()
+    fn bx(x0: f64, y0: f64, x1: f64, y1: f64) -> PlaneBox {
+        PlaneBox::new([x0, y0], [x1, y1]).unwrap()
     }
 
-    fn input<'a>(regions: &'a [Aabb], obstacles: &'a [Aabb], seed: u64) -> BuildInput<'a> {
+    fn input<'a>(regions: &'a [PlaneBox], obstacles: &'a [PlaneBox], seed: u64) -> BuildInput<'a> {
         BuildInput {
             regions,
             obstacles,

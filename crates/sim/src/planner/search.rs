@@ -11,12 +11,12 @@ use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
 use super::roadmap::Roadmap;
-use crate::geometry::{distance, segment_hits_any, segment_is_free, Aabb, Point, UnionTolerance};
+use crate::geometry::{distance, segment_hits_any, segment_is_free, PlaneBox, Point, UnionTolerance};
 
 pub(crate) struct Stage {
-    pub allowed: Vec<Aabb>,
+    pub allowed: Vec<PlaneBox>,
     /// Nodes inside this box may continue in the next stage.
-    pub enter_next: Option<Aabb>,
+    pub enter_next: Option<PlaneBox>,
 }
 
 pub(crate) enum Target {
@@ -24,8 +24,8 @@ pub(crate) enum Target {
     /// Any point inside `inside` and clear of `outside` (grown by eps): the
     /// base has left the region it came from.
     Region {
-        inside: Aabb,
-        outside: Option<Aabb>,
+        inside: PlaneBox,
+        outside: Option<PlaneBox>,
     },
 }
 
@@ -35,16 +35,16 @@ pub(crate) struct Problem<'a> {
     /// Every obstacle of the query, the roadmap's static ones included
     /// (straight links from the start, to the goal and shortcuts are new
     /// segments that were never checked against them).
-    pub obstacles: &'a [Aabb],
+    pub obstacles: &'a [PlaneBox],
     pub start: Point,
     pub target: Target,
     pub tol: UnionTolerance,
     /// The obstacles the roadmap was not built with (a tail of
     /// `obstacles`): roadmap edges are checked against these only, and
     /// points `clearance` off their corners join the search graph.
-    pub new_obstacles: &'a [Aabb],
+    pub new_obstacles: &'a [PlaneBox],
     /// The roadmap's free regions (edge supports index them).
-    pub regions: &'a [Aabb],
+    pub regions: &'a [PlaneBox],
     pub clearance: f64,
     pub neighbors: usize,
     pub smooth: bool,

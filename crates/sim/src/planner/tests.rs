@@ -1,21 +1,21 @@
 use super::*;
-use crate::error::GeometryError;
+use crate::geometry::GeometryError;
 use crate::geometry::{distance, segment_is_free};
 
-fn bx(x0: f64, y0: f64, x1: f64, y1: f64) -> Aabb {
-    Aabb::new([x0, y0], [x1, y1]).unwrap()
+fn bx(x0: f64, y0: f64, x1: f64, y1: f64) -> PlaneBox {
+    PlaneBox::new([x0, y0], [x1, y1]).unwrap()
 }
 
 fn small() -> PrmConfig {
     PrmConfig { samples: 120, min_samples_per_region: 15, ..PrmConfig::default() }
 }
 
-fn prm(bounds: Aabb, regions: Vec<Aabb>, obstacles: Vec<Aabb>) -> Prm {
+fn prm(bounds: PlaneBox, regions: Vec<PlaneBox>, obstacles: Vec<PlaneBox>) -> Prm {
     Prm::build(Workspace { bounds, regions, obstacles }, small()).unwrap()
 }
 
 /// Every segment of the path within `allowed` and clear of `obstacles`.
-fn assert_valid(p: &Prm, path: &Path, allowed: &[Aabb], obstacles: &[Aabb]) {
+fn assert_valid(p: &Prm, path: &Polyline, allowed: &[PlaneBox], obstacles: &[PlaneBox]) {
     for (a, b) in path.segments() {
         assert!(segment_is_free(a, b, allowed, obstacles, p.tol), "segment {a:?} -> {b:?} leaves the free space");
     }
@@ -53,7 +53,7 @@ fn current_obstacles_apply_to_later_queries() {
     p.set_obstacles(vec![bx(2.0, 0.0, 2.1, 0.9)]).unwrap();
     let path = p.path([0.5, 0.5], [3.5, 0.5], &all).unwrap().unwrap();
     assert_valid(&p, &path, &all, p.obstacles());
-    assert!(p.set_obstacles(vec![Aabb { min: [1.0, 0.0], max: [0.0, 1.0] }]).is_err());
+    assert!(p.set_obstacles(vec![PlaneBox { min: [1.0, 0.0], max: [0.0, 1.0] }]).is_err());
 }
 
 #[test]
@@ -70,11 +70,12 @@ fn end_points_outside_the_free_space_are_errors() {
 #[test]
 fn bad_workspaces_and_settings_are_errors() {
     let bounds = bx(0.0, 0.0, 4.0, 4.0);
-    let build =
-        |regions: Vec<Aabb>, config: PrmConfig| Prm::build(Workspace { bounds, regions, obstacles: vec![] }, config);
+    let build = |regions: Vec<PlaneBox>, config: PrmConfig| {
+        Prm::build(Workspace { bounds, regions, obstacles: vec![] }, config)
+    };
     assert!(matches!(build(vec![bx(1.0, 1.0, 1.0, 3.0)], small()), Err(PlanError::DegenerateRegion { index: 0, .. })));
     assert!(matches!(build(vec![bx(3.0, 3.0, 5.0, 4.0)], small()), Err(PlanError::OutsideWorkspace { index: 0, .. })));
-    let inverted = Aabb { min: [2.0, 0.0], max: [1.0, 1.0] };
+    let inverted = PlaneBox { min: [2.0, 0.0], max: [1.0, 1.0] };
     assert!(matches!(build(vec![inverted], small()), Err(PlanError::Geometry(GeometryError::Inverted { .. }))));
     let zero_k = PrmConfig { neighbors: 0, ..small() };
     assert!(matches!(build(vec![], zero_k), Err(PlanError::Config { name: "neighbors", .. })));
@@ -83,7 +84,7 @@ fn bad_workspaces_and_settings_are_errors() {
     let flat = Workspace { bounds: bx(0.0, 0.0, 4.0, 0.0), regions: vec![], obstacles: vec![] };
     assert!(matches!(Prm::build(flat, small()), Err(PlanError::DegenerateWorkspace { .. })));
     let nan_obstacle =
-        Workspace { bounds, regions: vec![], obstacles: vec![Aabb { min: [0.0, 0.0], max: [f64::NAN, 1.0] }] };
+        Workspace { bounds, regions: vec![], obstacles: vec![PlaneBox { min: [0.0, 0.0], max: [f64::NAN, 1.0] }] };
     assert!(matches!(Prm::build(nan_obstacle, small()), Err(PlanError::Geometry(GeometryError::NotFinite { .. }))));
 }
 
@@ -102,13 +103,13 @@ fn feasibility_reasons() {
     assert!(b.contains(path.end()) && !a.contains(path.end()));
     assert_valid(&p, &path, &[a, b], &[]);
 
-    assert_eq!(p.feasible(&a, &diag, &[]).unwrap(), Feasibility::no(Reason::CornerOnly));
-    assert_eq!(p.feasible(&a, &far, &[]).unwrap(), Feasibility::no(Reason::Disjoint));
-    assert_eq!(p.feasible(&a, &b, &[b]).unwrap(), Feasibility::no(Reason::GoalBlocked));
-    assert_eq!(p.feasible(&a, &b, &[a]).unwrap(), Feasibility::no(Reason::StartBlocked));
+    assert_eq!(p.feasible(&a, &diag, &[]).unwrap(), TransitionVerdict::no(Reason::CornerOnly));
+    assert_eq!(p.feasible(&a, &far, &[]).unwrap(), TransitionVerdict::no(Reason::Disjoint));
+    assert_eq!(p.feasible(&a, &b, &[b]).unwrap(), TransitionVerdict::no(Reason::GoalBlocked));
+    assert_eq!(p.feasible(&a, &b, &[a]).unwrap(), TransitionVerdict::no(Reason::StartBlocked));
     // A wall on the shared face.
     let wall = bx(0.95, 0.0, 1.05, 1.0);
-    assert_eq!(p.feasible(&a, &b, &[wall]).unwrap(), Feasibility::no(Reason::NoPath));
+    assert_eq!(p.feasible(&a, &b, &[wall]).unwrap(), TransitionVerdict::no(Reason::NoPath));
     // Blocked center: the start moves to a free node.
     let center_block = bx(0.4, 0.4, 0.6, 0.6);
     let moved = p.feasible(&a, &b, &[center_block]).unwrap();

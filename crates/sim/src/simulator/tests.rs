@@ -28,7 +28,7 @@ fn sim() -> Simulator {
     Simulator::new(&s, SimOptions::default()).unwrap()
 }
 
-fn kinds(events: &[SimEvent]) -> Vec<&EventKind> {
+fn kinds(events: &[SimEvent]) -> Vec<&SimEventKind> {
     events.iter().map(|e| &e.kind).collect()
 }
 
@@ -41,7 +41,7 @@ fn a_drive_enters_each_region_and_finishes_at_the_last_centre() {
     let entered: Vec<&str> = events
         .iter()
         .filter_map(|e| match &e.kind {
-            EventKind::BaseEntered { region } => Some(region.as_str()),
+            SimEventKind::BaseEntered { region } => Some(region.as_str()),
             _ => None,
         })
         .collect();
@@ -69,12 +69,12 @@ fn pick_then_place_moves_the_cup_through_the_gripper() {
     let mut sim = sim();
     sim.start("pick", Action::Pick { object: "cup".into(), from: "shelf".into() }).unwrap();
     let ev = sim.run_while_busy(100);
-    assert!(kinds(&ev).contains(&&EventKind::Picked { object: "cup".into(), from: "shelf".into() }));
+    assert!(kinds(&ev).contains(&&SimEventKind::Picked { object: "cup".into(), from: "shelf".into() }));
     assert_eq!(sim.held(), Some("cup"));
     assert!(sim.grounded().is_true("p_cup_ee"));
     // Not reachable from a.
     let ev = sim.start("place", Action::Place { object: "cup".into(), on: "desk".into() }).unwrap();
-    assert!(matches!(&ev[1].kind, EventKind::SkillFailed { reason: FailReason::OutOfReach { .. }, .. }), "{ev:?}");
+    assert!(matches!(&ev[1].kind, SimEventKind::SkillFailed { reason: FailReason::OutOfReach { .. }, .. }), "{ev:?}");
     sim.start("go", Action::Drive { regions: vec!["a".into(), "b".into(), "c".into()] }).unwrap();
     sim.run_while_busy(1000);
     assert!(sim.grounded().is_true("p_cup_ee"), "the cup rides along");
@@ -117,11 +117,11 @@ fn bad_requests_are_errors_and_impossible_ones_fail() {
     assert!(sim.start("x", Action::Pick { object: "cup".into(), from: "a".into() }).is_err());
     let ev = sim.start("x", Action::Drive { regions: vec!["b".into(), "c".into()] }).unwrap();
     assert!(
-        matches!(&ev[1].kind, EventKind::SkillFailed { reason: FailReason::NotAtStart { actual: Some(a), .. }, .. } if a == "a"),
+        matches!(&ev[1].kind, SimEventKind::SkillFailed { reason: FailReason::NotAtStart { actual: Some(a), .. }, .. } if a == "a"),
         "{ev:?}"
     );
     let ev = sim.start("x", Action::Place { object: "cup".into(), on: "shelf".into() }).unwrap();
-    assert!(matches!(&ev[1].kind, EventKind::SkillFailed { reason: FailReason::NotHeld { .. }, .. }), "{ev:?}");
+    assert!(matches!(&ev[1].kind, SimEventKind::SkillFailed { reason: FailReason::NotHeld { .. }, .. }), "{ev:?}");
     assert!(!sim.is_running());
     assert_eq!(sim.time(), 0.0);
 }
@@ -135,19 +135,19 @@ fn stop_halts_the_base_where_it_is_and_a_new_start_preempts() {
     }
     let q = sim.base_point().unwrap();
     let e = sim.stop().unwrap();
-    assert_eq!(e.kind, EventKind::SkillStopped { skill: "go".into() });
+    assert_eq!(e.kind, SimEventKind::SkillStopped { skill: "go".into() });
     assert!(sim.stop().is_none());
     sim.step();
     assert_eq!(sim.base_point(), Some(q));
     sim.start("go", Action::Drive { regions: vec!["a".into(), "b".into()] }).unwrap();
     let ev = sim.start("pick", Action::Pick { object: "cup".into(), from: "shelf".into() }).unwrap();
-    assert_eq!(ev[0].kind, EventKind::SkillStopped { skill: "go".into() });
+    assert_eq!(ev[0].kind, SimEventKind::SkillStopped { skill: "go".into() });
     assert_eq!(sim.active_skill(), Some("pick"));
 }
 
 #[test]
 fn the_remaining_path_starts_at_the_base() {
-    let p = Path::new(vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]]).unwrap();
+    let p = Polyline::new(vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]]).unwrap();
     assert_eq!(remaining(&p, 0.5, [0.5, 0.0]), vec![[0.5, 0.0], [1.0, 0.0], [1.0, 1.0]]);
     assert_eq!(remaining(&p, 1.5, [1.0, 0.5]), vec![[1.0, 0.5], [1.0, 1.0]]);
 }
@@ -200,11 +200,11 @@ fn an_obstacle_moving_onto_the_path_beside_the_route_makes_it_replan() {
     let mut sim = Simulator::new(&scen, SimOptions::default()).unwrap();
     sim.start("go", Action::Drive { regions: vec!["a".into(), "b".into()] }).unwrap();
     // A path that grazes d's lower face, which the cone is about to take.
-    let grazing = Path::new(vec![[0.5, 0.5], [1.2, 1.0], [1.5, 0.5]]).unwrap();
+    let grazing = Polyline::new(vec![[0.5, 0.5], [1.2, 1.0], [1.5, 0.5]]).unwrap();
     let Some(Task { motion: Motion::Drive { path, .. }, .. }) = sim.task.as_mut() else { panic!("not driving") };
     *path = grazing;
     let ev = sim.step();
-    assert!(kinds(&ev).contains(&&EventKind::Replanned { skill: "go".into() }), "{ev:?}");
+    assert!(kinds(&ev).contains(&&SimEventKind::Replanned { skill: "go".into() }), "{ev:?}");
     let d = sim.scene.floor("d").unwrap().plane;
     let new = sim.planned_path().unwrap();
     assert!(new.segments().all(|(p, q)| !d.touches_segment(p, q)), "{new:?}");

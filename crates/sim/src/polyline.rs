@@ -4,23 +4,23 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::GeometryError;
+use crate::geometry::GeometryError;
 use crate::geometry::{distance, lerp, validate_point, Point};
 
 /// A polyline from its first point to its last. It has at least one point
 /// (a path that stays put).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(try_from = "Vec<Point>", into = "Vec<Point>")]
-pub struct Path {
+pub struct Polyline {
     points: Vec<Point>,
     /// `cumulative[i]` is the length of the polyline up to `points[i]`;
     /// kept so that `point_at` is a binary search rather than a walk.
     cumulative: Vec<f64>,
 }
 
-impl Path {
+impl Polyline {
     /// A path through `points`, which must be finite and at least one.
-    pub fn new(points: Vec<Point>) -> Result<Path, GeometryError> {
+    pub fn new(points: Vec<Point>) -> Result<Polyline, GeometryError> {
         if points.is_empty() {
             return Err(GeometryError::EmptyPath);
         }
@@ -34,7 +34,7 @@ impl Path {
             total += distance(w[0], w[1]);
             cumulative.push(total);
         }
-        Ok(Path { points, cumulative })
+        Ok(Polyline { points, cumulative })
     }
 
     pub fn points(&self) -> &[Point] {
@@ -99,16 +99,16 @@ impl Path {
     }
 }
 
-impl TryFrom<Vec<Point>> for Path {
+impl TryFrom<Vec<Point>> for Polyline {
     type Error = GeometryError;
 
-    fn try_from(points: Vec<Point>) -> Result<Path, GeometryError> {
-        Path::new(points)
+    fn try_from(points: Vec<Point>) -> Result<Polyline, GeometryError> {
+        Polyline::new(points)
     }
 }
 
-impl From<Path> for Vec<Point> {
-    fn from(p: Path) -> Vec<Point> {
+impl From<Polyline> for Vec<Point> {
+    fn from(p: Polyline) -> Vec<Point> {
         p.points
     }
 }
@@ -123,7 +123,7 @@ mod tests {
 
     #[test]
     fn length_and_point_at() {
-        let p = Path::new(vec![[0.0, 0.0], [3.0, 0.0], [3.0, 4.0]]).unwrap();
+        let p = Polyline::new(vec![[0.0, 0.0], [3.0, 0.0], [3.0, 4.0]]).unwrap();
         assert_eq!(p.length(), 7.0);
         assert!(close(p.point_at(0.0), [0.0, 0.0]));
         assert!(close(p.point_at(1.5), [1.5, 0.0]));
@@ -137,25 +137,25 @@ mod tests {
 
     #[test]
     fn repeated_points_do_not_divide_by_zero() {
-        let p = Path::new(vec![[0.0, 0.0], [1.0, 0.0], [1.0, 0.0], [2.0, 0.0]]).unwrap();
+        let p = Polyline::new(vec![[0.0, 0.0], [1.0, 0.0], [1.0, 0.0], [2.0, 0.0]]).unwrap();
         assert!(close(p.point_at(1.0), [1.0, 0.0]));
         assert!(close(p.point_at(1.5), [1.5, 0.0]));
     }
 
     #[test]
     fn resampling_keeps_both_ends() {
-        let p = Path::new(vec![[0.0, 0.0], [2.5, 0.0]]).unwrap();
+        let p = Polyline::new(vec![[0.0, 0.0], [2.5, 0.0]]).unwrap();
         let r = p.resample(1.0);
         assert_eq!(r, vec![[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [2.5, 0.0]]);
         assert_eq!(p.resample(0.0), vec![[0.0, 0.0], [2.5, 0.0]]);
-        let still = Path::new(vec![[1.0, 1.0]]).unwrap();
+        let still = Polyline::new(vec![[1.0, 1.0]]).unwrap();
         assert_eq!(still.resample(0.5), vec![[1.0, 1.0]]);
         assert_eq!(still.length(), 0.0);
     }
 
     #[test]
     fn invalid_paths_are_errors() {
-        assert_eq!(Path::new(vec![]), Err(GeometryError::EmptyPath));
-        assert!(Path::new(vec![[0.0, f64::NAN]]).is_err());
+        assert_eq!(Polyline::new(vec![]), Err(GeometryError::EmptyPath));
+        assert!(Polyline::new(vec![[0.0, f64::NAN]]).is_err());
     }
 }

@@ -1,3 +1,4 @@
+use super::disturbing::remaining;
 use super::*;
 
 const SCEN: &str = r#"

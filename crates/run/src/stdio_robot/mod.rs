@@ -88,16 +88,20 @@
 //! is broken for good: a late reply would be taken for the answer to the
 //! next command, so every later command fails at once with the first error.
 
+mod protocol;
+mod transport;
+
 use crate::events::EventKind;
 use crate::robot::{ReadingError, Robot, RobotError, SkillStatus};
 use mend_sim::Action;
 use mend_world::{inverse_ground, GroundingProblem, InputState, Poses, Scenario, Skill, State};
-use serde::{Deserialize, Serialize};
+use protocol::{execute_command, feasible_reply, parse, true_props, Ack, Command, ReadingMsg, Reported, SkillReport};
 use serde_json::Value;
 use std::collections::{BTreeMap, BTreeSet};
-use std::io::{BufRead, BufReader, Read, StdinLock, Stdout, Write};
+use std::io::{BufRead, BufReader, StdinLock, Stdout, Write};
 use std::net::TcpStream;
 use std::time::Duration;
+use transport::quote;
 
 /// Longest line accepted from the robot: a robot that never sends a newline
 /// must not make mend buffer without bound.
@@ -212,94 +216,6 @@ impl<R: BufRead, W: Write> StdioRobot<R, W> {
     pub fn lines_received(&self) -> u64 {
         self.lines
     }
-
-    fn fail(&mut self, e: StdioError) -> StdioError {
-        if self.broken.is_none() && !matches!(e, StdioError::Malformed { .. } | StdioError::Broken(_)) {
-            self.broken = Some(e.to_string());
-        }
-        e
-    }
-
-    fn send(&mut self, command: &Command<'_>, name: &str) -> Result<(), StdioError> {
-        if let Some(why) = &self.broken {
-            return Err(StdioError::Broken(why.clone()));
-        }
-        let mut line = serde_json::to_string(command)
-            .map_err(|e| StdioError::Io { doing: format!("encoding `{name}`"), source: e.into() })?;
-        line.push('\n');
-        if let Err(source) = self.writer.write_all(line.as_bytes()).and_then(|()| self.writer.flush()) {
-            return Err(self.fail(StdioError::Io { doing: format!("sending `{name}` to the robot"), source }));
-        }
-        Ok(())
-    }
-
-    /// The next non-blank line, trimmed, with its number.
-    fn receive(&mut self, waiting: &str) -> Result<(u64, String), StdioError> {
-        if let Some(why) = &self.broken {
-            return Err(StdioError::Broken(why.clone()));
-        }
-        loop {
-            let mut buf = Vec::new();
-            let limit = MAX_LINE as u64 + 1;
-            let read = (&mut self.reader).take(limit).read_until(b'\n', &mut buf);
-            let waiting = waiting.to_string();
-            match read {
-                Err(source) => {
-                    let e = match source.kind() {
-                        std::io::ErrorKind::WouldBlock | std::io::ErrorKind::TimedOut => StdioError::Timeout {
-                            seconds: self.reply_timeout.map_or(0.0, |d| d.as_secs_f64()),
-                            waiting,
-                        },
-                        _ => StdioError::Io { doing: format!("reading {waiting}"), source },
-                    };
-                    return Err(self.fail(e));
-                }
-                Ok(0) => return Err(self.fail(StdioError::Closed { lines: self.lines, waiting })),
-                Ok(_) => {}
-            }
-            if buf.last() != Some(&b'\n') {
-                let line = self.lines + 1;
-                let e = if buf.len() > MAX_LINE {
-                    StdioError::TooLong { line, waiting }
-                } else {
-                    StdioError::CutShort { line, waiting }
-                };
-                return Err(self.fail(e));
-            }
-            self.lines += 1;
-            let line = self.lines;
-            let text = match String::from_utf8(buf) {
-                Ok(t) => t,
-                Err(e) => {
-                    let quoted = quote(&String::from_utf8_lossy(e.as_bytes()));
-                    return Err(StdioError::Malformed { line, waiting, message: "it is not UTF-8".into(), quoted });
-                }
-            };
-            let text = text.trim();
-            if !text.is_empty() {
-                return Ok((line, text.to_string()));
-            }
-        }
-    }
-
-    /// Sends `command` and returns the reply line.
-    fn request(&mut self, command: &Command<'_>, name: &str) -> Result<(u64, String), StdioError> {
-        self.send(command, name)?;
-        self.receive(&format!("the reply to `{name}`"))
-    }
-
-    /// The reply to `execute`/`stop`; `Ok(Err(reason))` when the robot refused.
-    fn acknowledge(&mut self, command: &Command<'_>, name: &str) -> Result<Result<(), String>, StdioError> {
-        let (line, text) = self.request(command, name)?;
-        let ack: Ack = parse(&text).map_err(|message| StdioError::Malformed {
-            line,
-            waiting: format!("the reply to `{name}`"),
-            message: format!("expected {{\"ok\": true}} or {{\"ok\": false, \"error\": \"...\"}}: {message}"),
-            quoted: quote(&text),
-        })?;
-        Ok(if ack.ok { Ok(()) } else { Err(ack.error.unwrap_or_else(|| "no reason given".into())) })
-    }
-
     /// Asks for the next reading and takes it in: time, status, inputs.
     fn read_next(&mut self) -> Vec<EventKind> {
         let mut events = Vec::new();
@@ -604,80 +520,6 @@ impl<R: BufRead, W: Write> Robot for StdioRobot<R, W> {
     }
 }
 
-/// A command, serialized with its `cmd` tag first.
-#[derive(Serialize)]
-#[serde(tag = "cmd", rename_all = "snake_case")]
-enum Command<'a> {
-    Read,
-    Execute {
-        skill: &'a str,
-        primitive: &'static str,
-        #[serde(skip_serializing_if = "Option::is_none")]
-        regions: Option<Vec<String>>,
-        #[serde(skip_serializing_if = "Option::is_none")]
-        object: Option<String>,
-        #[serde(skip_serializing_if = "Option::is_none")]
-        from: Option<String>,
-        #[serde(skip_serializing_if = "Option::is_none")]
-        on: Option<String>,
-        definition: Definition<'a>,
-    },
-    Stop,
-    Feasible {
-        object: &'a str,
-        from: &'a str,
-        to: &'a str,
-        pre: Vec<&'a str>,
-        post: Vec<&'a str>,
-    },
-    Bye {
-        status: &'a str,
-    },
-}
-
-#[derive(Serialize)]
-struct Definition<'a> {
-    initial: Vec<Vec<&'a str>>,
-    steps: Vec<StepDef<'a>>,
-    finals: Vec<Vec<&'a str>>,
-}
-
-#[derive(Serialize)]
-struct StepDef<'a> {
-    pre: Vec<&'a str>,
-    posts: Vec<Vec<&'a str>>,
-}
-
-fn execute_command<'a>(skill: &'a Skill, action: &Action) -> Command<'a> {
-    let (mut regions, mut object, mut from, mut on) = (None, None, None, None);
-    match action {
-        Action::Drive { regions: r } => regions = Some(r.clone()),
-        Action::Pick { object: o, from: f } => (object, from) = (Some(o.clone()), Some(f.clone())),
-        Action::Place { object: o, on: t } => (object, on) = (Some(o.clone()), Some(t.clone())),
-    }
-    Command::Execute {
-        skill: &skill.name,
-        primitive: skill.primitive.name(),
-        regions,
-        object,
-        from,
-        on,
-        definition: Definition {
-            initial: skill.initial.iter().map(true_props).collect(),
-            steps: skill
-                .steps
-                .iter()
-                .map(|s| StepDef { pre: true_props(&s.pre), posts: s.posts.iter().map(true_props).collect() })
-                .collect(),
-            finals: skill.finals.iter().map(true_props).collect(),
-        },
-    }
-}
-
-fn true_props(s: &State) -> Vec<&str> {
-    s.0.iter().filter(|(_, v)| **v).map(|(k, _)| k.as_str()).collect()
-}
-
 /// The one object a transition moves, with where from and where to.
 fn single_move(scenario: &Scenario, pre: &State, post: &State) -> Option<(String, String, String)> {
     let at = |o: &mend_world::Object, s: &State| {
@@ -694,82 +536,5 @@ fn single_move(scenario: &Scenario, pre: &State, post: &State) -> Option<(String
     match (moves.next(), moves.next()) {
         (Some(m), None) => Some(m),
         _ => None,
-    }
-}
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct Ack {
-    ok: bool,
-    #[serde(default)]
-    error: Option<String>,
-}
-
-/// The answer to `feasible`: `{"ok": false, ...}` from a robot that does
-/// not implement the query means it cannot tell.
-fn feasible_reply(text: &str) -> Result<Option<bool>, String> {
-    let value: Value = serde_json::from_str(text).map_err(|e| format!("it is not JSON: {e}"))?;
-    if let Some(answer) = value.get("feasible") {
-        return serde_json::from_value(answer.clone()).map_err(|e| format!("`feasible`: {e}"));
-    }
-    if value.get("ok").is_some() {
-        let _: Ack = serde_json::from_value(value).map_err(|e| e.to_string())?;
-        return Ok(None);
-    }
-    Err("no field `feasible`".into())
-}
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct ReadingMsg {
-    time: f64,
-    #[serde(default)]
-    poses: Option<Poses>,
-    #[serde(default)]
-    inputs: Option<Vec<String>>,
-    skill: SkillReport,
-    #[serde(default)]
-    events: Vec<String>,
-}
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct SkillReport {
-    #[serde(default)]
-    name: Option<String>,
-    status: Reported,
-    #[serde(default)]
-    reason: Option<String>,
-}
-
-#[derive(Clone, Copy, Deserialize)]
-#[serde(rename_all = "snake_case")]
-enum Reported {
-    Idle,
-    Running,
-    Finished,
-    Failed,
-}
-
-impl Reported {
-    fn name(self) -> &'static str {
-        match self {
-            Reported::Idle => "idle",
-            Reported::Running => "running",
-            Reported::Finished => "finished",
-            Reported::Failed => "failed",
-        }
-    }
-}
-
-fn parse<'a, T: Deserialize<'a>>(text: &'a str) -> Result<T, String> {
-    serde_json::from_str(text).map_err(|e| e.to_string())
-}
-
-/// The start of a line, for an error message.
-fn quote(text: &str) -> String {
-    match text.char_indices().nth(QUOTE) {
-        Some((i, _)) => format!("{}...", &text[..i]),
-        None => text.to_string(),
     }
 }

@@ -1,0 +1,152 @@
+//! The wire types of the JSON-lines protocol (described in the parent
+//! module): the commands mend sends and the replies and readings it
+//! accepts, as serde types, and the spelling-out of a skill as an
+//! `execute` command.
+
+use mend_sim::Action;
+use mend_world::{Poses, Skill, State};
+use serde::{Deserialize, Serialize};
+use serde_json::Value;
+
+/// A command, serialized with its `cmd` tag first.
+#[derive(Serialize)]
+#[serde(tag = "cmd", rename_all = "snake_case")]
+pub(super) enum Command<'a> {
+    Read,
+    Execute {
+        skill: &'a str,
+        primitive: &'static str,
+        #[serde(skip_serializing_if = "Option::is_none")]
+        regions: Option<Vec<String>>,
+        #[serde(skip_serializing_if = "Option::is_none")]
+        object: Option<String>,
+        #[serde(skip_serializing_if = "Option::is_none")]
+        from: Option<String>,
+        #[serde(skip_serializing_if = "Option::is_none")]
+        on: Option<String>,
+        definition: Definition<'a>,
+    },
+    Stop,
+    Feasible {
+        object: &'a str,
+        from: &'a str,
+        to: &'a str,
+        pre: Vec<&'a str>,
+        post: Vec<&'a str>,
+    },
+    Bye {
+        status: &'a str,
+    },
+}
+
+#[derive(Serialize)]
+pub(super) struct Definition<'a> {
+    pub(super) initial: Vec<Vec<&'a str>>,
+    pub(super) steps: Vec<StepDef<'a>>,
+    pub(super) finals: Vec<Vec<&'a str>>,
+}
+
+#[derive(Serialize)]
+pub(super) struct StepDef<'a> {
+    pub(super) pre: Vec<&'a str>,
+    pub(super) posts: Vec<Vec<&'a str>>,
+}
+
+pub(super) fn execute_command<'a>(skill: &'a Skill, action: &Action) -> Command<'a> {
+    let (mut regions, mut object, mut from, mut on) = (None, None, None, None);
+    match action {
+        Action::Drive { regions: r } => regions = Some(r.clone()),
+        Action::Pick { object: o, from: f } => (object, from) = (Some(o.clone()), Some(f.clone())),
+        Action::Place { object: o, on: t } => (object, on) = (Some(o.clone()), Some(t.clone())),
+    }
+    Command::Execute {
+        skill: &skill.name,
+        primitive: skill.primitive.name(),
+        regions,
+        object,
+        from,
+        on,
+        definition: Definition {
+            initial: skill.initial.iter().map(true_props).collect(),
+            steps: skill
+                .steps
+                .iter()
+                .map(|s| StepDef { pre: true_props(&s.pre), posts: s.posts.iter().map(true_props).collect() })
+                .collect(),
+            finals: skill.finals.iter().map(true_props).collect(),
+        },
+    }
+}
+
+pub(super) fn true_props(s: &State) -> Vec<&str> {
+    s.0.iter().filter(|(_, v)| **v).map(|(k, _)| k.as_str()).collect()
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct Ack {
+    pub(super) ok: bool,
+    #[serde(default)]
+    pub(super) error: Option<String>,
+}
+
+/// The answer to `feasible`: `{"ok": false, ...}` from a robot that does
+/// not implement the query means it cannot tell.
+pub(super) fn feasible_reply(text: &str) -> Result<Option<bool>, String> {
+    let value: Value = serde_json::from_str(text).map_err(|e| format!("it is not JSON: {e}"))?;
+    if let Some(answer) = value.get("feasible") {
+        return serde_json::from_value(answer.clone()).map_err(|e| format!("`feasible`: {e}"));
+    }
+    if value.get("ok").is_some() {
+        let _: Ack = serde_json::from_value(value).map_err(|e| e.to_string())?;
+        return Ok(None);
+    }
+    Err("no field `feasible`".into())
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct ReadingMsg {
+    pub(super) time: f64,
+    #[serde(default)]
+    pub(super) poses: Option<Poses>,
+    #[serde(default)]
+    pub(super) inputs: Option<Vec<String>>,
+    pub(super) skill: SkillReport,
+    #[serde(default)]
+    pub(super) events: Vec<String>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct SkillReport {
+    #[serde(default)]
+    pub(super) name: Option<String>,
+    pub(super) status: Reported,
+    #[serde(default)]
+    pub(super) reason: Option<String>,
+}
+
+#[derive(Clone, Copy, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub(super) enum Reported {
+    Idle,
+    Running,
+    Finished,
+    Failed,
+}
+
+impl Reported {
+    pub(super) fn name(self) -> &'static str {
+        match self {
+            Reported::Idle => "idle",
+            Reported::Running => "running",
+            Reported::Finished => "finished",
+            Reported::Failed => "failed",
+        }
+    }
+}
+
+pub(super) fn parse<'a, T: Deserialize<'a>>(text: &'a str) -> Result<T, String> {
+    serde_json::from_str(text).map_err(|e| e.to_string())
+}

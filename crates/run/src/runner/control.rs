@@ -1,0 +1,212 @@
+//! The strategy's side of the loop: where it is ([`Control`]), which skill
+//! it wants, how a step advances it and counts the goals met, and starting
+//! (or retrying) the wanted skill on the robot.
+
+use super::{RunError, RunOptions};
+use crate::events::EventKind;
+use crate::robot::{Robot, SkillStatus};
+use mend_logic::{Assignment, Entry, Formula, Origin, Section, Spec, SpecFormula, VarKind};
+use mend_recover::{Monitor, RecoveryConfig, StrategyTracker, Triplet};
+use mend_synth::Strategy;
+use mend_world::{InputState, Skill};
+use std::collections::{BTreeMap, BTreeSet};
+
+/// The state of the loop between steps.
+pub(super) struct Control {
+    pub(super) spec: Spec,
+    pub(super) strategy: Strategy,
+    pub(super) monitor: Monitor,
+    pub(super) node: usize,
+    /// Inputs of the current node.
+    pub(super) x: Vec<bool>,
+    /// Skill last started and whether the strategy still asks for it.
+    pub(super) started: Option<String>,
+    pub(super) retries: u32,
+    /// A violating reading waits one more reading to be confirmed, so a one
+    /// step flicker of a sensor does not set off a recovery.
+    pub(super) pending: Option<Vec<bool>>,
+    pub(super) goals_met: BTreeSet<String>,
+    /// Goals that held on the last step: a goal that keeps holding (the
+    /// robot waiting at its goal) is met once, not on every step.
+    pub(super) goals_holding: BTreeSet<String>,
+    pub(super) cycles: u64,
+}
+
+impl Control {
+    /// At `node` of `strategy` with the inputs `x`, nothing started yet.
+    pub(super) fn new(spec: Spec, strategy: Strategy, monitor: Monitor, node: usize, x: Vec<bool>) -> Control {
+        Control {
+            spec,
+            strategy,
+            monitor,
+            node,
+            x,
+            started: None,
+            retries: 0,
+            pending: None,
+            goals_met: BTreeSet::new(),
+            goals_holding: BTreeSet::new(),
+            cycles: 0,
+        }
+    }
+}
+
+/// `spec` with `[ENV_INIT]` the observed state (the robot may have moved
+/// since the spec was written).
+pub(super) fn starting_at(spec: &Spec, state: &InputState) -> Spec {
+    let mut spec = spec.clone();
+    let lits: Vec<Entry> = spec
+        .vars
+        .of_kind(VarKind::Input)
+        .into_iter()
+        .map(|v| {
+            let l = Formula::lit(v, 0);
+            let formula = if state.is_true(spec.vars.name(v)) { l } else { Formula::not(l) };
+            Entry::Formula(SpecFormula { formula, origin: Origin::Generated("the observed input state".into()) })
+        })
+        .collect();
+    let entries = spec.entries_mut(Section::EnvInit);
+    entries.retain(|e| matches!(e, Entry::Formula(f) if matches!(f.origin, Origin::RangeLimit { .. })));
+    entries.insert(0, Entry::Comment("# the observed input state when the run resumed".into()));
+    for (i, e) in lits.into_iter().enumerate() {
+        entries.insert(i + 1, e);
+    }
+    spec
+}
+
+pub(super) fn synthesize(spec: &Spec, config: &RecoveryConfig) -> Result<Strategy, RunError> {
+    let mut solved = mend_recover::recovery::synthesize(spec, config)?;
+    if !solved.realizable {
+        return Err(RunError::Unrealizable);
+    }
+    Ok(solved.strategy()?)
+}
+
+/// The input state as the spec's input bits (declaration order).
+pub(super) fn bits(spec: &Spec, s: &InputState) -> Vec<bool> {
+    spec.vars.of_kind(VarKind::Input).into_iter().map(|v| s.is_true(spec.vars.name(v))).collect()
+}
+
+pub(super) fn names(spec: &Spec, kind: VarKind, values: &[bool]) -> Vec<String> {
+    Triplet::true_names(&spec.vars, kind, values).into_iter().map(str::to_string).collect()
+}
+
+pub(super) fn initial_node(spec: &Spec, strategy: &Strategy, x: &[bool]) -> Result<usize, RunError> {
+    let t = StrategyTracker::new(&spec.vars, strategy)?;
+    t.initial(x).ok_or_else(|| RunError::NoInitialNode(format!("{{{}}}", names(spec, VarKind::Input, x).join(", "))))
+}
+
+pub(super) fn tracker(c: &Control) -> Result<StrategyTracker<'_>, RunError> {
+    Ok(StrategyTracker::new(&c.spec.vars, &c.strategy)?)
+}
+
+pub(super) fn observed(c: &Control, step: u64) -> EventKind {
+    let outputs = tracker(c).and_then(|t| Ok(t.outputs(c.node)?)).unwrap_or_default();
+    EventKind::StepObserved {
+        step,
+        inputs: names(&c.spec, VarKind::Input, &c.x),
+        outputs: names(&c.spec, VarKind::Output, &outputs),
+        node: Some(c.node as u64),
+    }
+}
+
+/// The skill the current node asks for.
+pub(super) fn wanted(c: &Control) -> Result<Option<String>, RunError> {
+    let y = tracker(c)?.outputs(c.node)?;
+    Ok(names(&c.spec, VarKind::Output, &y).into_iter().next())
+}
+
+pub(super) fn changed_controllable(c: &Control, x_next: &[bool]) -> bool {
+    let inputs = c.spec.vars.of_kind(VarKind::Input);
+    let ctrl = c.monitor.controllable();
+    inputs.iter().zip(c.x.iter().zip(x_next)).any(|(v, (a, b))| a != b && ctrl.contains(*v))
+}
+
+pub(super) fn advance_node(c: &mut Control, next: usize, x_next: &[bool]) -> Result<(), RunError> {
+    let before = tracker(c)?.outputs(c.node)?;
+    let after = tracker(c)?.outputs(next)?;
+    let goals: BTreeSet<String> = goals_met(c, &before, x_next, &after).into_iter().collect();
+    c.goals_met.extend(goals.difference(&c.goals_holding).cloned());
+    c.goals_holding = goals;
+    let all: BTreeSet<String> = goal_texts(&c.spec).into_iter().collect();
+    if !all.is_empty() && all.is_subset(&c.goals_met) {
+        c.cycles += 1;
+        c.goals_met.clear();
+    }
+    c.node = next;
+    c.x = x_next.to_vec();
+    c.retries = 0;
+    Ok(())
+}
+
+pub(super) fn goal_texts(spec: &Spec) -> Vec<String> {
+    spec.formulas(Section::SysLiveness)
+        .map(|f| mend_logic::print::formula_to_structured(&f.formula, &spec.vars))
+        .collect()
+}
+
+/// The system goals the step (x, y) -> (x', y') meets.
+pub(super) fn goals_met(c: &Control, y: &[bool], x_next: &[bool], y_next: &[bool]) -> Vec<String> {
+    let vars = &c.spec.vars;
+    let mut a = Assignment::new(vars.len());
+    for (kind, now, next) in [(VarKind::Input, &c.x[..], x_next), (VarKind::Output, y, y_next)] {
+        for (v, (p, q)) in vars.of_kind(kind).into_iter().zip(now.iter().zip(next)) {
+            a.set_var(v, 0, *p);
+            a.set_var(v, 1, *q);
+        }
+    }
+    c.spec
+        .formulas(Section::SysLiveness)
+        .filter(|f| mend_logic::eval::eval(&f.formula, vars, &a))
+        .map(|f| mend_logic::print::formula_to_structured(&f.formula, vars))
+        .collect()
+}
+
+#[derive(Debug, PartialEq, Eq)]
+pub(super) enum Started {
+    /// The wanted skill runs (or nothing is wanted).
+    Fine,
+    /// The wanted skill failed every retry.
+    GaveUp,
+}
+
+pub(super) fn start_wanted_skill<R: Robot>(
+    c: &mut Control,
+    robot: &mut R,
+    skills: &BTreeMap<String, Skill>,
+    options: &RunOptions,
+    emit: &mut dyn FnMut(f64, EventKind),
+) -> Result<Started, RunError> {
+    let Some(want) = wanted(c)? else {
+        c.started = None;
+        return Ok(Started::Fine);
+    };
+    if c.pending.is_some() {
+        // A violation may be on its way: act once it is confirmed or gone.
+        return Ok(Started::Fine);
+    }
+    let status = robot.finished();
+    if c.started.as_deref() == Some(want.as_str()) {
+        // Asked for again at a new node: it goes on. A failed run of it is
+        // restarted a few times (a base stopped half-way, a dropped grip).
+        if let SkillStatus::Failed { .. } = status {
+            if c.retries >= options.max_retries {
+                return Ok(Started::GaveUp);
+            }
+            c.retries += 1;
+            emit(robot.now(), EventKind::ReadingSkipped { reason: format!("retrying {want} ({})", c.retries) });
+        } else {
+            return Ok(Started::Fine);
+        }
+    } else if let SkillStatus::Running(_) = status {
+        // The previous skill still finishes its motion (the step that
+        // completed it was observed on the way).
+        return Ok(Started::Fine);
+    }
+    let skill = skills
+        .get(&want)
+        .ok_or_else(|| RunError::Other(format!("the strategy asks for `{want}`, which no skill defines")))?;
+    robot.execute(skill)?;
+    c.started = Some(want);
+    Ok(Started::Fine)
+}

@@ -110,15 +110,7 @@ pub fn describe(e: &Event) -> Vec<String> {
             vec![format!("step {step}:{node} inputs {}, outputs {}", set(inputs), set(outputs))]
         }
         EventKind::SkillStarted { skill, primitive, path, object, target } => {
-            let what = match (object, target) {
-                _ if !path.is_empty() => format!(": {}", path.join(" -> ")),
-                (Some(o), Some(t)) if primitive == "pick" => format!(": pick {o} from {t}"),
-                (Some(o), Some(t)) if primitive == "place" => format!(": place {o} on {t}"),
-                (Some(o), Some(t)) => format!(": {primitive} {o} -> {t}"),
-                (Some(o), None) => format!(": {primitive} {o}"),
-                _ => String::new(),
-            };
-            vec![format!("skill {skill} started{what}")]
+            vec![format!("skill {skill} started{}", skill_target(primitive, path, object, target))]
         }
         EventKind::SkillFinished { skill } => vec![format!("skill {skill} finished")],
         EventKind::SkillFailed { skill, reason } => vec![format!("skill {skill} FAILED: {reason}")],
@@ -135,16 +127,7 @@ pub fn describe(e: &Event) -> Vec<String> {
             }
         }
         EventKind::Violation { x, y, x_next, violated, interrupted } => {
-            let what: Vec<String> = violated.iter().map(describe_assumption).collect();
-            let what = if what.is_empty() { "no assumption named".to_string() } else { what.join("; ") };
-            let mut lines = vec![format!("VIOLATION: {what}")];
-            let changes = input_changes(x, x_next);
-            let changes = if changes.is_empty() { "no input change".into() } else { changes.join(" ") };
-            lines.push(format!("    observed: {changes} during {}", set(y)));
-            if let Some(s) = interrupted {
-                lines.push(format!("    interrupted {s}"));
-            }
-            lines
+            describe_violation(x, y, x_next, violated, interrupted.as_deref())
         }
         EventKind::Relaxation { relaxed, ms } => {
             let n = relaxed.len();
@@ -154,30 +137,18 @@ pub fn describe(e: &Event) -> Vec<String> {
             let verdict = if *realizable { "realizable" } else { "unrealizable: repair needed" };
             vec![format!("relaxed spec {verdict} ({})", format_ms(*ms))]
         }
-        EventKind::Repair { new_skills, ms } => match new_skills.as_slice() {
-            [] => vec![format!("repaired in {}: no new skill", format_ms(*ms))],
-            [one] => vec![format!("repaired in {}: new skill {}", format_ms(*ms), describe_new_skill(one))],
-            many => {
-                let mut lines = vec![format!("repaired in {}: {} new skills", format_ms(*ms), many.len())];
-                lines.extend(many.iter().map(|s| format!("    new skill {}", describe_new_skill(s))));
-                lines
-            }
-        },
+        EventKind::Repair { new_skills, ms } => describe_repair(new_skills, *ms),
         EventKind::Resynthesis { ms, nodes } => {
             vec![format!("resynthesized in {} ({nodes} strategy nodes)", format_ms(*ms))]
         }
         EventKind::RecoveryTimings { relax_ms, realizability_ms, repair_ms, resynthesis_ms, verify_ms } => {
-            let stages = [
+            describe_timings([
                 ("relax", relax_ms),
                 ("realizability", realizability_ms),
                 ("repair", repair_ms),
                 ("resynthesis", resynthesis_ms),
                 ("verify", verify_ms),
-            ];
-            let parts: Vec<String> =
-                stages.iter().filter_map(|(n, v)| v.map(|v| format!("{n} {}", format_ms(v)))).collect();
-            let total: f64 = stages.iter().filter_map(|(_, v)| **v).sum();
-            vec![format!("recovery took {} ({})", format_ms(total), parts.join(", "))]
+            ])
         }
         EventKind::Unrecoverable { reason } => vec![format!("UNRECOVERABLE: {reason}")],
         EventKind::ReadingSkipped { reason } => vec![format!("reading skipped: {reason}")],
@@ -189,6 +160,60 @@ pub fn describe(e: &Event) -> Vec<String> {
             vec![format!("run finished: {status}, {cycles} cycle{} completed", if *cycles == 1 { "" } else { "s" })]
         }
     }
+}
+
+/// What a started skill does, as `": ..."`, or nothing when the log does not
+/// say.
+fn skill_target(primitive: &str, path: &[String], object: &Option<String>, target: &Option<String>) -> String {
+    match (object, target) {
+        _ if !path.is_empty() => format!(": {}", path.join(" -> ")),
+        (Some(o), Some(t)) if primitive == "pick" => format!(": pick {o} from {t}"),
+        (Some(o), Some(t)) if primitive == "place" => format!(": place {o} on {t}"),
+        (Some(o), Some(t)) => format!(": {primitive} {o} -> {t}"),
+        (Some(o), None) => format!(": {primitive} {o}"),
+        _ => String::new(),
+    }
+}
+
+/// A violation: the assumptions it broke, the change observed, the skill
+/// it interrupted.
+fn describe_violation(
+    x: &[String],
+    y: &[String],
+    x_next: &[String],
+    violated: &[ViolatedAssumption],
+    interrupted: Option<&str>,
+) -> Vec<String> {
+    let what: Vec<String> = violated.iter().map(describe_assumption).collect();
+    let what = if what.is_empty() { "no assumption named".to_string() } else { what.join("; ") };
+    let mut lines = vec![format!("VIOLATION: {what}")];
+    let changes = input_changes(x, x_next);
+    let changes = if changes.is_empty() { "no input change".into() } else { changes.join(" ") };
+    lines.push(format!("    observed: {changes} during {}", set(y)));
+    if let Some(s) = interrupted {
+        lines.push(format!("    interrupted {s}"));
+    }
+    lines
+}
+
+/// A repair and the skills it made.
+fn describe_repair(new_skills: &[NewSkillRecord], ms: f64) -> Vec<String> {
+    match new_skills {
+        [] => vec![format!("repaired in {}: no new skill", format_ms(ms))],
+        [one] => vec![format!("repaired in {}: new skill {}", format_ms(ms), describe_new_skill(one))],
+        many => {
+            let mut lines = vec![format!("repaired in {}: {} new skills", format_ms(ms), many.len())];
+            lines.extend(many.iter().map(|s| format!("    new skill {}", describe_new_skill(s))));
+            lines
+        }
+    }
+}
+
+/// The stages a recovery timed and their total.
+fn describe_timings(stages: [(&str, &Option<f64>); 5]) -> Vec<String> {
+    let parts: Vec<String> = stages.iter().filter_map(|(n, v)| v.map(|v| format!("{n} {}", format_ms(v)))).collect();
+    let total: f64 = stages.iter().filter_map(|(_, v)| **v).sum();
+    vec![format!("recovery took {} ({})", format_ms(total), parts.join(", "))]
 }
 
 #[cfg(test)]

@@ -3,7 +3,7 @@
 //! the violations and new skills as arrows, the skill intervals and the
 //! recoveries.
 
-use crate::events::{Event, EventKind, NewSkillRecord};
+use crate::events::{Event, EventKind, NewSkillRecord, ViolatedAssumption};
 use crate::timeline::{describe_assumption, input_changes};
 use mend_world::{Placement, RegionType, Scenario, Shape};
 
@@ -227,9 +227,7 @@ impl Model {
                 }
                 EventKind::SkillFinished { skill } | EventKind::SkillFailed { skill, .. } => {
                     let failed = matches!(e.kind, EventKind::SkillFailed { .. });
-                    if let Some(k) = open.iter().rposition(|&i| self.skills[i].name == *skill) {
-                        let s = &mut self.skills[open.remove(k)];
-                        s.end = e.t;
+                    if let Some(s) = self.close_skill(&mut open, skill, e.t) {
                         s.failed = failed;
                         s.finished = !failed;
                     }
@@ -237,63 +235,92 @@ impl Model {
                 EventKind::Disturbance { name, .. } => self.disturbances.push((e.t, name.clone())),
                 EventKind::Violation { x, x_next, violated, interrupted, .. } => {
                     if let Some(skill) = interrupted {
-                        if let Some(k) = open.iter().rposition(|&i| self.skills[i].name == *skill) {
-                            let s = &mut self.skills[open.remove(k)];
-                            s.end = e.t;
+                        if let Some(s) = self.close_skill(&mut open, skill, e.t) {
                             s.failed = true;
                         }
                     }
-                    let view = self.violation(scenario, e.t, x, x_next, violated.iter().map(describe_assumption));
-                    // The state after the violation was observed too.
-                    self.observe(scenario, x_next, &posed);
-                    self.recoveries.push(RecoveryView {
-                        number: view.number,
-                        t: e.t,
-                        assumptions: view.assumptions.clone(),
-                        ..RecoveryView::default()
-                    });
-                    self.violations.push(view);
+                    self.take_violation(scenario, e.t, x, x_next, violated, &posed);
                 }
-                EventKind::Repair { new_skills, ms } => {
-                    for s in new_skills {
-                        let points = self.skill_points(scenario, s);
-                        let number = self.new_skills.len() + 1;
-                        let recovery = self.recoveries.last().map(|r| r.number);
-                        self.new_skills.push(NewSkillView { number, t: e.t, recovery, record: s.clone(), points });
-                    }
-                    if let Some(r) = self.recoveries.last_mut() {
-                        r.repair_ms = Some(*ms);
-                        r.new_skills.extend(new_skills.iter().map(|s| s.name.clone()));
-                    }
-                }
+                EventKind::Repair { new_skills, ms } => self.take_repair(scenario, e.t, new_skills, *ms),
                 EventKind::RunFinished { status, cycles } => self.finished = Some((status.clone(), *cycles)),
                 _ => {}
             }
-            if let Some(r) = self.recoveries.last_mut() {
-                match &e.kind {
-                    EventKind::Relaxation { ms, .. } => r.relax_ms = Some(*ms),
-                    EventKind::Realizability { realizable, ms } => {
-                        r.realizable = Some(*realizable);
-                        r.realizability_ms = Some(*ms);
-                    }
-                    EventKind::Resynthesis { ms, .. } => r.resynthesis_ms = Some(*ms),
-                    // The summary of the loop is authoritative over the
-                    // stage events it summarizes.
-                    EventKind::RecoveryTimings { relax_ms, realizability_ms, repair_ms, resynthesis_ms, verify_ms } => {
-                        r.relax_ms = relax_ms.or(r.relax_ms);
-                        r.realizability_ms = realizability_ms.or(r.realizability_ms);
-                        r.repair_ms = repair_ms.or(r.repair_ms);
-                        r.resynthesis_ms = resynthesis_ms.or(r.resynthesis_ms);
-                        r.verify_ms = verify_ms.or(r.verify_ms);
-                    }
-                    EventKind::Unrecoverable { reason } => r.unrecoverable = Some(reason.clone()),
-                    EventKind::SpecWritten { path } => r.spec = Some(path.clone()),
-                    _ => {}
-                }
-            }
+            self.take_recovery_stage(&e.kind);
         }
         for i in open {
             self.skills[i].end = self.span.1;
+        }
+    }
+
+    /// Ends the open interval of `skill` at time `t`, if one is open.
+    fn close_skill(&mut self, open: &mut Vec<usize>, skill: &str, t: f64) -> Option<&mut SkillInterval> {
+        let k = open.iter().rposition(|&i| self.skills[i].name == *skill)?;
+        let s = &mut self.skills[open.remove(k)];
+        s.end = t;
+        Some(s)
+    }
+
+    /// A violation: its arrows, the state it reached, and the recovery it
+    /// starts.
+    fn take_violation(
+        &mut self,
+        scenario: &Scenario,
+        t: f64,
+        x: &[String],
+        x_next: &[String],
+        violated: &[ViolatedAssumption],
+        posed: &[String],
+    ) {
+        let view = self.violation(scenario, t, x, x_next, violated.iter().map(describe_assumption));
+        // The state after the violation was observed too.
+        self.observe(scenario, x_next, posed);
+        self.recoveries.push(RecoveryView {
+            number: view.number,
+            t,
+            assumptions: view.assumptions.clone(),
+            ..RecoveryView::default()
+        });
+        self.violations.push(view);
+    }
+
+    /// The new skills of a repair, credited to the latest recovery.
+    fn take_repair(&mut self, scenario: &Scenario, t: f64, new_skills: &[NewSkillRecord], ms: f64) {
+        for s in new_skills {
+            let points = self.skill_points(scenario, s);
+            let number = self.new_skills.len() + 1;
+            let recovery = self.recoveries.last().map(|r| r.number);
+            self.new_skills.push(NewSkillView { number, t, recovery, record: s.clone(), points });
+        }
+        if let Some(r) = self.recoveries.last_mut() {
+            r.repair_ms = Some(ms);
+            r.new_skills.extend(new_skills.iter().map(|s| s.name.clone()));
+        }
+    }
+
+    /// A stage of the latest recovery (its timings, its outcome, the spec
+    /// it wrote).
+    fn take_recovery_stage(&mut self, kind: &EventKind) {
+        if let Some(r) = self.recoveries.last_mut() {
+            match kind {
+                EventKind::Relaxation { ms, .. } => r.relax_ms = Some(*ms),
+                EventKind::Realizability { realizable, ms } => {
+                    r.realizable = Some(*realizable);
+                    r.realizability_ms = Some(*ms);
+                }
+                EventKind::Resynthesis { ms, .. } => r.resynthesis_ms = Some(*ms),
+                // The summary of the loop is authoritative over the
+                // stage events it summarizes.
+                EventKind::RecoveryTimings { relax_ms, realizability_ms, repair_ms, resynthesis_ms, verify_ms } => {
+                    r.relax_ms = relax_ms.or(r.relax_ms);
+                    r.realizability_ms = realizability_ms.or(r.realizability_ms);
+                    r.repair_ms = repair_ms.or(r.repair_ms);
+                    r.resynthesis_ms = resynthesis_ms.or(r.resynthesis_ms);
+                    r.verify_ms = verify_ms.or(r.verify_ms);
+                }
+                EventKind::Unrecoverable { reason } => r.unrecoverable = Some(reason.clone()),
+                EventKind::SpecWritten { path } => r.spec = Some(path.clone()),
+                _ => {}
+            }
         }
     }
 

@@ -24,13 +24,25 @@ fn lane_y(lane: usize) -> f64 {
     TOP + lane as f64 * LANE
 }
 
+/// Maps run time to the chart's x pixels.
+struct TimeScale {
+    t0: f64,
+    t1: f64,
+}
+
+impl TimeScale {
+    fn x(&self, t: f64) -> f64 {
+        LEFT + (t - self.t0) / (self.t1 - self.t0) * (WIDTH - LEFT - RIGHT)
+    }
+}
+
 /// The `<svg>` element of the timeline.
 pub fn timeline_chart(m: &Model) -> String {
     let (t0, mut t1) = m.span;
     if t1 - t0 < 1e-9 {
         t1 = t0 + 1.0;
     }
-    let sx = |t: f64| LEFT + (t - t0) / (t1 - t0) * (WIDTH - LEFT - RIGHT);
+    let scale = TimeScale { t0, t1 };
     let axis_y = lane_y(LANES.len()) + 4.0;
     let height = axis_y + 28.0;
     let mut out = String::new();
@@ -38,6 +50,18 @@ pub fn timeline_chart(m: &Model) -> String {
         out,
         r#"<svg class="timeline" viewBox="0 0 {WIDTH:.0} {height:.0}" width="{WIDTH:.0}" height="{height:.0}" role="img" aria-label="timeline of the run">"#
     );
+    lane_backgrounds(&mut out);
+    time_axis(&mut out, &scale, axis_y);
+    skill_bars(&mut out, m, &scale);
+    disturbance_marks(&mut out, m, &scale);
+    violation_marks(&mut out, m, &scale, axis_y);
+    recovery_marks(&mut out, m, &scale);
+    out.push_str("</svg>");
+    out
+}
+
+/// The lanes' alternating backgrounds and their labels.
+fn lane_backgrounds(out: &mut String) {
     for (i, name) in LANES.iter().enumerate() {
         let y = lane_y(i);
         let _ = write!(
@@ -49,16 +73,19 @@ pub fn timeline_chart(m: &Model) -> String {
             y + LANE / 2.0 + 4.0
         );
     }
-    // Time axis.
-    let step = tick_step(t1 - t0, 8.0);
+}
+
+/// The time axis below the lanes, with round ticks in seconds.
+fn time_axis(out: &mut String, scale: &TimeScale, axis_y: f64) {
+    let step = tick_step(scale.t1 - scale.t0, 8.0);
     let _ = write!(
         out,
         r#"<line class="axis" x1="{LEFT:.0}" y1="{axis_y:.1}" x2="{:.1}" y2="{axis_y:.1}"/>"#,
         WIDTH - RIGHT
     );
-    let mut k = (t0 / step).ceil();
-    while k * step <= t1 + 1e-9 {
-        let x = sx(k * step);
+    let mut k = (scale.t0 / step).ceil();
+    while k * step <= scale.t1 + 1e-9 {
+        let x = scale.x(k * step);
         let label = if step >= 1.0 { format!("{:.0}", k * step) } else { format!("{:.1}", k * step) };
         let _ = write!(
             out,
@@ -74,10 +101,13 @@ pub fn timeline_chart(m: &Model) -> String {
         WIDTH - 2.0,
         axis_y + 18.0
     );
+}
 
+/// Each skill as a bar on the base or the arm lane, named where it fits.
+fn skill_bars(out: &mut String, m: &Model, scale: &TimeScale) {
     for s in &m.skills {
         let lane = if s.primitive == "move_base" { 0 } else { 1 };
-        let (x, w) = (sx(s.start), (sx(s.end) - sx(s.start)).max(2.0));
+        let (x, w) = (scale.x(s.start), (scale.x(s.end) - scale.x(s.start)).max(2.0));
         let y = lane_y(lane) + 5.0;
         let state = if s.failed {
             "failed"
@@ -100,8 +130,12 @@ pub fn timeline_chart(m: &Model) -> String {
         }
         out.push_str("</g>");
     }
+}
+
+/// The disturbances as triangles.
+fn disturbance_marks(out: &mut String, m: &Model, scale: &TimeScale) {
     for (t, name) in &m.disturbances {
-        let (x, y) = (sx(*t), lane_y(2) + LANE / 2.0);
+        let (x, y) = (scale.x(*t), lane_y(2) + LANE / 2.0);
         let _ = write!(
             out,
             r#"<path class="disturbance" d="M{x:.1},{:.1} l6,11 l-12,0 z"><title>{:.1} s: {}</title></path>"#,
@@ -110,8 +144,12 @@ pub fn timeline_chart(m: &Model) -> String {
             esc(name)
         );
     }
+}
+
+/// The violations as numbered badges with a line across the lanes.
+fn violation_marks(out: &mut String, m: &Model, scale: &TimeScale, axis_y: f64) {
     for v in &m.violations {
-        let x = sx(v.t);
+        let x = scale.x(v.t);
         let title = format!("violation {} at {:.1} s: {}", v.number, v.t, v.assumptions.join("; "));
         let _ = write!(
             out,
@@ -122,8 +160,12 @@ pub fn timeline_chart(m: &Model) -> String {
             v.number
         );
     }
+}
+
+/// The recoveries as numbered diamonds.
+fn recovery_marks(out: &mut String, m: &Model, scale: &TimeScale) {
     for r in &m.recoveries {
-        let (x, y) = (sx(r.t), lane_y(4) + LANE / 2.0);
+        let (x, y) = (scale.x(r.t), lane_y(4) + LANE / 2.0);
         let outcome = match (&r.unrecoverable, r.new_skills.is_empty()) {
             (Some(reason), _) => format!("unrecoverable: {reason}"),
             (None, true) => "relaxed, no new skill".to_string(),
@@ -140,8 +182,6 @@ pub fn timeline_chart(m: &Model) -> String {
             r.number
         );
     }
-    out.push_str("</svg>");
-    out
 }
 
 #[cfg(test)]

@@ -60,6 +60,18 @@ fn points(frame: &Frame, pts: &[Pt], offset: f64) -> String {
 pub fn top_view(m: &Model) -> String {
     let frame = Frame::new(m.extent());
     let mut out = String::new();
+    open_svg(&mut out, &frame);
+    regions_layer(&mut out, &frame, m);
+    path_layer(&mut out, &frame, m);
+    objects_layer(&mut out, &frame, m);
+    new_skills_layer(&mut out, &frame, m);
+    violations_layer(&mut out, &frame, m);
+    out.push_str("</svg>");
+    out
+}
+
+/// The `<svg>` start tag and the arrow heads the layers use.
+fn open_svg(out: &mut String, frame: &Frame) {
     let _ = write!(
         out,
         r#"<svg class="workspace" viewBox="0 0 {w:.0} {h:.0}" width="{w:.0}" height="{h:.0}" role="img" aria-label="top view of the workspace">"#,
@@ -72,6 +84,10 @@ pub fn top_view(m: &Model) -> String {
         r##"<marker id="arrow-blue" viewBox="0 0 10 10" refX="9" refY="5" markerWidth="4" markerHeight="4" orient="auto-start-reverse"><path d="M0,0 L10,5 L0,10 z" fill="#1c7ed6"/></marker>"##,
         "</defs>"
     ));
+}
+
+/// The floor regions, then the tables over them, each labelled.
+fn regions_layer(out: &mut String, frame: &Frame, m: &Model) {
     out.push_str(r#"<g class="regions">"#);
     // Floor first, tables over it.
     for table in [false, true] {
@@ -99,15 +115,21 @@ pub fn top_view(m: &Model) -> String {
         }
     }
     out.push_str("</g>");
+}
 
+/// The robot's path, as logged.
+fn path_layer(out: &mut String, frame: &Frame, m: &Model) {
     if m.path.len() > 1 {
         let _ = write!(
             out,
             r#"<polyline class="robot-path" points="{}"><title>robot path</title></polyline>"#,
-            points(&frame, &m.path, 0.0)
+            points(frame, &m.path, 0.0)
         );
     }
+}
 
+/// Every object where it started and where it was last seen.
+fn objects_layer(out: &mut String, frame: &Frame, m: &Model) {
     out.push_str(r#"<g class="objects">"#);
     let mut colour = PALETTE.iter().cycle();
     for o in &m.objects {
@@ -147,7 +169,10 @@ pub fn top_view(m: &Model) -> String {
         }
     }
     out.push_str("</g>");
+}
 
+/// The new skills as numbered blue arrows (a circle for a skill that stays).
+fn new_skills_layer(out: &mut String, frame: &Frame, m: &Model) {
     out.push_str(r#"<g class="new-skills">"#);
     for s in &m.new_skills {
         let offset = ((s.number % 3) as f64 - 1.0) * 4.0;
@@ -157,28 +182,25 @@ pub fn top_view(m: &Model) -> String {
             [p] => {
                 let (x, y) = frame.p(*p);
                 let _ = write!(out, r#"<circle class="new-skill" cx="{x:.1}" cy="{y:.1}" r="14"/>"#);
-                badge(&mut out, "badge-blue", (x + 14.0, y - 14.0), s.number, &title);
+                badge(out, "badge-blue", (x + 14.0, y - 14.0), s.number, &title);
             }
             pts => {
                 let _ = write!(
                     out,
                     r#"<polyline class="new-skill" points="{}" marker-end="url(#arrow-blue)"><title>{}</title></polyline>"#,
-                    points(&frame, pts, offset),
+                    points(frame, pts, offset),
                     esc(&title)
                 );
                 let (a, b) = (frame.p(pts[0]), frame.p(pts[1]));
-                badge(
-                    &mut out,
-                    "badge-blue",
-                    ((a.0 + b.0) / 2.0 + offset, (a.1 + b.1) / 2.0 - offset),
-                    s.number,
-                    &title,
-                );
+                badge(out, "badge-blue", ((a.0 + b.0) / 2.0 + offset, (a.1 + b.1) / 2.0 - offset), s.number, &title);
             }
         }
     }
     out.push_str("</g>");
+}
 
+/// The violations as numbered red dashed arrows and circles.
+fn violations_layer(out: &mut String, frame: &Frame, m: &Model) {
     out.push_str(r#"<g class="violations">"#);
     for v in &m.violations {
         let what = if v.assumptions.is_empty() { String::new() } else { format!(": {}", v.assumptions.join("; ")) };
@@ -194,7 +216,7 @@ pub fn top_view(m: &Model) -> String {
                 b.1,
                 esc(&title)
             );
-            badge(&mut out, "badge-red", ((a.0 + b.0) / 2.0, (a.1 + b.1) / 2.0), v.number, &title);
+            badge(out, "badge-red", ((a.0 + b.0) / 2.0, (a.1 + b.1) / 2.0), v.number, &title);
         }
         for (label, p) in &v.markers {
             let (x, y) = frame.p(*p);
@@ -207,9 +229,8 @@ pub fn top_view(m: &Model) -> String {
                 y + 18.0,
                 esc(label)
             );
-            badge(&mut out, "badge-red", (x - 16.0, y - 16.0), v.number, &title);
+            badge(out, "badge-red", (x - 16.0, y - 16.0), v.number, &title);
         }
     }
-    out.push_str("</g></svg>");
-    out
+    out.push_str("</g>");
 }

@@ -24,11 +24,13 @@ pub const LOG_FORMAT: u32 = 1;
 pub struct Event {
     /// Run time in seconds.
     pub t: f64,
+    /// What happened.
     #[serde(flatten)]
     pub kind: EventKind,
 }
 
 impl Event {
+    /// The event `kind` at run time `t`.
     pub fn new(t: f64, kind: EventKind) -> Event {
         Event { t, kind }
     }
@@ -57,6 +59,7 @@ pub struct ViolatedAssumption {
 /// A skill repair added.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct NewSkillRecord {
+    /// The skill's name (an output of the repaired spec).
     pub name: String,
     /// `mobile` or `manipulation`.
     pub skill_type: String,
@@ -83,9 +86,11 @@ pub struct SkillDefinition {
     pub primitive: String,
     /// `mobile` or `manipulation`.
     pub skill_type: String,
+    /// The states it may start in.
     pub initial: Vec<PartialState>,
     /// Each intermediate state and the states it may lead to.
     pub steps: Vec<(PartialState, Vec<PartialState>)>,
+    /// The states it ends in.
     pub finals: Vec<PartialState>,
 }
 
@@ -93,6 +98,7 @@ pub struct SkillDefinition {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "event", rename_all = "snake_case")]
 pub enum EventKind {
+    /// The first event of a run.
     RunStarted {
         /// The scenario's name.
         scenario: String,
@@ -102,6 +108,7 @@ pub enum EventKind {
         scenario_file: Option<String>,
         /// The spec the run starts from.
         spec: String,
+        /// The simulator's seed.
         seed: u64,
         /// [`LOG_FORMAT`] of the writer.
         #[serde(default = "default_format")]
@@ -110,14 +117,21 @@ pub enum EventKind {
     /// One observed step of Algorithm 1: the inputs that are true after it,
     /// the outputs (skills) the strategy chose, and the strategy node.
     StepObserved {
+        /// The step's number, from 1 (0 is the initial state).
         step: u64,
+        /// The inputs true after it.
         inputs: Vec<String>,
+        /// The outputs the strategy chose.
         outputs: Vec<String>,
+        /// The strategy node reached.
         #[serde(default, skip_serializing_if = "Option::is_none")]
         node: Option<u64>,
     },
+    /// The robot was asked to execute a skill.
     SkillStarted {
+        /// The skill's name.
         skill: String,
+        /// `move_base`, `pick` or `place`.
         primitive: String,
         /// For a base move: the regions it goes through, in order.
         #[serde(default, skip_serializing_if = "Vec::is_empty")]
@@ -125,14 +139,20 @@ pub enum EventKind {
         /// For a pick or place: the object and where it goes.
         #[serde(default, skip_serializing_if = "Option::is_none")]
         object: Option<String>,
+        /// For a pick or place: the table it is picked from or placed on.
         #[serde(default, skip_serializing_if = "Option::is_none")]
         target: Option<String>,
     },
+    /// The robot completed a skill.
     SkillFinished {
+        /// The skill's name.
         skill: String,
     },
+    /// The robot could not carry a skill out.
     SkillFailed {
+        /// The skill's name.
         skill: String,
+        /// Why, in the robot's words.
         reason: String,
     },
     /// Where an object is. The loop writes one for the robot base when it
@@ -140,7 +160,9 @@ pub enum EventKind {
     /// report joins them into the robot's path), and one for any other
     /// object when it moves; nothing while everything stands still.
     Pose {
+        /// The object.
         object: String,
+        /// Its coordinates.
         position: Vec<f64>,
         /// The region the position grounds to, when it grounds to one.
         #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -148,6 +170,7 @@ pub enum EventKind {
     },
     /// A scripted disturbance fired.
     Disturbance {
+        /// The disturbance's name in the scenario.
         name: String,
         /// Readable effects: `move stone -> t3`, `set empty = true`.
         effects: Vec<String>,
@@ -160,26 +183,36 @@ pub enum EventKind {
         y: Vec<String>,
         /// The inputs true after it.
         x_next: Vec<String>,
+        /// The assumptions it violated.
         violated: Vec<ViolatedAssumption>,
         /// The skill whose execution it interrupted.
         #[serde(default, skip_serializing_if = "Option::is_none")]
         interrupted: Option<String>,
     },
+    /// Recovery relaxed the violated assumptions.
     Relaxation {
         /// The relaxed formulas, as printed back.
         relaxed: Vec<String>,
+        /// Wall time, milliseconds.
         ms: f64,
     },
     /// The realizability check of the relaxed spec.
     Realizability {
+        /// Whether the relaxed spec is realizable without new skills.
         realizable: bool,
+        /// Wall time, milliseconds.
         ms: f64,
     },
+    /// Repair added skills to make the relaxed spec realizable.
     Repair {
+        /// The skills it added.
         new_skills: Vec<NewSkillRecord>,
+        /// Wall time, milliseconds.
         ms: f64,
     },
+    /// The strategy was synthesized anew from the recovered spec.
     Resynthesis {
+        /// Wall time, milliseconds.
         ms: f64,
         /// Nodes of the new explicit strategy.
         nodes: u64,
@@ -187,37 +220,48 @@ pub enum EventKind {
     /// The wall time of each stage of one recovery; a stage that did not run
     /// (no repair needed) is absent.
     RecoveryTimings {
+        /// Relaxing the violated assumptions, milliseconds.
         #[serde(default, skip_serializing_if = "Option::is_none")]
         relax_ms: Option<f64>,
+        /// Checking the relaxed spec's realizability, milliseconds.
         #[serde(default, skip_serializing_if = "Option::is_none")]
         realizability_ms: Option<f64>,
+        /// Repairing it with new skills, milliseconds.
         #[serde(default, skip_serializing_if = "Option::is_none")]
         repair_ms: Option<f64>,
+        /// Synthesizing the new strategy, milliseconds.
         #[serde(default, skip_serializing_if = "Option::is_none")]
         resynthesis_ms: Option<f64>,
+        /// Verifying the new strategy, milliseconds.
         #[serde(default, skip_serializing_if = "Option::is_none")]
         verify_ms: Option<f64>,
     },
+    /// No relaxation or repair recovers from the violation: the run ends.
     Unrecoverable {
+        /// Why.
         reason: String,
     },
     /// A reading the loop did not act on (a sensor dropout, a one-step
     /// flicker, a failed skill being retried): logged so a run can be
     /// understood, not acted on.
     ReadingSkipped {
+        /// Why it was skipped.
         reason: String,
     },
     /// Free text from the robot (the `events` of a JSON-lines robot's
     /// reading), or a problem talking to it that no reading or command
     /// result could carry (a refused stop): logged, not acted on.
     RobotSaid {
+        /// The text.
         text: String,
     },
     /// The current spec (with every repair so far) was written atomically;
     /// `mend run --resume` starts from the last one.
     SpecWritten {
+        /// The file written.
         path: String,
     },
+    /// The last event of a run.
     RunFinished {
         /// `ok`, `unrecoverable`, `timeout`, `error`, `interrupted`.
         status: String,

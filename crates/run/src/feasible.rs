@@ -62,7 +62,9 @@ pub fn geometrically_possible(scenario: &Scenario, step: &Step) -> bool {
 
 /// The hook handed to repair during a run.
 pub struct RobotFeasibility<'a, R: Robot> {
+    /// The scenario whose geometry judges what the robot cannot.
     pub scenario: &'a Scenario,
+    /// The robot asked first ([`Robot::transition_feasible`]).
     pub robot: &'a mut R,
     /// Every transition judged, with the answer (for the log).
     pub judged: Vec<(String, bool)>,

@@ -14,6 +14,8 @@
 //!   JSON lines ([`stdio_robot`]) and [`feasible`] for repair's
 //!   physical-feasibility hook.
 
+#![warn(missing_docs)]
+
 pub mod events;
 pub mod feasible;
 pub mod log;

@@ -24,20 +24,34 @@ use std::fs::{File, OpenOptions};
 use std::io::{Read, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 
+/// Why a log or a spec file could not be written or read.
 #[derive(Debug, thiserror::Error)]
 pub enum LogError {
+    /// Opening, reading or replacing the file failed.
     #[error("{}: {source}", path.display())]
     Io {
+        /// The file.
         path: PathBuf,
+        /// What the system said.
         #[source]
         source: std::io::Error,
     },
+    /// Writing an event to the log failed.
     #[error("cannot write event: {0}")]
     Write(#[source] std::io::Error),
+    /// An event could not be encoded as JSON.
     #[error("cannot encode event: {0}")]
     Encode(#[source] serde_json::Error),
+    /// A line of a log, other than an incomplete last one, is not an event.
     #[error("{}:{line}: {message}", path.display())]
-    Malformed { path: PathBuf, line: usize, message: String },
+    Malformed {
+        /// The log.
+        path: PathBuf,
+        /// The line, from 1.
+        line: usize,
+        /// Why it is not an event.
+        message: String,
+    },
 }
 
 /// A line of a log that is not an event.
@@ -46,6 +60,7 @@ pub enum LogError {
 pub struct ParseError {
     /// 1-based.
     pub line: usize,
+    /// Why it is not an event.
     pub message: String,
 }
 
@@ -79,6 +94,7 @@ impl EventLog<File> {
 }
 
 impl<W: Write> EventLog<W> {
+    /// A log writing to `out`, nothing written yet.
     pub fn new(out: W) -> Self {
         EventLog { out, written: 0 }
     }
@@ -105,6 +121,7 @@ impl<W: Write> EventLog<W> {
         self.written
     }
 
+    /// The writer, e.g. to read back what an in-memory log holds.
     pub fn into_inner(self) -> W {
         self.out
     }
@@ -113,6 +130,7 @@ impl<W: Write> EventLog<W> {
 /// The events of a log, and the incomplete last line if there was one.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct LogContents {
+    /// Every complete event, in order.
     pub events: Vec<Event>,
     /// A last line without a newline that is not an event: the run was cut
     /// off while writing it. It is left out of `events`.
@@ -177,9 +195,13 @@ pub fn write_atomically(path: &Path, text: &str) -> Result<(), LogError> {
 /// The last observed step.
 #[derive(Clone, Debug, PartialEq)]
 pub struct LastStep {
+    /// Run time of the step, seconds.
     pub t: f64,
+    /// The step's number.
     pub step: u64,
+    /// The inputs true after it.
     pub inputs: Vec<String>,
+    /// The outputs true after it.
     pub outputs: Vec<String>,
     /// `None` when the step had none or a spec was written after it.
     pub node: Option<u64>,
@@ -188,16 +210,21 @@ pub struct LastStep {
 /// Where a logged run stopped (see the module documentation).
 #[derive(Clone, Debug, PartialEq)]
 pub struct ResumePoint {
+    /// The scenario's name.
     pub scenario: String,
+    /// The scenario's file, when the run was started from one.
     pub scenario_file: Option<String>,
+    /// The simulator's seed.
     pub seed: u64,
     /// The spec to load: the last one written, else the original.
     pub spec: String,
     /// Whether `spec` comes from a `spec_written` (a repaired spec).
     pub repaired: bool,
+    /// The last observed step, if any.
     pub last_step: Option<LastStep>,
     /// Run time of the last event.
     pub t: f64,
+    /// Recoveries so far (one per violation).
     pub recoveries: usize,
     /// Names of every skill added by repair so far.
     pub new_skills: Vec<String>,
@@ -205,15 +232,20 @@ pub struct ResumePoint {
     pub finished: Option<String>,
 }
 
+/// Why a log is no place to resume from.
 #[derive(Debug, PartialEq, Eq, thiserror::Error)]
 pub enum ResumeError {
+    /// The log does not say which run it is of.
     #[error("the log has no run_started event")]
     NoRunStarted,
+    /// The log holds several runs; the payload is the event index of the
+    /// second `run_started`.
     #[error("the log holds more than one run (a second run_started at event {0})")]
     SeveralRuns(usize),
 }
 
 impl ResumePoint {
+    /// Where the run the events log stopped.
     pub fn from_events(events: &[Event]) -> Result<ResumePoint, ResumeError> {
         let mut point: Option<ResumePoint> = None;
         for (i, e) in events.iter().enumerate() {

@@ -11,10 +11,15 @@ use mend_world::{InputState, Skill, State};
 pub enum SkillStatus {
     /// No skill was started, or the last one was stopped.
     Idle,
+    /// The named skill is being executed.
     Running(String),
+    /// The named skill completed.
     Finished(String),
+    /// A started skill could not be carried out.
     Failed {
+        /// The skill's name.
         skill: String,
+        /// Why, in the robot's words.
         reason: String,
     },
 }
@@ -37,6 +42,8 @@ pub enum ReadingError {
 #[error("{0}")]
 pub struct RobotError(pub String);
 
+/// What the loop needs of a robot: sensors, skills, a clock, and
+/// optionally a motion planner's judgement of new transitions.
 pub trait Robot {
     /// The input state the sensors give now (inverse grounding).
     fn inputs(&mut self) -> Result<InputState, ReadingError>;

@@ -6,6 +6,9 @@ use crate::robot::{ReadingError, Robot, RobotError, SkillStatus};
 use mend_sim::{Action, Applied, SimEvent, SimOptions, Simulator, SkillState, TransitionChecker};
 use mend_world::{inverse_ground, InputState, Scenario, Skill, State};
 
+/// A [`Robot`] over mend-sim's [`Simulator`]: one simulator step per reading,
+/// its events translated into the log's, its roadmap judging repair's new
+/// transitions.
 pub struct SimRobot {
     sim: Simulator,
     checker: Option<TransitionChecker>,
@@ -18,6 +21,8 @@ pub struct SimRobot {
 }
 
 impl SimRobot {
+    /// The simulated robot at the scenario's initial placement; errors as
+    /// [`Simulator::new`] does.
     pub fn new(scenario: &Scenario, options: SimOptions) -> Result<SimRobot, mend_sim::SimError> {
         let sim = Simulator::new(scenario, options)?;
         // Without floor regions there is nothing to plan; the loop then
@@ -26,10 +31,12 @@ impl SimRobot {
         Ok(SimRobot { sim, checker, pose_every: 5, since_pose: 0, pending: Vec::new() })
     }
 
+    /// The simulator, to look at its state.
     pub fn simulator(&self) -> &Simulator {
         &self.sim
     }
 
+    /// The simulator, e.g. to set user inputs from outside.
     pub fn simulator_mut(&mut self) -> &mut Simulator {
         &mut self.sim
     }

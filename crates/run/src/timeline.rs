@@ -28,6 +28,7 @@ pub fn format_timeline(events: &[Event]) -> String {
     format_timeline_with(events, TimelineOptions::default())
 }
 
+/// The timeline, with the per-step and pose lines `options` asks for.
 pub fn format_timeline_with(events: &[Event], options: TimelineOptions) -> String {
     let mut out = String::new();
     for e in events {

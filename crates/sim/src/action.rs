@@ -18,14 +18,28 @@ use crate::error::SimError;
 pub enum Action {
     /// Drive the base through floor regions in order; the first one is
     /// where the base is.
-    Drive { regions: Vec<String> },
+    Drive {
+        /// The floor regions to drive through, in order.
+        regions: Vec<String>,
+    },
     /// Pick `object` from table `from` into the end effector.
-    Pick { object: String, from: String },
+    Pick {
+        /// The object to pick.
+        object: String,
+        /// The table it is on.
+        from: String,
+    },
     /// Place the held `object` on table `on`.
-    Place { object: String, on: String },
+    Place {
+        /// The object in the end effector.
+        object: String,
+        /// The table to put it on.
+        on: String,
+    },
 }
 
 impl Action {
+    /// The robot primitive that carries the action out.
     pub fn primitive(&self) -> Primitive {
         match self {
             Action::Drive { .. } => Primitive::MoveBase,

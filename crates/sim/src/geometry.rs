@@ -21,12 +21,33 @@ pub type Point = [f64; 2];
 /// A box or a point that is not usable as geometry.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum GeometryError {
+    /// A coordinate is `NaN` or infinite.
     #[error("{what}: coordinates must be finite numbers, got {value:?}")]
-    NotFinite { what: String, value: Vec<f64> },
+    NotFinite {
+        /// What the coordinates belong to, for the message.
+        what: String,
+        /// The coordinates as given.
+        value: Vec<f64>,
+    },
+    /// A box whose lower corner is above its upper corner on some axis.
     #[error("{what}: lower corner {min:?} is above upper corner {max:?}")]
-    Inverted { what: String, min: Point, max: Point },
+    Inverted {
+        /// The box, for the message.
+        what: String,
+        /// The lower corner as given.
+        min: Point,
+        /// The upper corner as given.
+        max: Point,
+    },
+    /// Region bounds with no or more than three axes.
     #[error("{what}: a box has 1 to 3 dimensions, this one has {dims}")]
-    Dimensions { what: String, dims: usize },
+    Dimensions {
+        /// The region, for the message.
+        what: String,
+        /// How many axes the bounds have.
+        dims: usize,
+    },
+    /// A polyline without points.
     #[error("a path needs at least one point")]
     EmptyPath,
 }
@@ -39,7 +60,9 @@ pub enum GeometryError {
 /// reported, not trusted.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PlaneBox {
+    /// The lower-left corner.
     pub min: Point,
+    /// The upper-right corner.
     pub max: Point,
 }
 
@@ -92,14 +115,17 @@ impl PlaneBox {
         Ok(b)
     }
 
+    /// The extent along x.
     pub fn width(&self) -> f64 {
         self.max[0] - self.min[0]
     }
 
+    /// The extent along y.
     pub fn height(&self) -> f64 {
         self.max[1] - self.min[1]
     }
 
+    /// Width times height (zero for a segment or a point).
     pub fn area(&self) -> f64 {
         self.width() * self.height()
     }
@@ -109,6 +135,7 @@ impl PlaneBox {
         self.width().hypot(self.height())
     }
 
+    /// The midpoint of the box.
     pub fn center(&self) -> Point {
         [(self.min[0] + self.max[0]) / 2.0, (self.min[1] + self.max[1]) / 2.0]
     }
@@ -214,10 +241,13 @@ impl PlaneBox {
     }
 }
 
+/// The Euclidean distance between two points.
 pub fn distance(a: Point, b: Point) -> f64 {
     (b[0] - a[0]).hypot(b[1] - a[1])
 }
 
+/// The point a fraction `t` of the way from `a` to `b` (`t` in `[0, 1]`
+/// stays on the segment).
 pub fn lerp(a: Point, b: Point, t: f64) -> Point {
     [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]
 }

@@ -16,6 +16,8 @@
 //!   1 to 3 dimensions, are projected with [`PlaneBox::from_bounds`] (a 3-D
 //!   region keeps its footprint, a 1-D one spans the workspace along y).
 
+#![warn(missing_docs)]
+
 pub mod action;
 pub mod error;
 pub mod feasibility;

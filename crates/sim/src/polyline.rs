@@ -37,18 +37,22 @@ impl Polyline {
         Ok(Polyline { points, cumulative })
     }
 
+    /// The corners, from start to end (at least one).
     pub fn points(&self) -> &[Point] {
         &self.points
     }
 
+    /// The first point.
     pub fn start(&self) -> Point {
         self.points[0]
     }
 
+    /// The last point.
     pub fn end(&self) -> Point {
         self.points[self.points.len() - 1]
     }
 
+    /// The total length of the segments.
     pub fn length(&self) -> f64 {
         self.cumulative[self.cumulative.len() - 1]
     }

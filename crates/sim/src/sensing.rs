@@ -15,12 +15,19 @@ use crate::planner::PrmConfig;
 /// effector's, which comes from the robot's own joint readings).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub enum Noise {
+    /// Exact readings.
     #[default]
     None,
-    /// Zero-mean gaussian with this standard deviation, metres.
-    Gaussian { sigma: f64 },
-    /// Uniform in `[-half_width, half_width]`, metres.
-    Uniform { half_width: f64 },
+    /// Zero-mean gaussian noise.
+    Gaussian {
+        /// The standard deviation, metres.
+        sigma: f64,
+    },
+    /// Uniform noise in `[-half_width, half_width]`.
+    Uniform {
+        /// Half the width of the interval, metres.
+        half_width: f64,
+    },
 }
 
 /// A fault injected on purpose, to test how the runtime copes.
@@ -29,13 +36,30 @@ pub enum Fault {
     /// The `occurrence`-th execution (counting from 1) of the skill named
     /// `skill` fails once `fraction` of it is done: the base stops where it
     /// is, an arm motion leaves the object where it was.
-    FailSkill { skill: String, occurrence: u32, fraction: f64 },
+    FailSkill {
+        /// The skill's name.
+        skill: String,
+        /// Which of its executions fails, from 1.
+        occurrence: u32,
+        /// How much of it is done when it fails, in `[0, 1]`.
+        fraction: f64,
+    },
     /// The reading of user input `input` shows the opposite of its value
     /// for one step: the first reading taken at or after `at` seconds.
-    FlickerInput { input: String, at: f64 },
+    FlickerInput {
+        /// The user input's name.
+        input: String,
+        /// Simulated time, seconds.
+        at: f64,
+    },
     /// The reading named `reading` (an object or a user input) is missing
     /// for one step: the first reading taken at or after `at` seconds.
-    DropReading { reading: String, at: f64 },
+    DropReading {
+        /// The object's or user input's name.
+        reading: String,
+        /// Simulated time, seconds.
+        at: f64,
+    },
 }
 
 /// How the simulator senses and fails, beyond the scenario's settings.
@@ -44,9 +68,11 @@ pub struct SimOptions {
     /// Seed of the sensor randomness; `None`: the scenario's
     /// `simulator.seed`.
     pub seed: Option<u64>,
+    /// Noise on the objects' poses.
     pub noise: Noise,
     /// Probability that an object's reading is missing in a step.
     pub dropout: f64,
+    /// Faults injected during the run.
     pub faults: Vec<Fault>,
     /// Planner settings; `None`: the defaults, seeded with the scenario's
     /// `simulator.seed`.

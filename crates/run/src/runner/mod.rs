@@ -3,7 +3,7 @@
 //! (relax, repair, resynthesize) and go on from the current state with the
 //! goal the robot was pursuing.
 //!
-//! [`run`] is the algorithm's loop, one method of [`Loop`] per phase: read
+//! [`run`] is the algorithm's loop, one method of `Loop` per phase: read
 //! and ground the sensors, monitor the observed step, confirm a violation
 //! on the next reading, recover, execute and advance the strategy, finish.
 

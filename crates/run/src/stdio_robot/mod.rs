@@ -118,23 +118,60 @@ const QUOTE: usize = 160;
 /// Why talking to the robot failed.
 #[derive(Debug, thiserror::Error)]
 pub enum StdioError {
+    /// The robot closed the connection between lines.
     #[error("the robot closed the connection after {lines} lines, while mend waited for {waiting}")]
-    Closed { lines: u64, waiting: String },
+    Closed {
+        /// Lines received before.
+        lines: u64,
+        /// What mend waited for.
+        waiting: String,
+    },
+    /// The robot closed the connection within a line.
     #[error("the robot closed the connection in the middle of line {line}, while mend waited for {waiting}")]
-    CutShort { line: u64, waiting: String },
+    CutShort {
+        /// The line cut short, from 1.
+        line: u64,
+        /// What mend waited for.
+        waiting: String,
+    },
+    /// No reply within the reply timeout.
     #[error("no reply from the robot within {seconds} s, while mend waited for {waiting}")]
-    Timeout { seconds: f64, waiting: String },
+    Timeout {
+        /// The timeout, seconds.
+        seconds: f64,
+        /// What mend waited for.
+        waiting: String,
+    },
+    /// A line longer than [`MAX_LINE`].
     #[error("robot line {line} ({waiting}) is longer than {MAX_LINE} bytes")]
-    TooLong { line: u64, waiting: String },
+    TooLong {
+        /// The line, from 1.
+        line: u64,
+        /// What mend waited for.
+        waiting: String,
+    },
+    /// Reading, writing or connecting failed.
     #[error("{doing}: {source}")]
     Io {
+        /// What mend was doing.
         doing: String,
+        /// What the system said.
         #[source]
         source: std::io::Error,
     },
     /// A line that is not the reply expected; the connection stays usable.
     #[error("robot line {line} ({waiting}): {message}; the line was `{quoted}`")]
-    Malformed { line: u64, waiting: String, message: String, quoted: String },
+    Malformed {
+        /// The line, from 1.
+        line: u64,
+        /// What mend waited for.
+        waiting: String,
+        /// What is wrong with it.
+        message: String,
+        /// The start of the line.
+        quoted: String,
+    },
+    /// An earlier error (the payload) left replies unmatched to commands.
     #[error("the connection to the robot is unusable after an earlier error: {0}")]
     Broken(String),
 }

@@ -55,6 +55,7 @@ pub struct Workspace {
 /// similar size; raise `samples` for large cluttered workspaces.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PrmConfig {
+    /// Seed of the sampling: the same seed builds the same roadmap.
     pub seed: u64,
     /// Random samples over all free regions, shared out by area.
     pub samples: usize,
@@ -123,10 +124,12 @@ impl fmt::Display for Reason {
 /// The planner's answer to repair's question about one new transition.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct TransitionVerdict {
+    /// Whether the base can drive from the source region into the target.
     pub feasible: bool,
     /// The path that makes it feasible, ending inside the target region
     /// and outside the source region.
     pub path: Option<Polyline>,
+    /// Why it is feasible or not.
     pub reason: Reason,
 }
 
@@ -223,10 +226,12 @@ impl Prm {
         Ok(Prm { workspace, config, tol, clearance, roadmap, current: Vec::new() })
     }
 
+    /// The workspace the roadmap was built over.
     pub fn workspace(&self) -> &Workspace {
         &self.workspace
     }
 
+    /// The settings the roadmap was built with.
     pub fn config(&self) -> &PrmConfig {
         &self.config
     }

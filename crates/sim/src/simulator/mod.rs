@@ -125,6 +125,7 @@ impl Simulator {
         Ok(sim)
     }
 
+    /// The scenario simulated.
     pub fn scenario(&self) -> &Scenario {
         &self.scene.scen
     }
@@ -134,10 +135,12 @@ impl Simulator {
         self.steps as f64 * self.dt
     }
 
+    /// The length of a step, seconds.
     pub fn dt(&self) -> f64 {
         self.dt
     }
 
+    /// Steps taken since the start.
     pub fn steps(&self) -> u64 {
         self.steps
     }
@@ -164,6 +167,7 @@ impl Simulator {
         self.scene.grounded()
     }
 
+    /// The last started skill and how it is doing.
     pub fn skill_state(&self) -> &SkillState {
         &self.state
     }
@@ -173,10 +177,12 @@ impl Simulator {
         self.task.as_ref().map(|t| t.skill.as_str())
     }
 
+    /// Whether a skill is being executed.
     pub fn is_running(&self) -> bool {
         self.task.is_some()
     }
 
+    /// Where the robot base is in the plane, if the scenario has one.
     pub fn base_point(&self) -> Option<Point> {
         self.scene.base_point()
     }

@@ -164,29 +164,25 @@ fn arm(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use mend_test_support::scenarios::CORRIDOR_WITH_DESK;
 
-    const SCEN: &str = r#"
-[regions]
-a = { type = "floor", box = [[0.0, 1.0], [0.0, 1.0]] }
-b = { type = "floor", box = [[1.0, 2.0], [0.0, 1.0]] }
-c = { type = "floor", box = [[2.0, 3.0], [0.0, 1.0]] }
-shelf = { type = "table", box = [[0.0, 1.0], [1.0, 2.0], [1.0, 1.5]], reach = ["a", "b"] }
-desk = { type = "table", box = [[1.0, 2.0], [1.0, 2.0], [1.0, 1.5]], reach = ["b"] }
-[objects]
-base = { category = "controllable", type = "mobile", at = "a" }
-cup = { category = "controllable", type = "manipulation", at = "shelf" }
-[skills]
+    /// The corridor with a desk and skills of every primitive.
+    fn scen_text() -> String {
+        format!(
+            r#"{CORRIDOR_WITH_DESK}[skills]
 go = "a -> b -> c"
 back = "c -> b -> a"
 pick = "pick cup from shelf"
 place = "place cup on desk"
-hop = { primitive = "move_base", steps = ["base in a -> base in c | base in b", "base in b -> base in c"] }
+hop = {{ primitive = "move_base", steps = ["base in a -> base in c | base in b", "base in b -> base in c"] }}
 [task]
 goals = ["p_base_c"]
-"#;
+"#
+        )
+    }
 
     fn scen() -> Scenario {
-        mend_world::parse_scenario("a.toml", SCEN).unwrap()
+        mend_world::parse_scenario("a.toml", &scen_text()).unwrap()
     }
 
     fn state(s: &[&str]) -> InputState {

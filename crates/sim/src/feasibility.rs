@@ -110,24 +110,15 @@ impl TransitionChecker {
 mod tests {
     use super::*;
     use crate::planner::Reason;
+    use mend_test_support::scenarios::FOUR_ROOMS;
 
-    const SCEN: &str = r#"
-[regions]
-a = { type = "floor", box = [[0.0, 1.0], [0.0, 1.0]] }
-b = { type = "floor", box = [[1.0, 2.0], [0.0, 1.0]] }
-c = { type = "floor", box = [[1.0, 2.0], [1.0, 2.0]] }
-d = { type = "floor", box = [[0.0, 1.0], [1.0, 2.0]] }
-[objects]
-base = { category = "controllable", type = "mobile", at = "a" }
-cone = { category = "uncontrollable", type = "mobile", at = "c" }
-[skills]
-go = "a -> b"
-[task]
-goals = ["p_base_b"]
-"#;
+    /// Four rooms with a cone in `c`, and a drive to make it a scenario.
+    fn scen_text() -> String {
+        format!("{FOUR_ROOMS}[skills]\ngo = \"a -> b\"\n[task]\ngoals = [\"p_base_b\"]\n")
+    }
 
     fn checker() -> TransitionChecker {
-        let s = mend_world::parse_scenario("f.toml", SCEN).unwrap();
+        let s = mend_world::parse_scenario("f.toml", &scen_text()).unwrap();
         TransitionChecker::new(&s, PrmConfig { seed: 3, ..PrmConfig::default() }).unwrap()
     }
 
@@ -148,7 +139,7 @@ goals = ["p_base_b"]
 
     #[test]
     fn a_step_that_does_not_move_the_base_needs_no_path() {
-        let s = mend_world::parse_scenario("f.toml", SCEN).unwrap();
+        let s = mend_world::parse_scenario("f.toml", &scen_text()).unwrap();
         let c = checker();
         let base = s.object("base").unwrap();
         let (mut pre, mut post) = (State::new(), State::new());

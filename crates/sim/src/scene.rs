@@ -271,27 +271,29 @@ impl Scene {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use mend_test_support::scenarios::CORRIDOR_REGIONS;
 
-    const SCEN: &str = r#"
-[regions]
-a = { type = "floor", box = [[0.0, 1.0], [0.0, 1.0]] }
-b = { type = "floor", box = [[1.0, 2.0], [0.0, 1.0]] }
-shelf = { type = "table", box = [[0.0, 1.0], [1.0, 2.0], [1.0, 1.5]], reach = ["a"] }
-[objects]
-base = { category = "controllable", type = "mobile", at = "a" }
-cone = { category = "uncontrollable", type = "mobile", at = "b" }
-cup = { category = "controllable", type = "manipulation", at = "ee" }
+    /// The corridor's rooms with a cone in `b` (an obstacle) and the cup
+    /// in the gripper, held 2 m above the base.
+    fn scen_text() -> String {
+        format!(
+            r#"{CORRIDOR_REGIONS}[objects]
+base = {{ category = "controllable", type = "mobile", at = "a" }}
+cone = {{ category = "uncontrollable", type = "mobile", at = "b" }}
+cup = {{ category = "controllable", type = "manipulation", at = "ee" }}
 [skills]
 go = "a -> b"
 [task]
 goals = ["p_base_b"]
 [simulator]
 ee_offset = [0.0, 0.0, 2.0]
-"#;
+"#
+        )
+    }
 
     #[test]
     fn initial_placement_holds_the_cup_above_the_base() {
-        let s = Scene::new(&mend_world::parse_scenario("s.toml", SCEN).unwrap()).unwrap();
+        let s = Scene::new(&mend_world::parse_scenario("s.toml", &scen_text()).unwrap()).unwrap();
         assert_eq!(s.base_point(), Some([0.5, 0.5]));
         assert_eq!(s.ee_pose(), Some(vec![0.5, 0.5, 2.0]));
         assert_eq!(s.held, s.object_index("cup"));
@@ -304,7 +306,7 @@ ee_offset = [0.0, 0.0, 2.0]
 
     #[test]
     fn the_base_on_a_shared_face_is_in_both_regions_and_in_no_single_one() {
-        let mut s = Scene::new(&mend_world::parse_scenario("s.toml", SCEN).unwrap()).unwrap();
+        let mut s = Scene::new(&mend_world::parse_scenario("s.toml", &scen_text()).unwrap()).unwrap();
         s.set_base_point([1.0, 0.5]);
         assert_eq!(s.base_regions(), vec!["a", "b"]);
         assert_eq!(s.base_region(), None);
@@ -313,7 +315,7 @@ ee_offset = [0.0, 0.0, 2.0]
 
     #[test]
     fn an_object_without_placement_is_an_error() {
-        let mut scen = mend_world::parse_scenario("s.toml", SCEN).unwrap();
+        let mut scen = mend_world::parse_scenario("s.toml", &scen_text()).unwrap();
         scen.objects[1].initial = None;
         assert!(matches!(Scene::new(&scen), Err(SimError::Object { object, .. }) if object == "cone"));
         scen.objects[1].initial = Some(Placement::Pose(vec![f64::NAN, 0.0]));

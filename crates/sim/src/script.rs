@@ -151,14 +151,14 @@ impl Script {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use mend_test_support::scenarios::CORRIDOR;
 
-    const SCEN: &str = r#"
-[regions]
-a = { type = "floor", box = [[0.0, 1.0], [0.0, 1.0]] }
-b = { type = "floor", box = [[1.0, 2.0], [0.0, 1.0]] }
-[objects]
-base = { category = "controllable", type = "mobile", at = "a" }
-[inputs]
+    /// The corridor with a user input and three disturbances: one on the
+    /// second entry into `b`, one a second after a condition holds, one at
+    /// the start of a skill.
+    fn scen_text() -> String {
+        format!(
+            r#"{CORRIDOR}[inputs]
 go = false
 [skills]
 go_b = "a -> b"
@@ -166,21 +166,23 @@ go_b = "a -> b"
 goals = ["p_base_b"]
 [[disturbances]]
 name = "second time in b"
-when = { robot_in = "b", occurrence = 2 }
-set = { go = true }
+when = {{ robot_in = "b", occurrence = 2 }}
+set = {{ go = true }}
 [[disturbances]]
 name = "go, later, every time"
-when = { condition = "go & !p_base_a", delay = 1.0 }
-set = { go = false }
+when = {{ condition = "go & !p_base_a", delay = 1.0 }}
+set = {{ go = false }}
 repeat = true
 [[disturbances]]
 name = "start"
-when = { skill = "go_b", at = "start" }
-set = { go = true }
-"#;
+when = {{ skill = "go_b", at = "start" }}
+set = {{ go = true }}
+"#
+        )
+    }
 
     fn scen() -> Scenario {
-        mend_world::parse_scenario("s.toml", SCEN).unwrap()
+        mend_world::parse_scenario("s.toml", &scen_text()).unwrap()
     }
 
     fn moment<'a>(base_in: &'a [&'a str], state: &'a InputState, running: Option<&'a str>, fresh: bool) -> Moment<'a> {

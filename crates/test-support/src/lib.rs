@@ -5,6 +5,8 @@
 
 #![warn(missing_docs)]
 
+pub mod scenarios;
+
 use std::path::{Path, PathBuf};
 
 /// A path relative to the repository root (the folder of the workspace's

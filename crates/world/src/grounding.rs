@@ -263,25 +263,15 @@ pub fn representative(scen: &Scenario, state: &InputState, ee: Option<&[f64]>) -
 #[cfg(test)]
 mod tests {
     use super::*;
+    use mend_test_support::scenarios::SHELF_ABOVE_THE_FLOOR;
 
-    const SCEN: &str = r#"
-[regions]
-a = { type = "floor", box = [[0.0, 1.0], [0.0, 1.0]] }
-b = { type = "floor", box = [[1.0, 2.0], [0.0, 1.0]] }
-shelf = { type = "table", box = [[0.0, 1.0], [0.0, 1.0], [1.0, 1.5]], reach = ["a"] }
-[objects]
-base = { category = "controllable", type = "mobile", at = "a" }
-box = { category = "controllable", type = "manipulation", at = "shelf" }
-[inputs]
-go = false
-[skills]
-pick = "pick box from shelf"
-[task]
-goals = ["p_box_ee"]
-"#;
+    /// The shelf above the floor with a user input and a pick.
+    fn scen_text() -> String {
+        format!("{SHELF_ABOVE_THE_FLOOR}[inputs]\ngo = false\n[skills]\npick = \"pick box from shelf\"\n[task]\ngoals = [\"p_box_ee\"]\n")
+    }
 
     fn scen() -> Scenario {
-        crate::parse_scenario("g.toml", SCEN).unwrap()
+        crate::parse_scenario("g.toml", &scen_text()).unwrap()
     }
 
     fn poses(base: &[f64], boxp: &[f64], ee: Option<&[f64]>) -> Poses {

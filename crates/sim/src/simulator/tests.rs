@@ -1,17 +1,11 @@
 use super::disturbing::remaining;
 use super::*;
+use mend_test_support::scenarios::CORRIDOR_WITH_DESK;
 
-const SCEN: &str = r#"
-[regions]
-a = { type = "floor", box = [[0.0, 1.0], [0.0, 1.0]] }
-b = { type = "floor", box = [[1.0, 2.0], [0.0, 1.0]] }
-c = { type = "floor", box = [[2.0, 3.0], [0.0, 1.0]] }
-shelf = { type = "table", box = [[0.0, 1.0], [1.0, 2.0], [0.5, 0.8]], reach = ["a"] }
-desk = { type = "table", box = [[2.0, 3.0], [1.0, 2.0], [0.5, 0.8]], reach = ["c"] }
-[objects]
-base = { category = "controllable", type = "mobile", pose = [0.5, 0.5] }
-cup = { category = "controllable", type = "manipulation", at = "shelf" }
-[skills]
+/// The corridor with a desk, a drive along it and both arm motions.
+fn scen_text() -> String {
+    format!(
+        r#"{CORRIDOR_WITH_DESK}[skills]
 go = "a -> b -> c"
 pick = "pick cup from shelf"
 place = "place cup on desk"
@@ -22,10 +16,12 @@ dt = 0.1
 base_speed = 1.0
 arm_duration = 1.0
 ee_offset = [0.0, 0.0, 1.0]
-"#;
+"#
+    )
+}
 
 fn sim() -> Simulator {
-    let s = mend_world::parse_scenario("s.toml", SCEN).unwrap();
+    let s = mend_world::parse_scenario("s.toml", &scen_text()).unwrap();
     Simulator::new(&s, SimOptions::default()).unwrap()
 }
 
@@ -166,7 +162,7 @@ fn a_base_riding_along_a_face_is_pulled_into_its_route_region() {
 
 #[test]
 fn a_user_input_set_from_outside_is_read_after_the_next_step() {
-    let scen = mend_world::parse_scenario("s.toml", &format!("{SCEN}\n[inputs]\npower = false\n")).unwrap();
+    let scen = mend_world::parse_scenario("s.toml", &format!("{}\n[inputs]\npower = false\n", scen_text())).unwrap();
     let mut sim = Simulator::new(&scen, SimOptions::default()).unwrap();
     sim.set_input("power", true).unwrap();
     assert!(!sim.poses().user_inputs["power"]);

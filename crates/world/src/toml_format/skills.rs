@@ -391,23 +391,21 @@ fn manipulation(
 #[cfg(test)]
 mod tests {
     use crate::model::{Primitive, State};
+    use mend_test_support::scenarios::CORRIDOR;
 
-    const SCEN: &str = r#"
-[regions]
-a = { type = "floor", box = [[0.0, 1.0], [0.0, 1.0]] }
-b = { type = "floor", box = [[1.0, 2.0], [0.0, 1.0]] }
-c = { type = "floor", box = [[2.0, 3.0], [0.0, 1.0]] }
-shelf = { type = "table", box = [[0.0, 1.0], [1.0, 2.0], [1.0, 1.5]], reach = ["a", "b"] }
-[objects]
-base = { category = "controllable", type = "mobile", at = "a" }
-cup = { category = "controllable", type = "manipulation", at = "shelf" }
-[skills]
-go = { path = "a -> b -> c", with = ["cup in ee"] }
+    /// The corridor with a drive carrying the cup, a pick and a branching
+    /// drive.
+    fn scen_text() -> String {
+        format!(
+            r#"{CORRIDOR}[skills]
+go = {{ path = "a -> b -> c", with = ["cup in ee"] }}
 pick = "pick cup from shelf"
-hop = { primitive = "move_base", steps = ["base in a -> base in b | base in c", "base in b -> base in c"] }
+hop = {{ primitive = "move_base", steps = ["base in a -> base in b | base in c", "base in b -> base in c"] }}
 [task]
 goals = ["p_base_c"]
-"#;
+"#
+        )
+    }
 
     fn st(facts: &[(String, bool)]) -> State {
         State(facts.iter().cloned().collect())
@@ -424,7 +422,7 @@ goals = ["p_base_c"]
 
     #[test]
     fn a_path_with_facts_holds_them_in_every_state() {
-        let s = crate::parse_scenario("s.toml", SCEN).unwrap();
+        let s = crate::parse_scenario("s.toml", &scen_text()).unwrap();
         let go = s.skill("go").unwrap();
         assert_eq!(go.primitive, Primitive::MoveBase);
         let with_cup = |at: &str| {
@@ -441,7 +439,7 @@ goals = ["p_base_c"]
 
     #[test]
     fn pick_works_from_every_region_that_reaches_the_table() {
-        let s = crate::parse_scenario("s.toml", SCEN).unwrap();
+        let s = crate::parse_scenario("s.toml", &scen_text()).unwrap();
         let pick = s.skill("pick").unwrap();
         assert_eq!(pick.steps.len(), 2);
         let state = |at: &str, c: &str| {
@@ -456,7 +454,7 @@ goals = ["p_base_c"]
 
     #[test]
     fn explicit_steps_default_their_initial_and_final_states() {
-        let s = crate::parse_scenario("s.toml", SCEN).unwrap();
+        let s = crate::parse_scenario("s.toml", &scen_text()).unwrap();
         let hop = s.skill("hop").unwrap();
         assert_eq!(hop.initial, vec![st(&base("a"))]);
         assert_eq!(hop.finals, vec![st(&base("c"))]);

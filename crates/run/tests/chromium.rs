@@ -36,9 +36,8 @@ fn open(page: &Path, profile: &Path) -> (String, Vec<String>) {
 #[test]
 #[ignore = "needs Debian's chromium"]
 fn the_factory_report_loads_without_console_errors() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let scenario = mend_world::load(&root.join("examples/factory.toml"), None).unwrap();
-    let log = mend_run::read_log(&root.join("tests/data/run/factory.jsonl")).unwrap();
+    let scenario = mend_world::load(&mend_test_support::example("factory.toml"), None).unwrap();
+    let log = mend_run::read_log(&mend_test_support::data("run/factory.jsonl")).unwrap();
     let dir = std::env::temp_dir().join(format!("mend-run-chromium-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let page = dir.join("run.html");

@@ -4,11 +4,9 @@
 use mend_run::{run, Event, EventKind, RunOptions, RunStatus, SimRobot};
 use mend_sim::{Fault, SimOptions};
 use mend_world::Scenario;
-use std::path::Path;
 
 fn scenario(rel: &str) -> Scenario {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").join(rel);
-    mend_world::load(&path, None).unwrap()
+    mend_world::load(&mend_test_support::repo(rel), None).unwrap()
 }
 
 fn run_scenario(scen: &Scenario, sim: SimOptions, options: RunOptions) -> (mend_run::RunSummary, Vec<Event>) {

@@ -12,8 +12,7 @@ use std::os::unix::net::UnixStream;
 use std::time::Duration;
 
 fn example1() -> Scenario {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/example1.toml");
-    mend_world::load(&path, None).unwrap()
+    mend_world::load(&mend_test_support::example("example1.toml"), None).unwrap()
 }
 
 /// How the fake robot reports where things are.

@@ -3,14 +3,11 @@
 //! paper's skill sequence with its three violations, and the sensing and
 //! fault options.
 
-use std::path::PathBuf;
-
 use mend_sim::{Action, Applied, FailReason, Fault, Noise, SimEvent, SimEventKind, SimOptions, Simulator, SkillState};
 use mend_world::{inverse_ground, InputState, Scenario};
 
 fn scenario(name: &str) -> Scenario {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples").join(name);
-    mend_world::load(&path, None).unwrap()
+    mend_world::load(&mend_test_support::example(name), None).unwrap()
 }
 
 fn sim(scen: &Scenario) -> Simulator {

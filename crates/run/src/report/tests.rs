@@ -10,8 +10,7 @@ fn s(v: &[&str]) -> Vec<String> {
 }
 
 fn factory() -> Scenario {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/factory.toml");
-    mend_world::load(std::path::Path::new(path), None).unwrap()
+    mend_world::load(&mend_test_support::example("factory.toml"), None).unwrap()
 }
 
 fn skill(name: &str, primitive: &str, path: &[&str], object: Option<&str>, target: Option<&str>) -> K {
@@ -355,7 +354,7 @@ fn one_dimensional_workspaces_and_empty_logs_still_render() {
 /// run; `MEND_BLESS=1` rewrites it after a change of the run above.
 #[test]
 fn the_logged_factory_run_is_the_hand_built_one() {
-    let path = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../tests/data/run/factory.jsonl"));
+    let path = &mend_test_support::data("run/factory.jsonl");
     if std::env::var_os("MEND_BLESS").is_some() {
         let mut log = crate::EventLog::create(path).unwrap();
         for e in factory_run() {

@@ -54,6 +54,11 @@ pub enum GeometryError {
 
 /// A closed axis-aligned box in the plane, `min <= max` componentwise.
 ///
+/// Not [`mend_world::Aabb`]: that is a region of the abstraction, with 1 to
+/// 3 axes of bounds; this is its footprint where the base drives, always
+/// two axes, `Copy`, with the planner's exact segment tests
+/// ([`PlaneBox::from_bounds`] projects one onto the other).
+///
 /// The fields are public so that other crates convert their boxes with a
 /// struct literal; every planner entry point validates the boxes it is given
 /// ([`PlaneBox::validate`]), so a hand-built box with `NaN` or `min > max` is

@@ -6,6 +6,9 @@ use crate::robot::{ReadingError, Robot, RobotError, SkillStatus};
 use mend_sim::{Action, Applied, SimEvent, SimOptions, Simulator, SkillState, TransitionChecker};
 use mend_world::{inverse_ground, InputState, Scenario, Skill, State};
 
+/// A [`Robot`] over mend-sim's [`Simulator`]: one simulator step per reading,
+/// its events translated into the log's, its roadmap judging repair's new
+/// transitions.
 pub struct SimRobot {
     sim: Simulator,
     checker: Option<TransitionChecker>,
@@ -18,6 +21,8 @@ pub struct SimRobot {
 }
 
 impl SimRobot {
+    /// The simulated robot at the scenario's initial placement; errors as
+    /// [`Simulator::new`] does.
     pub fn new(scenario: &Scenario, options: SimOptions) -> Result<SimRobot, mend_sim::SimError> {
         let sim = Simulator::new(scenario, options)?;
         // Without floor regions there is nothing to plan; the loop then
@@ -26,10 +31,12 @@ impl SimRobot {
         Ok(SimRobot { sim, checker, pose_every: 5, since_pose: 0, pending: Vec::new() })
     }
 
+    /// The simulator, to look at its state.
     pub fn simulator(&self) -> &Simulator {
         &self.sim
     }
 
+    /// The simulator, e.g. to set user inputs from outside.
     pub fn simulator_mut(&mut self) -> &mut Simulator {
         &mut self.sim
     }
@@ -49,7 +56,7 @@ impl SimRobot {
         let mut out = Vec::new();
         for e in events {
             match e.kind {
-                mend_sim::EventKind::SkillStarted { skill, action } => {
+                mend_sim::SimEventKind::SkillStarted { skill, action } => {
                     let (primitive, path, object, target) = match action {
                         Action::Drive { regions } => ("move_base", regions, None, None),
                         Action::Pick { object, from } => ("pick", Vec::new(), Some(object), Some(from)),
@@ -57,18 +64,18 @@ impl SimRobot {
                     };
                     out.push(EventKind::SkillStarted { skill, primitive: primitive.into(), path, object, target });
                 }
-                mend_sim::EventKind::SkillFinished { skill } => out.push(EventKind::SkillFinished { skill }),
-                mend_sim::EventKind::SkillFailed { skill, reason } => {
+                mend_sim::SimEventKind::SkillFinished { skill } => out.push(EventKind::SkillFinished { skill }),
+                mend_sim::SimEventKind::SkillFailed { skill, reason } => {
                     out.push(EventKind::SkillFailed { skill, reason: reason.to_string() })
                 }
-                mend_sim::EventKind::SkillStopped { skill } => {
+                mend_sim::SimEventKind::SkillStopped { skill } => {
                     out.push(EventKind::SkillFailed { skill, reason: "stopped".into() })
                 }
-                mend_sim::EventKind::BaseEntered { .. } => {
+                mend_sim::SimEventKind::BaseEntered { .. } => {
                     self.since_pose = 0;
                     out.extend(self.base_pose());
                 }
-                mend_sim::EventKind::DisturbanceFired { name, effects, .. } => {
+                mend_sim::SimEventKind::DisturbanceFired { name, effects, .. } => {
                     let mut moved = Vec::new();
                     let effects = effects
                         .into_iter()
@@ -84,11 +91,11 @@ impl SimRobot {
                     out.push(EventKind::Disturbance { name, effects });
                     out.extend(moved);
                 }
-                mend_sim::EventKind::Picked { .. }
-                | mend_sim::EventKind::Placed { .. }
-                | mend_sim::EventKind::BaseLeft { .. }
-                | mend_sim::EventKind::Replanned { .. }
-                | mend_sim::EventKind::TimeLimit => {}
+                mend_sim::SimEventKind::Picked { .. }
+                | mend_sim::SimEventKind::Placed { .. }
+                | mend_sim::SimEventKind::BaseLeft { .. }
+                | mend_sim::SimEventKind::Replanned { .. }
+                | mend_sim::SimEventKind::TimeLimit => {}
             }
         }
         out

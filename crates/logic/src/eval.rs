@@ -122,13 +122,10 @@ pub struct Compiled {
 impl Compiled {
     pub fn new(f: &Formula) -> Self {
         let mut uses: HashMap<*const Node, usize> = HashMap::new();
-        f.visit_dag(|n| match n.node() {
-            Node::Not(a) => *uses.entry(a.ptr()).or_default() += 1,
-            Node::Bin(_, a, b) => {
-                *uses.entry(a.ptr()).or_default() += 1;
-                *uses.entry(b.ptr()).or_default() += 1;
+        f.visit_dag(|n| {
+            for c in n.children() {
+                *uses.entry(c.ptr()).or_default() += 1;
             }
-            _ => {}
         });
         let mut c = Compiled { ops: Vec::new(), cmps: Vec::new(), memo_slots: 0, max_stack: 0 };
         let mut slots = HashMap::new();

@@ -90,6 +90,18 @@ impl Formula {
         &self.0
     }
 
+    /// The operands of the top operator, left to right: none for a
+    /// constant, a variable or a comparison (whose integer expressions are
+    /// not formulas), one for `!`, two for a binary operator.
+    pub fn children(&self) -> impl DoubleEndedIterator<Item = &Formula> {
+        let (a, b) = match self.node() {
+            Node::Not(a) => (Some(a), None),
+            Node::Bin(_, a, b) => (Some(a), Some(b)),
+            Node::Const(_) | Node::Var(_) | Node::Cmp(..) => (None, None),
+        };
+        a.into_iter().chain(b)
+    }
+
     /// Identity of the shared node, for DAG-aware traversals.
     pub fn ptr(&self) -> *const Node {
         Arc::as_ptr(&self.0)
@@ -167,14 +179,8 @@ impl Formula {
                 continue;
             }
             f(&n);
-            match n.node() {
-                Node::Not(a) => stack.push(a.clone()),
-                Node::Bin(_, a, b) => {
-                    stack.push(b.clone());
-                    stack.push(a.clone());
-                }
-                _ => {}
-            }
+            // Pushed right to left, so the left operand is visited first.
+            stack.extend(n.children().rev().cloned());
         }
     }
 
@@ -404,20 +410,23 @@ fn is_const(f: &Formula) -> Option<bool> {
 
 // Constant folding keeps lowered literals and `+ 1` small and readable.
 fn and2(a: &Formula, b: &Formula) -> Formula {
-    match (is_const(a), is_const(b)) {
-        (Some(false), _) | (_, Some(false)) => Formula::ff(),
-        (Some(true), _) => b.clone(),
-        (_, Some(true)) => a.clone(),
-        _ => Formula::and(a.clone(), b.clone()),
-    }
+    fold_and_or(BinOp::And, a, b)
 }
 
 fn or2(a: &Formula, b: &Formula) -> Formula {
+    fold_and_or(BinOp::Or, a, b)
+}
+
+/// `a & b` or `a | b` (`op`), folding a constant operand: the absorbing
+/// one (FALSE for `&`, TRUE for `|`) decides the result, the other drops.
+fn fold_and_or(op: BinOp, a: &Formula, b: &Formula) -> Formula {
+    let absorbing = op == BinOp::Or;
     match (is_const(a), is_const(b)) {
-        (Some(true), _) | (_, Some(true)) => Formula::tt(),
-        (Some(false), _) => b.clone(),
-        (_, Some(false)) => a.clone(),
-        _ => Formula::or(a.clone(), b.clone()),
+        (Some(x), _) if x == absorbing => Formula::constant(absorbing),
+        (_, Some(y)) if y == absorbing => Formula::constant(absorbing),
+        (Some(_), _) => b.clone(),
+        (_, Some(_)) => a.clone(),
+        _ => Formula::bin(op, a.clone(), b.clone()),
     }
 }
 

@@ -89,3 +89,53 @@ pub const KEYWORDS: [&str; 10] =
 /// Deepest parenthesis / unary-operator nesting the infix parser follows
 /// (it recurses; the formula-depth limit above still applies to chains).
 pub const MAX_NESTING: usize = 200;
+
+/// What one format does with the lines the shared section walk hands it.
+pub trait SectionReader {
+    /// The section a header line switches to, or why this format refuses it.
+    fn header(&self, text: &str) -> Result<Header, String>;
+    /// A `#` comment inside a formula section.
+    fn comment(&mut self, section: Section, text: &str);
+    /// A line of an `[INPUT]` or `[OUTPUT]` section.
+    fn declaration(&mut self, err: &Errors, kind: VarKind, line: &Line) -> Result<(), ParseError>;
+    /// A line of a formula section.
+    fn formula(&mut self, err: &Errors, section: Section, line: &Line) -> Result<(), ParseError>;
+}
+
+/// Walks a spec's lines, the part every format shares: blank lines are
+/// skipped, comments outside formula sections dropped, headers switch the
+/// section, and text before any header (or a file without one) is an error.
+pub fn read_sections(err: &Errors, reader: &mut impl SectionReader) -> Result<(), ParseError> {
+    let mut current: Option<Header> = None;
+    for line in lines(err.text) {
+        if line.text.is_empty() {
+            continue;
+        }
+        if line.text.starts_with('#') {
+            if let Some(Header::Formulas(s)) = current {
+                reader.comment(s, line.text);
+            }
+            continue;
+        }
+        if line.text.starts_with('[') {
+            let h = reader.header(line.text).map_err(|m| err.at(line.offset, line.text.len(), m))?;
+            current = Some(h);
+            continue;
+        }
+        match current {
+            None => {
+                return Err(err.at(
+                    line.offset,
+                    line.text.len(),
+                    "text before the first section: expected a section header such as [INPUT]",
+                ))
+            }
+            Some(Header::Vars(kind)) => reader.declaration(err, kind, &line)?,
+            Some(Header::Formulas(section)) => reader.formula(err, section, &line)?,
+        }
+    }
+    if current.is_none() {
+        return Err(err.at(0, 1, "empty specification: expected a section header such as [INPUT]"));
+    }
+    Ok(())
+}

@@ -2,7 +2,7 @@
 //! parentheses that parse back to the same tree under Slugs' precedence.
 
 use crate::formula::{BinOp, Formula, IntExpr, Lit, Node};
-use crate::spec::{Entry, Origin, Section, Spec};
+use crate::spec::{Entry, Origin, Section, Spec, SpecFormula};
 use crate::vars::{Symbol, VarKind, VarTable};
 use std::fmt::Write;
 
@@ -77,27 +77,48 @@ pub fn print_structured(spec: &Spec, plus: bool) -> Result<String, PrintError> {
             .into_iter()
             .filter(|e| !matches!(e, Entry::Formula(f) if matches!(f.origin, Origin::RangeLimit { .. })))
             .collect();
-        if printable.is_empty() {
-            continue;
-        }
-        let _ = writeln!(out, "{}", s.header());
-        for e in printable {
-            match e {
-                Entry::Comment(c) => {
-                    let _ = writeln!(out, "{c}");
-                }
-                Entry::Formula(f) => {
-                    let size = tree_size(&f.formula);
-                    if size > MAX_TREE {
-                        return Err(PrintError::TooLarge(size));
-                    }
-                    let _ = writeln!(out, "{}", formula_to_structured(&f.formula, vars));
-                }
+        write_section(&mut out, s, printable, |out, f| {
+            let size = tree_size(&f.formula);
+            if size > MAX_TREE {
+                return Err(PrintError::TooLarge(size));
             }
-        }
-        out.push('\n');
+            let _ = writeln!(out, "{}", formula_to_structured(&f.formula, vars));
+            Ok(())
+        })?;
     }
     Ok(out)
+}
+
+/// Writes one formula section, header, comments and a blank line after,
+/// with `formula` writing each formula line; nothing when it is empty.
+pub(crate) fn write_section<E>(
+    out: &mut String,
+    section: Section,
+    entries: Vec<&Entry>,
+    mut formula: impl FnMut(&mut String, &SpecFormula) -> Result<(), E>,
+) -> Result<(), E> {
+    if entries.is_empty() {
+        return Ok(());
+    }
+    let _ = writeln!(out, "{}", section.header());
+    for e in entries {
+        match e {
+            Entry::Comment(c) => {
+                let _ = writeln!(out, "{c}");
+            }
+            Entry::Formula(f) => formula(out, f)?,
+        }
+    }
+    out.push('\n');
+    Ok(())
+}
+
+/// A variable name followed by its primes (`x''`), as every format writes it.
+pub(crate) fn write_primed(out: &mut String, name: &str, primes: u8) {
+    out.push_str(name);
+    for _ in 0..primes {
+        out.push('\'');
+    }
 }
 
 /// Size of the formula written as a tree (shared nodes counted each time).
@@ -156,12 +177,7 @@ fn write_infix(f: &Formula, vars: &VarTable, out: &mut String) {
     match f.node() {
         Node::Const(true) => out.push_str("TRUE"),
         Node::Const(false) => out.push_str("FALSE"),
-        Node::Var(Lit { var, primes }) => {
-            out.push_str(vars.name(*var));
-            for _ in 0..*primes {
-                out.push('\'');
-            }
-        }
+        Node::Var(Lit { var, primes }) => write_primed(out, vars.name(*var), *primes),
         Node::Not(a) => {
             out.push('!');
             if level(a) < 10 {
@@ -205,12 +221,7 @@ fn write_int(e: &IntExpr, vars: &VarTable, out: &mut String) {
         IntExpr::Lit(v) => {
             let _ = write!(out, "{v}");
         }
-        IntExpr::Var { int, primes } => {
-            out.push_str(&vars.int_var(*int).name);
-            for _ in 0..*primes {
-                out.push('\'');
-            }
-        }
+        IntExpr::Var { int, primes } => write_primed(out, &vars.int_var(*int).name, *primes),
         IntExpr::Add(a, b) => {
             // `+` is right-recursive in Slugs' grammar: a left sum needs parentheses.
             if matches!(**a, IntExpr::Add(..)) {

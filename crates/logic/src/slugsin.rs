@@ -3,101 +3,85 @@
 
 use crate::error::ParseError;
 use crate::formula::{BinOp, Formula, Lit, Node};
-use crate::lines::{check_var_name, header, lines, Errors, Header, MAX_DEPTH};
-use crate::spec::{Entry, Format, Origin, Section, Spec};
+use crate::lines::{check_var_name, header, read_sections, Errors, Header, Line, SectionReader, MAX_DEPTH};
+use crate::print::{write_primed, write_section};
+use crate::spec::{Format, Origin, Section, Spec};
 use crate::vars::{Symbol, VarId, VarKind, VarTable};
 use std::collections::HashMap;
+use std::convert::Infallible;
 use std::fmt::Write;
 
+/// Reads slugsin. `file` only names the source in errors.
 pub fn parse(file: &str, text: &str) -> Result<Spec, ParseError> {
     let err = Errors { file, text };
-    let mut spec = Spec::new(VarTable::new(), Format::Slugsin);
-    let mut current: Option<Header> = None;
-    let mut saw_header = false;
-    let mut pending_limit: Option<(String, bool)> = None;
-    for line in lines(text) {
-        if line.text.is_empty() {
-            continue;
-        }
-        if line.text.starts_with('#') {
-            if let Some(Header::Formulas(s)) = current {
-                // Slugs' compiler announces each integer range constraint
-                // with this comment; the formula after it is that constraint.
-                if let Some(limit) = line.text.strip_prefix("## Variable limits:") {
-                    pending_limit = parse_limit_comment(limit);
-                } else {
-                    spec.push_comment(s, line.text);
-                }
-            }
-            continue;
-        }
-        if line.text.starts_with('[') {
-            match header(line.text) {
-                Some(Header::Formulas(s)) if s.is_plus_only() => {
-                    return Err(err.at(
-                        line.offset,
-                        line.text.len(),
-                        format!("{} is a structuredslugsplus section; slugsin has [INPUT] [OUTPUT] [ENV_INIT] [SYS_INIT] [ENV_TRANS] [SYS_TRANS] [ENV_LIVENESS] [SYS_LIVENESS]", line.text),
-                    ))
-                }
-                Some(h) => {
-                    current = Some(h);
-                    saw_header = true;
-                    continue;
-                }
-                None => {
-                    return Err(err.at(
-                        line.offset,
-                        line.text.len(),
-                        format!("unknown section {}: expected one of [INPUT] [OUTPUT] [ENV_INIT] [SYS_INIT] [ENV_TRANS] [SYS_TRANS] [ENV_LIVENESS] [SYS_LIVENESS]", line.text),
-                    ))
-                }
-            }
-        }
-        match current {
-            None => {
-                return Err(err.at(
-                    line.offset,
-                    line.text.len(),
-                    "text before the first section: expected a section header such as [INPUT]",
-                ))
-            }
-            Some(Header::Vars(kind)) => {
-                let name = line.text;
-                if name.contains(char::is_whitespace) {
-                    return Err(err.at(
-                        line.offset,
-                        name.len(),
-                        format!("expected one variable name per line in {}, found `{name}`", kind.section_name()),
-                    ));
-                }
-                if name.ends_with('\'') {
-                    return Err(err.at(
-                        line.offset,
-                        name.len(),
-                        format!("`{name}`: a declared name may not end in a prime (a prime means the next value)"),
-                    ));
-                }
-                check_var_name(name, true).map_err(|m| err.at(line.offset, name.len(), m))?;
-                spec.vars
-                    .add_bool(name, kind, line.number)
-                    .map_err(|d| err.at(line.offset, name.len(), format!("variable `{}` is declared twice", d.0)))?;
-            }
-            Some(Header::Formulas(section)) => {
-                let f = parse_formula(&err, &spec.vars, section, line.text, line.offset)?;
-                let origin = match pending_limit.take() {
-                    Some((name, primed)) => Origin::RangeLimit { name, primed },
-                    None => Origin::Source { line: line.number, text: line.text.to_string() },
-                };
-                spec.push(section, f, origin);
-            }
-        }
-    }
-    if !saw_header {
-        return Err(err.at(0, 1, "empty specification: expected a section header such as [INPUT]"));
-    }
+    let mut reader = SlugsinReader { spec: Spec::new(VarTable::new(), Format::Slugsin), pending_limit: None };
+    read_sections(&err, &mut reader)?;
+    let mut spec = reader.spec;
     group_int_bits(&mut spec.vars);
     Ok(spec)
+}
+
+/// The spec being read, and the integer range constraint announced by the
+/// comment just read (the next formula is that constraint).
+struct SlugsinReader {
+    spec: Spec,
+    pending_limit: Option<(String, bool)>,
+}
+
+impl SectionReader for SlugsinReader {
+    fn header(&self, text: &str) -> Result<Header, String> {
+        match header(text) {
+            Some(Header::Formulas(s)) if s.is_plus_only() => Err(format!(
+                "{text} is a structuredslugsplus section; slugsin has [INPUT] [OUTPUT] [ENV_INIT] [SYS_INIT] [ENV_TRANS] [SYS_TRANS] [ENV_LIVENESS] [SYS_LIVENESS]"
+            )),
+            Some(h) => Ok(h),
+            None => Err(format!(
+                "unknown section {text}: expected one of [INPUT] [OUTPUT] [ENV_INIT] [SYS_INIT] [ENV_TRANS] [SYS_TRANS] [ENV_LIVENESS] [SYS_LIVENESS]"
+            )),
+        }
+    }
+
+    fn comment(&mut self, section: Section, text: &str) {
+        // Slugs' compiler announces each integer range constraint with this
+        // comment; the formula after it is that constraint.
+        if let Some(limit) = text.strip_prefix("## Variable limits:") {
+            self.pending_limit = parse_limit_comment(limit);
+        } else {
+            self.spec.push_comment(section, text);
+        }
+    }
+
+    fn declaration(&mut self, err: &Errors, kind: VarKind, line: &Line) -> Result<(), ParseError> {
+        let name = line.text;
+        let here = |m: String| err.at(line.offset, name.len(), m);
+        if name.contains(char::is_whitespace) {
+            return Err(here(format!(
+                "expected one variable name per line in {}, found `{name}`",
+                kind.section_name()
+            )));
+        }
+        if name.ends_with('\'') {
+            return Err(here(format!(
+                "`{name}`: a declared name may not end in a prime (a prime means the next value)"
+            )));
+        }
+        check_var_name(name, true).map_err(here)?;
+        self.spec
+            .vars
+            .add_bool(name, kind, line.number)
+            .map_err(|d| here(format!("variable `{}` is declared twice", d.0)))?;
+        Ok(())
+    }
+
+    fn formula(&mut self, err: &Errors, section: Section, line: &Line) -> Result<(), ParseError> {
+        let f = parse_formula(err, &self.spec.vars, section, line)?;
+        let origin = match self.pending_limit.take() {
+            Some((name, primed)) => Origin::RangeLimit { name, primed },
+            None => Origin::Source { line: line.number, text: line.text.to_string() },
+        };
+        self.spec.push(section, f, origin);
+        Ok(())
+    }
 }
 
 /// `0<=arm1'<=2` -> ("arm1", primed).
@@ -146,111 +130,137 @@ fn group_int_bits(vars: &mut VarTable) {
     }
 }
 
+/// An operator of a prefix formula still waiting for operands.
 enum Frame {
     Not,
+    /// A binary operator and, once read, its left operand with its depth.
     Bin(BinOp, Option<(Formula, usize)>),
-    Buffer { want: usize, items: Vec<(Formula, usize)> },
+    /// A `$ want` memory buffer and the elements stored so far.
+    Buffer {
+        want: usize,
+        items: Vec<(Formula, usize)>,
+    },
 }
 
-/// Parses one prefix-notation formula. Iterative, so deep nesting cannot
-/// overflow the stack.
-pub fn parse_formula(
+/// One prefix formula being read: the operators still open and, once the
+/// outermost one is complete, the formula.
+struct PrefixParser<'a> {
+    err: &'a Errors<'a>,
+    stack: Vec<Frame>,
+    done: Option<Formula>,
+}
+
+/// Parses one line holding a prefix-notation formula. Iterative, so deep
+/// nesting cannot overflow the stack.
+pub(crate) fn parse_formula(
     err: &Errors,
     vars: &VarTable,
     section: Section,
-    line: &str,
-    offset: usize,
+    line: &Line,
 ) -> Result<Formula, ParseError> {
-    let mut stack: Vec<Frame> = Vec::new();
-    let mut done: Option<Formula> = None;
-    let too_deep = |at: usize, len: usize| err.at(at, len, format!("formula nested more than {MAX_DEPTH} levels deep"));
-    let mut toks = tokens(line, offset).peekable();
+    let mut p = PrefixParser { err, stack: Vec::new(), done: None };
+    let mut toks = tokens(line.text, line.offset);
     while let Some((tok, at)) = toks.next() {
-        if done.is_some() {
+        if p.done.is_some() {
             return Err(err.at(at, tok.len(), format!("stray text `{tok}` after a complete formula")));
         }
-        if stack.len() > MAX_DEPTH {
-            return Err(too_deep(at, tok.len()));
+        if p.stack.len() > MAX_DEPTH {
+            return Err(too_deep(err, at, tok.len()));
         }
-        let (mut value, mut depth) = match tok {
-            "!" => {
-                stack.push(Frame::Not);
-                continue;
-            }
-            "&" | "|" | "^" => {
-                let op = match tok {
-                    "&" => BinOp::And,
-                    "|" => BinOp::Or,
-                    _ => BinOp::Xor,
-                };
-                stack.push(Frame::Bin(op, None));
-                continue;
-            }
-            "$" => {
-                let Some((n, nat)) = toks.next() else {
-                    return Err(err.at(at + 1, 1, "premature end of line: expected the element count after `$`"));
-                };
-                let want: usize = n.parse().ok().filter(|n| *n > 0).ok_or_else(|| {
-                    err.at(nat, n.len(), format!("expected a positive element count after `$`, found `{n}`"))
-                })?;
-                stack.push(Frame::Buffer { want, items: Vec::new() });
-                continue;
-            }
-            "?" => {
-                let Some((n, nat)) = toks.next() else {
-                    return Err(err.at(at + 1, 1, "premature end of line: expected an element index after `?`"));
-                };
-                let idx: usize = n
-                    .parse()
-                    .map_err(|_| err.at(nat, n.len(), format!("expected an element index after `?`, found `{n}`")))?;
-                let buffer = stack.iter().rev().find_map(|f| match f {
-                    Frame::Buffer { items, .. } => Some(items),
-                    _ => None,
-                });
-                match buffer {
-                    None => {
-                        return Err(err.at(
-                            at,
-                            nat + n.len() - at,
-                            "`?` outside a `$` memory buffer: nothing has been stored to recall",
-                        ))
-                    }
-                    Some(items) => match items.get(idx) {
-                        Some((f, d)) => (f.clone(), *d),
-                        None => {
-                            return Err(err.at(
-                                at,
-                                nat + n.len() - at,
-                                format!(
-                                    "`? {idx}` recalls an element that has not been stored yet ({} stored so far)",
-                                    items.len()
-                                ),
-                            ))
-                        }
-                    },
-                }
-            }
+        let operator = match tok {
+            "!" => Some(Frame::Not),
+            "&" => Some(Frame::Bin(BinOp::And, None)),
+            "|" => Some(Frame::Bin(BinOp::Or, None)),
+            "^" => Some(Frame::Bin(BinOp::Xor, None)),
+            "$" => Some(Frame::Buffer { want: buffer_size(err, &mut toks, at)?, items: Vec::new() }),
+            _ => None,
+        };
+        if let Some(frame) = operator {
+            p.stack.push(frame);
+            continue;
+        }
+        let operand = match tok {
+            "?" => p.recall(&mut toks, at)?,
             "0" => (Formula::ff(), 1),
             "1" => (Formula::tt(), 1),
             name => (variable(err, vars, section, name, at)?, 1),
         };
-        // Feed the finished value into the open frames.
+        p.feed(operand, at, tok.len())?;
+    }
+    p.finish(line)
+}
+
+fn too_deep(err: &Errors, at: usize, len: usize) -> ParseError {
+    err.at(at, len, format!("formula nested more than {MAX_DEPTH} levels deep"))
+}
+
+/// The element count after a `$` at `at`: a positive number.
+fn buffer_size<'t>(
+    err: &Errors,
+    toks: &mut impl Iterator<Item = (&'t str, usize)>,
+    at: usize,
+) -> Result<usize, ParseError> {
+    let Some((n, nat)) = toks.next() else {
+        return Err(err.at(at + 1, 1, "premature end of line: expected the element count after `$`"));
+    };
+    n.parse()
+        .ok()
+        .filter(|n| *n > 0)
+        .ok_or_else(|| err.at(nat, n.len(), format!("expected a positive element count after `$`, found `{n}`")))
+}
+
+impl PrefixParser<'_> {
+    /// `? i` at `at`: element `i` of the innermost open `$` buffer.
+    fn recall<'t>(
+        &self,
+        toks: &mut impl Iterator<Item = (&'t str, usize)>,
+        at: usize,
+    ) -> Result<(Formula, usize), ParseError> {
+        let err = self.err;
+        let Some((n, nat)) = toks.next() else {
+            return Err(err.at(at + 1, 1, "premature end of line: expected an element index after `?`"));
+        };
+        let idx: usize =
+            n.parse().map_err(|_| err.at(nat, n.len(), format!("expected an element index after `?`, found `{n}`")))?;
+        let buffer = self.stack.iter().rev().find_map(|f| match f {
+            Frame::Buffer { items, .. } => Some(items),
+            _ => None,
+        });
+        let Some(items) = buffer else {
+            return Err(err.at(
+                at,
+                nat + n.len() - at,
+                "`?` outside a `$` memory buffer: nothing has been stored to recall",
+            ));
+        };
+        items.get(idx).cloned().ok_or_else(|| {
+            err.at(
+                at,
+                nat + n.len() - at,
+                format!("`? {idx}` recalls an element that has not been stored yet ({} stored so far)", items.len()),
+            )
+        })
+    }
+
+    /// Hands a finished operand (the token at `at`, `len` long, or what it
+    /// completed) to the open operators, closing every one it completes.
+    fn feed(&mut self, (mut value, mut depth): (Formula, usize), at: usize, len: usize) -> Result<(), ParseError> {
         loop {
             if depth > MAX_DEPTH {
-                return Err(too_deep(at, tok.len()));
+                return Err(too_deep(self.err, at, len));
             }
-            match stack.pop() {
+            match self.stack.pop() {
                 None => {
-                    done = Some(value);
-                    break;
+                    self.done = Some(value);
+                    return Ok(());
                 }
                 Some(Frame::Not) => {
                     value = Formula::not(value);
                     depth += 1;
                 }
                 Some(Frame::Bin(op, None)) => {
-                    stack.push(Frame::Bin(op, Some((value, depth))));
-                    break;
+                    self.stack.push(Frame::Bin(op, Some((value, depth))));
+                    return Ok(());
                 }
                 Some(Frame::Bin(op, Some((left, ld)))) => {
                     value = Formula::bin(op, left, value);
@@ -258,33 +268,35 @@ pub fn parse_formula(
                 }
                 Some(Frame::Buffer { want, mut items }) => {
                     items.push((value, depth));
-                    if items.len() == want {
-                        (value, depth) = items.pop().unwrap_or((Formula::tt(), 1));
-                    } else {
-                        stack.push(Frame::Buffer { want, items });
-                        break;
+                    if items.len() < want {
+                        self.stack.push(Frame::Buffer { want, items });
+                        return Ok(());
                     }
+                    // A complete buffer stands for its last element.
+                    (value, depth) = items.pop().unwrap_or((Formula::tt(), 1));
                 }
             }
         }
     }
-    match done {
-        Some(f) if stack.is_empty() => Ok(f),
-        _ => {
-            let missing: usize = stack
-                .iter()
-                .map(|f| match f {
-                    Frame::Not => 1,
-                    Frame::Bin(_, None) => 2,
-                    Frame::Bin(_, Some(_)) => 1,
-                    Frame::Buffer { want, items } => want - items.len(),
-                })
-                .sum();
-            let at = offset + line.len();
-            if stack.is_empty() {
-                Err(err.at(offset, 1, "empty formula"))
-            } else {
-                Err(err.at(at, 1, format!("premature end of line: expected {missing} more operand(s)")))
+
+    /// The formula at the end of the line, or what is missing.
+    fn finish(self, line: &Line) -> Result<Formula, ParseError> {
+        match self.done {
+            Some(f) if self.stack.is_empty() => Ok(f),
+            _ if self.stack.is_empty() => Err(self.err.at(line.offset, 1, "empty formula")),
+            _ => {
+                let missing: usize = self
+                    .stack
+                    .iter()
+                    .map(|f| match f {
+                        Frame::Not => 1,
+                        Frame::Bin(_, None) => 2,
+                        Frame::Bin(_, Some(_)) => 1,
+                        Frame::Buffer { want, items } => want - items.len(),
+                    })
+                    .sum();
+                let at = line.offset + line.text.len();
+                Err(self.err.at(at, 1, format!("premature end of line: expected {missing} more operand(s)")))
             }
         }
     }
@@ -308,34 +320,32 @@ fn variable(err: &Errors, vars: &VarTable, section: Section, tok: &str, at: usiz
             ))
         }
     };
-    check_section_rule(err, vars, section, id, primes, tok, at)?;
+    check_section_rule(err, section, vars.kind(id), primes, tok, at)?;
     Ok(Formula::lit(id, primes as u8))
 }
 
+/// Whether a variable of `kind` with `primes` primes may appear in
+/// `section`; else the error at `tok` (as written, at byte `at`).
 pub(crate) fn check_section_rule(
     err: &Errors,
-    vars: &VarTable,
     section: Section,
-    id: VarId,
+    kind: VarKind,
     primes: usize,
     tok: &str,
     at: usize,
 ) -> Result<(), ParseError> {
-    let kind = vars.kind(id);
-    let ok = section.max_primes(kind).is_some_and(|m| primes <= m as usize);
-    if ok {
-        Ok(())
-    } else {
-        let what = match kind {
-            VarKind::Input => "input",
-            VarKind::Output => "output",
-        };
-        Err(err.at(
-            at,
-            tok.len(),
-            format!("{what} `{tok}` is not allowed in {section}: it may use {}", section.allowed_description()),
-        ))
+    if section.max_primes(kind).is_some_and(|m| primes <= m as usize) {
+        return Ok(());
     }
+    let what = match kind {
+        VarKind::Input => "input",
+        VarKind::Output => "output",
+    };
+    Err(err.at(
+        at,
+        tok.len(),
+        format!("{what} `{tok}` is not allowed in {section}: it may use {}", section.allowed_description()),
+    ))
 }
 
 /// Writes a spec as slugsin, the way Slugs reads it: integer comparisons
@@ -345,12 +355,41 @@ pub fn print(spec: &Spec) -> String {
     let lowered = spec.lowered();
     let vars = &lowered.vars;
     let mut out = String::new();
-    // Slugs numbers BDD variables in file order, which fixes the strategy's
-    // `variables` list: a slugsin source keeps its exact order (sections
-    // repeated where kinds alternate); structured sources are written as
-    // Slugs' compiler writes them, all inputs then all outputs.
+    for (kind, ids) in declaration_runs(spec.format, vars) {
+        let _ = writeln!(out, "{}", kind.section_name());
+        for id in ids {
+            let _ = writeln!(out, "{}", vars.name(id));
+        }
+        out.push('\n');
+    }
+    for s in Section::SLUGS {
+        let written = write_section(&mut out, s, lowered.slugs_entries(s), |out, f| {
+            if let Origin::RangeLimit { name, primed } = &f.origin {
+                // The comment Slugs' compiler writes, which also lets this
+                // reader recognise the constraint again.
+                if let Some(Symbol::Int(int)) = vars.lookup(name) {
+                    let iv = vars.int_var(int);
+                    let p = if *primed { "'" } else { "" };
+                    let _ = writeln!(out, "## Variable limits: {}<={name}{p}<={}", iv.min, iv.max);
+                }
+            }
+            let _ = writeln!(out, "{}", formula_to_slugsin(&f.formula, vars));
+            Ok::<(), Infallible>(())
+        });
+        let Ok(()) = written;
+    }
+    out
+}
+
+/// The `[INPUT]` / `[OUTPUT]` sections to write, each with its variables.
+/// Slugs numbers BDD variables in file order, which fixes the strategy's
+/// `variables` list: a slugsin source keeps its exact order (sections
+/// repeated where kinds alternate); structured sources are written as
+/// Slugs' compiler writes them, all inputs then all outputs. Both headers
+/// always appear, as Slugs' compiler writes them.
+fn declaration_runs(source: Format, vars: &VarTable) -> Vec<(VarKind, Vec<VarId>)> {
     let mut runs: Vec<(VarKind, Vec<VarId>)> = Vec::new();
-    if spec.format == Format::Slugsin {
+    if source == Format::Slugsin {
         for (id, v) in vars.bools() {
             match runs.last_mut() {
                 Some((k, ids)) if *k == v.kind => ids.push(id),
@@ -362,60 +401,13 @@ pub fn print(spec: &Spec) -> String {
             runs.push((kind, vars.of_kind(kind)));
         }
     }
-    // Both headers always appear, as Slugs' compiler writes them.
     if !runs.iter().any(|(k, _)| *k == VarKind::Input) {
         runs.insert(0, (VarKind::Input, Vec::new()));
     }
     if !runs.iter().any(|(k, _)| *k == VarKind::Output) {
         runs.push((VarKind::Output, Vec::new()));
     }
-    for (kind, ids) in runs {
-        let _ = writeln!(out, "{}", kind.section_name());
-        for id in ids {
-            let _ = writeln!(out, "{}", vars.name(id));
-        }
-        out.push('\n');
-    }
-    for s in [
-        Section::EnvInit,
-        Section::SysInit,
-        Section::EnvTrans,
-        Section::SysTrans,
-        Section::EnvLiveness,
-        Section::SysLiveness,
-    ] {
-        let mut entries: Vec<&Entry> = lowered.entries(s).iter().collect();
-        match s {
-            Section::EnvTrans => entries.extend(lowered.entries(Section::EnvTransHard)),
-            Section::SysTrans => entries.extend(lowered.entries(Section::SysTransHard)),
-            _ => {}
-        }
-        if entries.is_empty() {
-            continue;
-        }
-        let _ = writeln!(out, "{}", s.header());
-        for e in entries {
-            match e {
-                Entry::Comment(c) => {
-                    let _ = writeln!(out, "{c}");
-                }
-                Entry::Formula(f) => {
-                    if let Origin::RangeLimit { name, primed } = &f.origin {
-                        // The comment Slugs' compiler writes, which also lets
-                        // this reader recognise the constraint again.
-                        if let Some(Symbol::Int(int)) = vars.lookup(name) {
-                            let iv = vars.int_var(int);
-                            let p = if *primed { "'" } else { "" };
-                            let _ = writeln!(out, "## Variable limits: {}<={name}{p}<={}", iv.min, iv.max);
-                        }
-                    }
-                    let _ = writeln!(out, "{}", formula_to_slugsin(&f.formula, vars));
-                }
-            }
-        }
-        out.push('\n');
-    }
-    out
+    runs
 }
 
 /// One formula in prefix notation. Nodes reached more than once are stored
@@ -456,14 +448,7 @@ fn count_uses(f: &Formula, uses: &mut HashMap<*const Node, usize>) {
         if *c > 1 {
             continue;
         }
-        match n.node() {
-            Node::Not(a) => stack.push(a.clone()),
-            Node::Bin(_, a, b) => {
-                stack.push(a.clone());
-                stack.push(b.clone());
-            }
-            _ => {}
-        }
+        stack.extend(n.children().cloned());
     }
 }
 
@@ -486,14 +471,7 @@ fn collect_shared(
             continue;
         }
         stack.push((n.clone(), true));
-        match n.node() {
-            Node::Not(a) => stack.push((a.clone(), false)),
-            Node::Bin(_, a, b) => {
-                stack.push((b.clone(), false));
-                stack.push((a.clone(), false));
-            }
-            _ => {}
-        }
+        stack.extend(n.children().rev().map(|c| (c.clone(), false)));
     }
 }
 
@@ -511,12 +489,7 @@ fn write_prefix(f: &Formula, vars: &VarTable, slot: &HashMap<*const Node, usize>
         }
         match n.node() {
             Node::Const(b) => out.push(if *b { '1' } else { '0' }),
-            Node::Var(Lit { var, primes }) => {
-                out.push_str(vars.name(*var));
-                for _ in 0..*primes {
-                    out.push('\'');
-                }
-            }
+            Node::Var(Lit { var, primes }) => write_primed(out, vars.name(*var), *primes),
             Node::Not(a) => {
                 out.push('!');
                 stack.push(a.clone());

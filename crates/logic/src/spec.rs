@@ -146,6 +146,16 @@ pub enum Entry {
     Formula(SpecFormula),
 }
 
+impl Entry {
+    /// The formula, when this entry is one (not a comment).
+    pub fn formula(&self) -> Option<&SpecFormula> {
+        match self {
+            Entry::Formula(f) => Some(f),
+            Entry::Comment(_) => None,
+        }
+    }
+}
+
 /// The input formats.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Format {
@@ -208,10 +218,7 @@ impl Spec {
     }
 
     pub fn formulas(&self, s: Section) -> impl Iterator<Item = &SpecFormula> {
-        self.sections[s.index()].iter().filter_map(|e| match e {
-            Entry::Formula(f) => Some(f),
-            Entry::Comment(_) => None,
-        })
+        self.sections[s.index()].iter().filter_map(Entry::formula)
     }
 
     pub fn count(&self, s: Section) -> usize {
@@ -230,10 +237,16 @@ impl Spec {
     /// format's hard sections are conjoined into the transition sections,
     /// repair metadata is dropped.
     pub fn slugs_view(&self, s: Section) -> Vec<&SpecFormula> {
-        let mut out: Vec<&SpecFormula> = self.formulas(s).collect();
+        self.slugs_entries(s).into_iter().filter_map(Entry::formula).collect()
+    }
+
+    /// [`Spec::slugs_view`] with the comments kept: the entries the slugsin
+    /// writer puts in one of Slugs' six sections.
+    pub fn slugs_entries(&self, s: Section) -> Vec<&Entry> {
+        let mut out: Vec<&Entry> = self.entries(s).iter().collect();
         match s {
-            Section::EnvTrans => out.extend(self.formulas(Section::EnvTransHard)),
-            Section::SysTrans => out.extend(self.formulas(Section::SysTransHard)),
+            Section::EnvTrans => out.extend(self.entries(Section::EnvTransHard)),
+            Section::SysTrans => out.extend(self.entries(Section::SysTransHard)),
             _ => {}
         }
         out

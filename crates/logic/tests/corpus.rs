@@ -3,11 +3,8 @@
 
 use mend_logic::slugsin::formula_to_slugsin;
 use mend_logic::{parse_str, print, Format, Section, Spec};
+use mend_test_support::data;
 use std::path::{Path, PathBuf};
-
-fn data_dir() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data")
-}
 
 /// Files that Slugs itself (or its compiler) rejects, per MANIFEST.tsv.
 const REJECTED: [&str; 2] = [
@@ -15,22 +12,9 @@ const REJECTED: [&str; 2] = [
     "robot-repair/repaired_nine_grids/logs__unknown_variable_bug_2_25_23__intermediate_spec.structuredslugs",
 ];
 
+/// Every spec of the corpus in tests/data.
 fn spec_files() -> Vec<PathBuf> {
-    let mut out = Vec::new();
-    let mut stack = vec![data_dir()];
-    while let Some(d) = stack.pop() {
-        for e in std::fs::read_dir(&d).unwrap() {
-            let p = e.unwrap().path();
-            if p.is_dir() {
-                if !p.ends_with("expected") {
-                    stack.push(p);
-                }
-            } else if Format::from_extension(&p).is_some() {
-                out.push(p);
-            }
-        }
-    }
-    out.sort();
+    let out = mend_test_support::spec_files(data(""));
     assert!(out.len() > 100, "test data missing: found {} specs", out.len());
     out
 }
@@ -128,7 +112,7 @@ fn structured_conversion_round_trips() {
 
 #[test]
 fn env_repair_fixture_summary() {
-    let p = data_dir().join("fixtures/env_repair/three_violations/spec.structuredslugsplus");
+    let p = data("fixtures/env_repair/three_violations/spec.structuredslugsplus");
     let s = load(&p).unwrap().summary();
     assert_eq!((s.inputs, s.outputs), (29, 8));
     let count = |sec| s.sections.iter().find(|(x, _)| *x == sec).unwrap().1;
@@ -137,7 +121,7 @@ fn env_repair_fixture_summary() {
     assert_eq!(count(Section::EnvTrans), 10);
     assert_eq!(count(Section::SysLiveness), 2);
     // The same spec compiled to slugsin by env_repair: hard sections merged.
-    let q = data_dir().join("fixtures/env_repair/three_violations/spec.slugsin");
+    let q = data("fixtures/env_repair/three_violations/spec.slugsin");
     let t = load(&q).unwrap().summary();
     assert_eq!((t.inputs, t.outputs), (29, 8));
     let tcount = |sec| t.sections.iter().find(|(x, _)| *x == sec).unwrap().1;

@@ -1,200 +1,21 @@
-//! structuredslugs and structuredslugsplus readers: infix formulas with
-//! Slugs' precedence, integer variables (structuredslugs), double primes and
-//! the repair sections (structuredslugsplus).
+//! The infix formula syntax of the structured formats: a lexer and a
+//! recursive-descent parser with Slugs' precedence (`<->` binds loosest,
+//! then `->`, `^`, `|`, `&`, unary operators and atoms), integer
+//! comparisons and `next(...)`.
 
 use crate::error::ParseError;
 use crate::formula::{BinOp, CmpOp, Formula, IntExpr};
-use crate::lines::{check_var_name, header, lines, Errors, Header, KEYWORDS, MAX_DEPTH, MAX_NESTING};
-use crate::slugsin::{self, check_section_rule};
-use crate::spec::{Format, Origin, Section, Spec};
-use crate::vars::{IntId, Symbol, VarKind, VarTable};
+use crate::lines::{Errors, Line, MAX_DEPTH, MAX_NESTING};
+use crate::slugsin::check_section_rule;
+use crate::spec::Section;
+use crate::vars::{Symbol, VarKind, VarTable};
 
-pub fn parse(file: &str, text: &str, plus: bool) -> Result<Spec, ParseError> {
-    let err = Errors { file, text };
-    let format = if plus { Format::StructuredSlugsPlus } else { Format::StructuredSlugs };
-    let mut spec = Spec::new(VarTable::new(), format);
-    let mut current: Option<Header> = None;
-    let mut saw_header = false;
-    for line in lines(text) {
-        if line.text.is_empty() {
-            continue;
-        }
-        if line.text.starts_with('#') {
-            if let Some(Header::Formulas(s)) = current {
-                spec.push_comment(s, line.text);
-            }
-            continue;
-        }
-        if line.text.starts_with('[') {
-            match header(line.text) {
-                Some(h) => {
-                    current = Some(h);
-                    saw_header = true;
-                    continue;
-                }
-                None => {
-                    // The repair sections are accepted in both structured formats,
-                    // as env_repair's compiler accepts them.
-                    let known = "[INPUT] [OUTPUT] [ENV_INIT] [SYS_INIT] [ENV_TRANS] [ENV_TRANS_HARD] [SYS_TRANS] [SYS_TRANS_HARD] [ENV_LIVENESS] [SYS_LIVENESS] [CHANGE_CONS] [NOT_ALLOWED_REPAIR] [CHANGE_REPAIR_CONS]";
-                    return Err(err.at(
-                        line.offset,
-                        line.text.len(),
-                        format!("unknown section {}: expected one of {known}", line.text),
-                    ));
-                }
-            }
-        }
-        match current {
-            None => {
-                return Err(err.at(
-                    line.offset,
-                    line.text.len(),
-                    "text before the first section: expected a section header such as [INPUT]",
-                ))
-            }
-            Some(Header::Vars(kind)) => declare(&err, &mut spec.vars, kind, line.text, line.offset, line.number, plus)?,
-            Some(Header::Formulas(section)) => {
-                let f = if !plus && (line.text.contains('$') || looks_like_slugsin(&spec.vars, line.text)) {
-                    slugsin::parse_formula(&err, &spec.vars, section, line.text, line.offset)?
-                } else {
-                    let toks = lex(&err, line.text, line.offset)?;
-                    let mut p = Parser {
-                        err: &err,
-                        vars: &spec.vars,
-                        section,
-                        toks: &toks,
-                        pos: 0,
-                        depth: 0,
-                        end: line.offset + line.text.len(),
-                        next_primes: 0,
-                    };
-                    p.formula_line()?
-                };
-                spec.push(section, f, Origin::Source { line: line.number, text: line.text.to_string() });
-            }
-        }
-    }
-    if !saw_header {
-        return Err(err.at(0, 1, "empty specification: expected a section header such as [INPUT]"));
-    }
-    add_range_constraints(&mut spec);
-    Ok(spec)
-}
-
-/// Slugs' compiler limits integers whose range is not a power of two:
-/// inputs in ENV_INIT and ENV_TRANS (primed), outputs in SYS_INIT and SYS_TRANS.
-pub fn add_range_constraints(spec: &mut Spec) {
-    let limits: Vec<(IntId, VarKind, String, u64)> = spec
-        .vars
-        .ints()
-        .filter(|(_, v)| v.needs_range_constraint())
-        .map(|(id, v)| (id, v.kind, v.name.clone(), v.max))
-        .collect();
-    for (int, kind, name, max) in limits {
-        let (init, trans) = match kind {
-            VarKind::Input => (Section::EnvInit, Section::EnvTrans),
-            VarKind::Output => (Section::SysInit, Section::SysTrans),
-        };
-        for (section, primes) in [(trans, 1u8), (init, 0u8)] {
-            let f = Formula::cmp(CmpOp::Le, IntExpr::Var { int, primes }, IntExpr::Lit(max));
-            spec.push(section, f, Origin::RangeLimit { name: name.clone(), primed: primes == 1 });
-        }
-    }
-}
-
-fn declare(
-    err: &Errors,
-    vars: &mut VarTable,
-    kind: VarKind,
-    text: &str,
-    offset: usize,
-    line: u32,
-    plus: bool,
-) -> Result<(), ParseError> {
-    let dup =
-        |d: crate::vars::DuplicateName| err.at(offset, text.len(), format!("variable `{}` is declared twice", d.0));
-    if let Some((name, range)) = text.split_once(':') {
-        let name = name.trim();
-        if plus {
-            return Err(err.at(offset, text.len(), format!("integer variable `{text}`: structuredslugsplus has Boolean variables only (use structuredslugs for integers)")));
-        }
-        check_decl_name(err, name, offset)?;
-        let range_at = offset + text.find(':').map_or(0, |i| i + 1);
-        let bad = |m: String| err.at(range_at, text.len() + offset - range_at, m);
-        let Some((lo, hi)) = range.split_once("...") else {
-            return Err(bad(format!("bad integer range `{}`: expected MIN...MAX, e.g. `x:0...7`", range.trim())));
-        };
-        let parse_bound = |s: &str| -> Result<u64, ParseError> {
-            let s = s.trim();
-            if s.starts_with('-') {
-                return Err(bad(format!(
-                    "bad integer range: negative bound `{s}` (Slugs supports ranges of non-negative integers only)"
-                )));
-            }
-            s.parse::<u64>().map_err(|_| bad(format!("bad integer range: `{s}` is not a non-negative integer")))
-        };
-        let (min, max) = (parse_bound(lo)?, parse_bound(hi)?);
-        if max < min {
-            return Err(bad(format!("bad integer range {min}...{max}: the maximum is below the minimum")));
-        }
-        if max - min >= 1 << 20 {
-            return Err(bad(format!("integer range {min}...{max} is too wide (more than 2^20 values)")));
-        }
-        vars.add_int(name, kind, min, max, line).map_err(dup)?;
-    } else {
-        check_decl_name(err, text, offset)?;
-        vars.add_bool(text, kind, line).map_err(dup)?;
-    }
-    Ok(())
-}
-
-fn check_decl_name(err: &Errors, name: &str, offset: usize) -> Result<(), ParseError> {
-    if name.contains(char::is_whitespace) {
-        return Err(err.at(offset, name.len(), format!("expected one variable per line, found `{name}`")));
-    }
-    if name.contains('\'') {
-        return Err(err.at(
-            offset,
-            name.len(),
-            format!("`{name}`: a declared name may not contain a prime (a prime means the next value)"),
-        ));
-    }
-    if KEYWORDS.contains(&name) {
-        return Err(err.at(
-            offset,
-            name.len(),
-            format!("`{name}` is a keyword of structuredslugs and cannot name a variable"),
-        ));
-    }
-    check_var_name(name, false).map_err(|m| err.at(offset, name.len(), m))
-}
-
-/// Slugs' compiler passes lines through unchanged when they already are
-/// slugsin: only `! & | ^ 0 1` and declared Booleans, and a well-formed
-/// prefix expression.
-fn looks_like_slugsin(vars: &VarTable, line: &str) -> bool {
-    let mut depth: i64 = 0;
-    for tok in line.split_whitespace().rev() {
-        match tok {
-            "!" => {
-                if depth < 1 {
-                    return false;
-                }
-            }
-            "&" | "|" | "^" => {
-                if depth < 2 {
-                    return false;
-                }
-                depth -= 1;
-            }
-            "0" | "1" => depth += 1,
-            name => match vars.lookup(name.trim_end_matches('\'')) {
-                Some(Symbol::Bool(_)) => depth += 1,
-                _ => return false,
-            },
-        }
-    }
-    depth == 1
+/// Parses one line holding an infix formula.
+pub(super) fn parse_line(err: &Errors, vars: &VarTable, section: Section, line: &Line) -> Result<Formula, ParseError> {
+    let toks = lex(err, line.text, line.offset)?;
+    let end = line.offset + line.text.len();
+    let mut p = Parser { err, vars, section, toks: &toks, pos: 0, depth: 0, end, next_primes: 0 };
+    p.formula_line()
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -469,7 +290,7 @@ impl Parser<'_> {
                             return self.fail(format!("`{w}` has more than two primes"));
                         }
                         let shown = format!("{base}{}", "'".repeat(primes));
-                        check_section_rule(self.err, self.vars, self.section, id, primes, &shown, tok.at)?;
+                        check_section_rule(self.err, self.section, self.vars.kind(id), primes, &shown, tok.at)?;
                         self.pos += 1;
                         Ok((Formula::lit(id, primes as u8), 1))
                     }
@@ -578,17 +399,8 @@ impl Parser<'_> {
                 match self.vars.lookup(base) {
                     Some(Symbol::Int(int)) => {
                         let primes = primes + self.next_primes as usize;
-                        let iv = self.vars.int_var(int);
-                        let kind = iv.kind;
-                        let ok = self.section.max_primes(kind).is_some_and(|m| primes <= m as usize);
-                        if !ok {
-                            let what = if kind == VarKind::Input { "input" } else { "output" };
-                            return self.fail(format!(
-                                "{what} `{w}` is not allowed in {}: it may use {}",
-                                self.section,
-                                self.section.allowed_description()
-                            ));
-                        }
+                        let kind = self.vars.int_var(int).kind;
+                        check_section_rule(self.err, self.section, kind, primes, w, tok.at)?;
                         self.pos += 1;
                         Ok(IntExpr::Var { int, primes: primes as u8 })
                     }

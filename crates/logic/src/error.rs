@@ -5,27 +5,37 @@ use std::path::PathBuf;
 
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 #[error("{file}:{line}:{column}: {message}")]
+/// A spec that does not parse: where (file, line, column, byte span) and what
+/// was expected instead.
 pub struct ParseError {
     /// The file name as given (or `<input>` for in-memory text).
     pub file: String,
+    /// 1-based line.
     pub line: usize,
+    /// 1-based column, in characters.
     pub column: usize,
     /// Byte offset of the error in the text, for pointing at it.
     pub offset: usize,
     /// Length in bytes of the offending piece (at least 1 for display).
     pub len: usize,
+    /// What is wrong and what was expected.
     pub message: String,
 }
 
 #[derive(Debug, thiserror::Error)]
+/// Reading a spec file failed.
 pub enum ReadError {
     #[error("cannot read {path}: {source}")]
+    /// The file could not be read.
     Io {
+        /// The file.
         path: PathBuf,
         #[source]
+        /// Why it could not be read.
         source: std::io::Error,
     },
     #[error(transparent)]
+    /// The file was read but does not parse.
     Parse(#[from] ParseError),
 }
 

@@ -15,6 +15,8 @@ pub struct Assignment {
 }
 
 impl Assignment {
+    /// All variables false at all three time points, for `num_vars` Boolean
+    /// variables.
     pub fn new(num_vars: usize) -> Self {
         Assignment { words: vec![0; (num_vars * TIMES).div_ceil(64).max(1)] }
     }
@@ -25,12 +27,14 @@ impl Assignment {
     }
 
     #[inline]
+    /// The value of one occurrence (`false` for a variable beyond the table).
     pub fn get(&self, l: Lit) -> bool {
         let s = Self::slot(l);
         self.words.get(s >> 6).is_some_and(|w| (w >> (s & 63)) & 1 == 1)
     }
 
     #[inline]
+    /// Sets the value of one occurrence (ignored beyond the table).
     pub fn set(&mut self, l: Lit, value: bool) {
         let s = Self::slot(l);
         if let Some(w) = self.words.get_mut(s >> 6) {
@@ -42,6 +46,7 @@ impl Assignment {
         }
     }
 
+    /// Sets variable `var` at time `primes` (0, 1 or 2).
     pub fn set_var(&mut self, var: VarId, primes: u8, value: bool) {
         self.set(Lit { var, primes }, value)
     }
@@ -120,6 +125,7 @@ pub struct Compiled {
 }
 
 impl Compiled {
+    /// Compiles a formula; shared sub-formulas get one memo slot each.
     pub fn new(f: &Formula) -> Self {
         let mut uses: HashMap<*const Node, usize> = HashMap::new();
         f.visit_dag(|n| {
@@ -179,14 +185,17 @@ impl Compiled {
         }
     }
 
+    /// Number of instructions.
     pub fn len(&self) -> usize {
         self.ops.len()
     }
 
+    /// Whether there are no instructions (never for a compiled formula).
     pub fn is_empty(&self) -> bool {
         self.ops.is_empty()
     }
 
+    /// The formula's value under `a`, as [`eval`] computes it.
     pub fn eval(&self, vars: &VarTable, a: &Assignment) -> bool {
         // Small formulas (the common case) use a stack buffer.
         if self.max_stack <= 64 && self.memo_slots <= 64 {

@@ -10,30 +10,46 @@ use std::sync::Arc;
 /// A variable occurrence: `v` (primes 0), `v'` (1) or `v''` (2).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct Lit {
+    /// The variable.
     pub var: VarId,
+    /// How many steps ahead: 0 now, 1 next (`v'`), 2 the step after (`v''`).
     pub primes: u8,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+/// The binary Boolean operators.
 pub enum BinOp {
+    /// `a & b`.
     And,
+    /// `a | b`.
     Or,
+    /// `a ^ b`, exclusive or.
     Xor,
+    /// `a -> b`.
     Implies,
+    /// `a <-> b`.
     Iff,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+/// Comparisons of integer expressions (unsigned, exact).
 pub enum CmpOp {
+    /// `=`.
     Eq,
+    /// `!=`.
     Ne,
+    /// `<`.
     Lt,
+    /// `<=`.
     Le,
+    /// `>`.
     Gt,
+    /// `>=`.
     Ge,
 }
 
 impl CmpOp {
+    /// The operator as structuredslugs writes it.
     pub fn symbol(self) -> &'static str {
         match self {
             CmpOp::Eq => "=",
@@ -45,6 +61,7 @@ impl CmpOp {
         }
     }
 
+    /// Whether `a op b` holds.
     pub fn holds(self, a: u64, b: u64) -> bool {
         match self {
             CmpOp::Eq => a == b,
@@ -61,17 +78,31 @@ impl CmpOp {
 /// literals and exact (non-wrapping) addition.
 #[derive(Clone, Debug, PartialEq, Eq, Hash)]
 pub enum IntExpr {
-    Var { int: IntId, primes: u8 },
+    /// An integer variable's value at a time point.
+    Var {
+        /// The variable.
+        int: IntId,
+        /// 0 for its current value, 1 for the next, 2 for the one after.
+        primes: u8,
+    },
+    /// A constant.
     Lit(u64),
+    /// The exact sum of two expressions.
     Add(Box<IntExpr>, Box<IntExpr>),
 }
 
 #[derive(Clone, Debug, PartialEq, Eq, Hash)]
+/// One node of a formula DAG.
 pub enum Node {
+    /// TRUE or FALSE.
     Const(bool),
+    /// A Boolean variable occurrence.
     Var(Lit),
+    /// Negation.
     Not(Formula),
+    /// A binary operator and its left and right operands.
     Bin(BinOp, Formula, Formula),
+    /// An integer comparison (removed by [`Formula::lower`]).
     Cmp(CmpOp, IntExpr, IntExpr),
 }
 
@@ -86,6 +117,7 @@ impl fmt::Debug for Formula {
 }
 
 impl Formula {
+    /// The node at the top of the formula.
     pub fn node(&self) -> &Node {
         &self.0
     }
@@ -107,51 +139,63 @@ impl Formula {
         Arc::as_ptr(&self.0)
     }
 
+    /// A formula whose top node is `node`.
     pub fn new(node: Node) -> Self {
         Formula(Arc::new(node))
     }
 
+    /// TRUE.
     pub fn tt() -> Self {
         Self::new(Node::Const(true))
     }
 
+    /// FALSE.
     pub fn ff() -> Self {
         Self::new(Node::Const(false))
     }
 
+    /// TRUE or FALSE as `b` says.
     pub fn constant(b: bool) -> Self {
         Self::new(Node::Const(b))
     }
 
+    /// The occurrence of `var` with `primes` primes.
     pub fn lit(var: VarId, primes: u8) -> Self {
         Self::new(Node::Var(Lit { var, primes }))
     }
 
     #[allow(clippy::should_implement_trait)]
+    /// `!f`.
     pub fn not(f: Formula) -> Self {
         Self::new(Node::Not(f))
     }
 
+    /// `a op b`.
     pub fn bin(op: BinOp, a: Formula, b: Formula) -> Self {
         Self::new(Node::Bin(op, a, b))
     }
 
+    /// `a & b`.
     pub fn and(a: Formula, b: Formula) -> Self {
         Self::bin(BinOp::And, a, b)
     }
 
+    /// `a | b`.
     pub fn or(a: Formula, b: Formula) -> Self {
         Self::bin(BinOp::Or, a, b)
     }
 
+    /// `a -> b`.
     pub fn implies(a: Formula, b: Formula) -> Self {
         Self::bin(BinOp::Implies, a, b)
     }
 
+    /// `a <-> b`.
     pub fn iff(a: Formula, b: Formula) -> Self {
         Self::bin(BinOp::Iff, a, b)
     }
 
+    /// `a ^ b`.
     pub fn xor(a: Formula, b: Formula) -> Self {
         Self::bin(BinOp::Xor, a, b)
     }
@@ -166,6 +210,7 @@ impl Formula {
         items.into_iter().reduce(Formula::or).unwrap_or_else(Formula::ff)
     }
 
+    /// The comparison `a op b`.
     pub fn cmp(op: CmpOp, a: IntExpr, b: IntExpr) -> Self {
         Self::new(Node::Cmp(op, a, b))
     }
@@ -220,6 +265,7 @@ impl Formula {
         m
     }
 
+    /// Whether any integer comparison is left (none after [`Formula::lower`]).
     pub fn has_int(&self) -> bool {
         let mut found = false;
         self.visit_dag(|n| found |= matches!(n.node(), Node::Cmp(..)));
@@ -337,6 +383,7 @@ impl Formula {
 }
 
 impl IntExpr {
+    /// Calls `f` with every integer variable occurrence and its primes.
     pub fn visit_vars(&self, f: &mut impl FnMut(IntId, u8)) {
         match self {
             IntExpr::Var { int, primes } => f(*int, *primes),
@@ -348,6 +395,7 @@ impl IntExpr {
         }
     }
 
+    /// Adds `by` primes to every variable (the `next(...)` operator).
     pub fn primed(&self, by: u8) -> IntExpr {
         match self {
             IntExpr::Var { int, primes } => IntExpr::Var { int: *int, primes: primes + by },

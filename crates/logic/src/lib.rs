@@ -4,6 +4,8 @@
 //! and structuredslugsplus, parsers and printers for the three formats, and
 //! fast direct evaluation of formulas on bit-vector assignments.
 
+#![warn(missing_docs)]
+
 pub mod error;
 pub mod eval;
 pub mod formula;

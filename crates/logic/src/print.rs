@@ -7,12 +7,16 @@ use crate::vars::{Symbol, VarKind, VarTable};
 use std::fmt::Write;
 
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+/// Why a spec cannot be written in a structured format.
 pub enum PrintError {
     #[error("structuredslugsplus has Boolean variables only, but `{0}` is an integer: convert to structuredslugs or slugsin instead")]
+    /// An integer variable, which structuredslugsplus cannot declare.
     IntegerInPlus(String),
     #[error("variable `{0}` cannot be written in structured syntax (it is a keyword there, or has a character such as `@` that names may not have): convert to slugsin instead")]
+    /// A variable name the structured syntax cannot carry.
     BadName(String),
     #[error("a formula is too large to write without sharing ({0} nodes once expanded): convert to slugsin, which keeps shared sub-formulas")]
+    /// A formula whose tree (sharing expanded) would be this many nodes.
     TooLarge(u128),
 }
 
@@ -20,6 +24,9 @@ pub enum PrintError {
 /// than written out exponentially.
 const MAX_TREE: u128 = 2_000_000;
 
+/// Writes a spec as structuredslugs (`plus` false) or structuredslugsplus
+/// (`plus` true): declarations in their order, every section with its
+/// comments, integer range constraints left out (reading adds them again).
 pub fn print_structured(spec: &Spec, plus: bool) -> Result<String, PrintError> {
     let vars = &spec.vars;
     let mut out = String::new();
@@ -167,6 +174,8 @@ fn level(f: &Formula) -> u8 {
     }
 }
 
+/// One formula in infix syntax, with the fewest parentheses that parse back
+/// to the same tree.
 pub fn formula_to_structured(f: &Formula, vars: &VarTable) -> String {
     let mut out = String::new();
     write_infix(f, vars, &mut out);

@@ -8,20 +8,32 @@ use std::fmt;
 /// The formula sections. Variable declarations live in the [`VarTable`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Section {
+    /// `[ENV_INIT]`: the environment's initial states.
     EnvInit,
+    /// `[SYS_INIT]`: the system's initial states.
     SysInit,
+    /// `[ENV_TRANS]`: the environment's safety assumptions.
     EnvTrans,
+    /// `[ENV_TRANS_HARD]`: environment assumptions repair must keep.
     EnvTransHard,
+    /// `[SYS_TRANS]`: the system's safety guarantees.
     SysTrans,
+    /// `[SYS_TRANS_HARD]`: system guarantees repair must keep.
     SysTransHard,
+    /// `[ENV_LIVENESS]`: what the environment does infinitely often.
     EnvLiveness,
+    /// `[SYS_LIVENESS]`: the system's goals, reached infinitely often.
     SysLiveness,
+    /// `[CHANGE_CONS]`: how a skill's effects may change inputs (repair).
     ChangeCons,
+    /// `[NOT_ALLOWED_REPAIR]`: changes repair may not make.
     NotAllowedRepair,
+    /// `[CHANGE_REPAIR_CONS]`: constraints on repaired changes.
     ChangeRepairCons,
 }
 
 impl Section {
+    /// Every section, in the order the writers emit them.
     pub const ALL: [Section; 11] = [
         Section::EnvInit,
         Section::SysInit,
@@ -46,6 +58,7 @@ impl Section {
         Section::SysLiveness,
     ];
 
+    /// The section's header line, e.g. `[ENV_INIT]`.
     pub fn header(self) -> &'static str {
         match self {
             Section::EnvInit => "[ENV_INIT]",
@@ -62,6 +75,7 @@ impl Section {
         }
     }
 
+    /// The section a header line names.
     pub fn from_header(h: &str) -> Option<Section> {
         Section::ALL.into_iter().find(|s| s.header() == h)
     }
@@ -114,23 +128,38 @@ impl fmt::Display for Section {
 /// Where a formula came from.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum Origin {
-    /// Written in a file: 1-based line and the line's text.
-    Source { line: u32, text: String },
+    /// Written in a file.
+    Source {
+        /// The 1-based line.
+        line: u32,
+        /// The line's text, trimmed.
+        text: String,
+    },
     /// The range constraint of a non-power-of-two integer variable, added as
     /// Slugs' compiler adds it (not printed back to structured formats,
     /// where parsing adds it again).
-    RangeLimit { name: String, primed: bool },
+    RangeLimit {
+        /// The integer variable.
+        name: String,
+        /// Whether it limits the next value (in a transition section)
+        /// rather than the current one (in an initial section).
+        primed: bool,
+    },
     /// Built by a program (relaxation, repair, generation), with a reason.
     Generated(String),
 }
 
 #[derive(Clone, Debug, PartialEq, Eq)]
+/// A formula of a section and where it came from.
 pub struct SpecFormula {
+    /// The formula.
     pub formula: Formula,
+    /// Where it came from.
     pub origin: Origin,
 }
 
 impl SpecFormula {
+    /// The source line, when it was read from a file.
     pub fn line(&self) -> Option<u32> {
         match &self.origin {
             Origin::Source { line, .. } => Some(*line),
@@ -140,9 +169,11 @@ impl SpecFormula {
 }
 
 #[derive(Clone, Debug, PartialEq, Eq)]
+/// One line of a section: a formula or a comment.
 pub enum Entry {
     /// A `#` comment line, kept so conversions keep the author's notes.
     Comment(String),
+    /// A formula.
     Formula(SpecFormula),
 }
 
@@ -159,12 +190,16 @@ impl Entry {
 /// The input formats.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Format {
+    /// Slugs' native prefix format, `.slugsin`.
     Slugsin,
+    /// Slugs' infix input format with integers, `.structuredslugs`.
     StructuredSlugs,
+    /// env_repair's format with the repair sections, `.structuredslugsplus`.
     StructuredSlugsPlus,
 }
 
 impl Format {
+    /// The format a file's extension names.
     pub fn from_extension(path: &std::path::Path) -> Option<Format> {
         match path.extension()?.to_str()? {
             "slugsin" => Some(Format::Slugsin),
@@ -174,6 +209,7 @@ impl Format {
         }
     }
 
+    /// The format with this [`Format::name`].
     pub fn from_name(name: &str) -> Option<Format> {
         match name {
             "slugsin" => Some(Format::Slugsin),
@@ -183,6 +219,7 @@ impl Format {
         }
     }
 
+    /// The format's name, as command lines spell it.
     pub fn name(self) -> &'static str {
         match self {
             Format::Slugsin => "slugsin",
@@ -191,13 +228,16 @@ impl Format {
         }
     }
 
+    /// The file extension, without the dot (the same as the name).
     pub fn extension(self) -> &'static str {
         self.name()
     }
 }
 
 #[derive(Clone, Debug, PartialEq, Eq)]
+/// A GR(1) specification: the variables and every section's entries.
 pub struct Spec {
+    /// The declared variables.
     pub vars: VarTable,
     sections: Vec<Vec<Entry>>,
     /// The format this spec was read from.
@@ -205,30 +245,37 @@ pub struct Spec {
 }
 
 impl Spec {
+    /// An empty spec over `vars`.
     pub fn new(vars: VarTable, format: Format) -> Self {
         Spec { vars, sections: vec![Vec::new(); Section::ALL.len()], format }
     }
 
+    /// Every entry of a section, comments included, in file order.
     pub fn entries(&self, s: Section) -> &[Entry] {
         &self.sections[s.index()]
     }
 
+    /// The entries of a section, to edit.
     pub fn entries_mut(&mut self, s: Section) -> &mut Vec<Entry> {
         &mut self.sections[s.index()]
     }
 
+    /// The formulas of a section, in file order.
     pub fn formulas(&self, s: Section) -> impl Iterator<Item = &SpecFormula> {
         self.sections[s.index()].iter().filter_map(Entry::formula)
     }
 
+    /// Number of formulas in a section.
     pub fn count(&self, s: Section) -> usize {
         self.formulas(s).count()
     }
 
+    /// Appends a formula to a section.
     pub fn push(&mut self, s: Section, formula: Formula, origin: Origin) {
         self.sections[s.index()].push(Entry::Formula(SpecFormula { formula, origin }));
     }
 
+    /// Appends a comment line to a section.
     pub fn push_comment(&mut self, s: Section, text: impl Into<String>) {
         self.sections[s.index()].push(Entry::Comment(text.into()));
     }
@@ -288,13 +335,21 @@ impl Spec {
 }
 
 #[derive(Clone, Debug, PartialEq, Eq)]
+/// The counts [`Spec::summary`] reports.
 pub struct Summary {
+    /// The format the spec was read from.
     pub format: Format,
+    /// Declared inputs (an integer counts once).
     pub inputs: usize,
+    /// Declared outputs (an integer counts once).
     pub outputs: usize,
+    /// Boolean input variables, integer bits included.
     pub input_bits: usize,
+    /// Boolean output variables, integer bits included.
     pub output_bits: usize,
+    /// Integer variables.
     pub ints: usize,
+    /// Formulas per section, every section listed.
     pub sections: Vec<(Section, usize)>,
 }
 

@@ -16,11 +16,14 @@ pub struct IntId(pub u32);
 /// (outputs, `y`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum VarKind {
+    /// Controlled by the environment.
     Input,
+    /// Controlled by the system.
     Output,
 }
 
 impl VarKind {
+    /// The header of the declaring section: `[INPUT]` or `[OUTPUT]`.
     pub fn section_name(self) -> &'static str {
         match self {
             VarKind::Input => "[INPUT]",
@@ -33,7 +36,9 @@ impl VarKind {
 /// so the BDD encoding and the strategy JSON see exactly what Slugs sees.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct BoolVar {
+    /// The name, as declared (or as Slugs names an integer's bit).
     pub name: String,
+    /// Who controls it.
     pub kind: VarKind,
     /// `Some((int, bit))` when this is bit `bit` (0 = least significant) of `int`.
     pub int_bit: Option<(IntId, u32)>,
@@ -44,12 +49,17 @@ pub struct BoolVar {
 /// An integer variable `name:min...max`, stored as `value - min` in `bits`.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct IntVar {
+    /// The name, as declared.
     pub name: String,
+    /// Who controls it.
     pub kind: VarKind,
+    /// The smallest value.
     pub min: u64,
+    /// The largest value.
     pub max: u64,
     /// The Boolean bits, least significant first. Empty when `min == max`.
     pub bits: Vec<VarId>,
+    /// 1-based line of the declaration, 0 when generated.
     pub line: u32,
 }
 
@@ -84,11 +94,14 @@ impl IntVar {
 /// What a name resolves to.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Symbol {
+    /// A Boolean variable.
     Bool(VarId),
+    /// An integer variable.
     Int(IntId),
 }
 
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
+/// Every declared variable, in declaration order, with name lookup.
 pub struct VarTable {
     vars: Vec<BoolVar>,
     ints: Vec<IntVar>,
@@ -103,10 +116,12 @@ pub struct VarTable {
 pub struct DuplicateName(pub String);
 
 impl VarTable {
+    /// An empty table.
     pub fn new() -> Self {
         Self::default()
     }
 
+    /// Declares a Boolean variable; fails if the name is taken.
     pub fn add_bool(&mut self, name: &str, kind: VarKind, line: u32) -> Result<VarId, DuplicateName> {
         if self.by_name.contains_key(name) {
             return Err(DuplicateName(name.to_string()));
@@ -182,22 +197,27 @@ impl VarTable {
         Ok(int)
     }
 
+    /// What a name stands for, if declared.
     pub fn lookup(&self, name: &str) -> Option<Symbol> {
         self.by_name.get(name).copied()
     }
 
+    /// A Boolean variable.
     pub fn bool_var(&self, id: VarId) -> &BoolVar {
         &self.vars[id.0 as usize]
     }
 
+    /// An integer variable.
     pub fn int_var(&self, id: IntId) -> &IntVar {
         &self.ints[id.0 as usize]
     }
 
+    /// A Boolean variable's name.
     pub fn name(&self, id: VarId) -> &str {
         &self.vars[id.0 as usize].name
     }
 
+    /// Who controls a Boolean variable.
     pub fn kind(&self, id: VarId) -> VarKind {
         self.vars[id.0 as usize].kind
     }
@@ -208,18 +228,22 @@ impl VarTable {
         self.vars.iter().enumerate().map(|(i, v)| (VarId(i as u32), v))
     }
 
+    /// All integer variables in declaration order.
     pub fn ints(&self) -> impl Iterator<Item = (IntId, &IntVar)> {
         self.ints.iter().enumerate().map(|(i, v)| (IntId(i as u32), v))
     }
 
+    /// Number of Boolean variables (integer bits included).
     pub fn len(&self) -> usize {
         self.vars.len()
     }
 
+    /// Whether no Boolean variable is declared.
     pub fn is_empty(&self) -> bool {
         self.vars.is_empty()
     }
 
+    /// Number of integer variables.
     pub fn num_ints(&self) -> usize {
         self.ints.len()
     }

@@ -20,10 +20,10 @@ pub(crate) struct Condition {
 }
 
 impl Condition {
-    /// Read by [`mend_world::script::condition_spec`], as the scenario loader
+    /// Read by [`Scenario::condition_spec`], as the scenario loader
     /// reads it, so both accept the same formulas.
     pub fn compile(scen: &Scenario, formula: &str) -> Result<Condition, String> {
-        let spec = mend_world::script::condition_spec(scen, formula)?;
+        let spec = scen.condition_spec(formula)?;
         let formula = Formula::and_all(spec.formulas(Section::EnvInit).map(|f| f.formula.clone()));
         Ok(Condition { vars: spec.vars, formula })
     }

@@ -211,140 +211,178 @@ pub fn import_files_json(files_json: &Path, base_dir: Option<&Path>) -> Result<S
     let skill_src = load(&files.skills)?;
     let spec_src = load(&files.spec_json)?;
     let opts = match &files.opts {
-        Some(rel) => {
-            let s = load(rel)?;
-            s.parse::<OptsJson>()?
-        }
+        Some(rel) => load(rel)?.parse::<OptsJson>()?,
         None => OptsJson::default(),
     };
 
     let name = dir.file_name().map_or("env_repair".to_string(), |n| n.to_string_lossy().into_owned());
     let mut scen = Scenario::new(name);
     scen.file = Some(files_src.name.clone());
+    scen.regions = read_locations(&loc_src)?;
+    scen.objects = read_objects(&obj_src, &scen.regions)?;
+    scen.user_inputs = read_user_inputs(&ui_src)?;
+    scen.skills = read_skills(&skill_src)?;
+    let spec: SpecJson = spec_src.parse()?;
+    scen.task = read_task(&spec_src, &spec);
+    for p in &spec.env_init_true {
+        set_initially_true(&mut scen, p, spec_src.at_string(p, "env_init_true"))?;
+    }
+    scen.repair = opts.repair_settings();
+    scen.grounding = GroundingSettings::default();
+    scen.simulator = SimSettings::default();
+    scen.validate()?;
+    Ok(scen)
+}
 
-    let locations: Ordered<RawLocation> = loc_src.parse()?;
+/// `locations.json`: the regions, boxes or the end effector.
+fn read_locations(src: &Source) -> Result<Vec<Region>, WorldError> {
+    let locations: Ordered<RawLocation> = src.parse()?;
+    let mut regions = Vec::new();
     for (name, l) in locations.0 {
-        let src = loc_src.at(&name, &format!("locations.{name}"));
-        let kind = RegionType::parse(&l.kind, &src)?;
+        let at = src.at(&name, &format!("locations.{name}"));
+        let kind = RegionType::parse(&l.kind, &at)?;
         let shape = if l.is_robot_location {
             Shape::EndEffector
         } else {
             if !l.dims.is_empty() && l.dims.iter().enumerate().any(|(i, d)| i != *d) {
                 return Err(WorldError::at(
                     ErrorKind::Invalid,
-                    &src,
+                    &at,
                     format!("dims {:?}: only boxes over the leading dimensions (0, 1, 2) are supported", l.dims),
                 ));
             }
-            Shape::Box(Aabb::new(l.bounds).map_err(|m| WorldError::at(ErrorKind::Invalid, &src, m))?)
+            Shape::Box(Aabb::new(l.bounds).map_err(|m| WorldError::at(ErrorKind::Invalid, &at, m))?)
         };
-        scen.regions.push(Region { name, kind, shape, reach: Vec::new(), source: Some(src) });
+        regions.push(Region { name, kind, shape, reach: Vec::new(), source: Some(at) });
     }
+    Ok(regions)
+}
 
-    let objects: Ordered<RawObject> = obj_src.parse()?;
+/// `objects.json`: the objects, with no initial place yet.
+fn read_objects(src: &Source, regions: &[Region]) -> Result<Vec<Object>, WorldError> {
+    let objects: Ordered<RawObject> = src.parse()?;
+    let mut out = Vec::new();
     for (name, o) in objects.0 {
-        let src = obj_src.at(&name, &format!("objects.{name}"));
-        let kind = RegionType::parse(&o.kind, &src)?;
-        let category = Category::parse(&o.category, &src)?;
+        let at = src.at(&name, &format!("objects.{name}"));
+        let kind = RegionType::parse(&o.kind, &at)?;
+        let category = Category::parse(&o.category, &at)?;
         // env_repair gives every object every location of its type, the
         // end effector included.
-        let locations = scen.regions.iter().filter(|r| r.kind == kind).map(|r| r.name.clone()).collect();
-        scen.objects.push(Object { name, category, kind, locations, initial: None, source: Some(src) });
+        let locations = regions.iter().filter(|r| r.kind == kind).map(|r| r.name.clone()).collect();
+        out.push(Object { name, category, kind, locations, initial: None, source: Some(at) });
     }
+    Ok(out)
+}
 
-    let user_inputs: Ordered<serde_json::Value> = ui_src.parse()?;
-    for (name, _) in user_inputs.0 {
-        let src = ui_src.at(&name, &format!("user_inputs.{name}"));
-        scen.user_inputs.push(UserInput { name, initial: false, description: None, source: Some(src) });
-    }
+/// `user_inputs.json`: only the names matter, all start false.
+fn read_user_inputs(src: &Source) -> Result<Vec<UserInput>, WorldError> {
+    let user_inputs: Ordered<serde_json::Value> = src.parse()?;
+    Ok(user_inputs
+        .0
+        .into_iter()
+        .map(|(name, _)| {
+            let at = src.at(&name, &format!("user_inputs.{name}"));
+            UserInput { name, initial: false, description: None, source: Some(at) }
+        })
+        .collect())
+}
 
-    let skills: Ordered<RawSkill> = skill_src.parse()?;
+/// `skills.json`: every skill with its pre- and postconditions.
+fn read_skills(src: &Source) -> Result<Vec<Skill>, WorldError> {
+    let skills: Ordered<RawSkill> = src.parse()?;
+    let mut out = Vec::new();
     for (name, s) in skills.0 {
-        let src = skill_src.at(&name, &format!("skills.{name}"));
+        let at = src.at(&name, &format!("skills.{name}"));
         let primitive = Primitive::from_name(&s.primitive_skill).ok_or_else(|| {
             WorldError::at(
                 ErrorKind::Syntax,
-                &src,
+                &at,
                 format!("primitive_skill `{}`: expected movebase, pickup or dropoff", s.primitive_skill),
             )
         })?;
-        let kind = RegionType::parse(&s.kind, &src)?;
-        let state = |m: RawState| State(m);
-        scen.skills.push(Skill {
+        let kind = RegionType::parse(&s.kind, &at)?;
+        out.push(Skill {
             name,
             kind,
             primitive,
-            initial: s.initial_preconditions.into_iter().map(state).collect(),
+            initial: s.initial_preconditions.into_iter().map(State).collect(),
             steps: s
                 .intermediate_states
                 .into_iter()
-                .map(|(pre, posts)| Step { pre: state(pre), posts: posts.into_iter().map(state).collect() })
+                .map(|(pre, posts)| Step { pre: State(pre), posts: posts.into_iter().map(State).collect() })
                 .collect(),
-            finals: s.final_postconditions.into_iter().map(state).collect(),
-            source: Some(src),
+            finals: s.final_postconditions.into_iter().map(State).collect(),
+            source: Some(at),
         });
     }
+    Ok(out)
+}
 
-    let spec: SpecJson = spec_src.parse()?;
+/// `spec.json`'s goals, user constraints and assumptions.
+fn read_task(src: &Source, spec: &SpecJson) -> Task {
     let user = |text: &str, entry: &str| UserFormula {
         formula: text.to_string(),
         name: None,
-        source: Some(spec_src.at_string(text, entry)),
+        source: Some(src.at_string(text, entry)),
     };
     let lines = |l: &Option<Lines>| l.as_ref().map(Lines::lines).unwrap_or_default();
-    scen.task = Task {
+    Task {
         goals: lines(&spec.sys_live).iter().map(|t| user(t, "sys_live")).collect(),
         env_goals: lines(&spec.env_live).iter().map(|t| user(t, "env_live")).collect(),
         constraints: spec.user_sys.iter().map(|t| user(t, "user_sys")).collect(),
         assumptions: spec.user_env.iter().map(|t| user(t, "user_env")).collect(),
         initially_active: spec.sys_init_true.clone(),
         one_object_per_region: true,
-    };
-    for p in &spec.env_init_true {
-        let src = spec_src.at_string(p, "env_init_true");
-        if let Some(u) = scen.user_inputs.iter_mut().find(|u| u.name == *p) {
-            u.initial = true;
-            continue;
-        }
-        let Some((oi, loc)) = scen
-            .objects
-            .iter()
-            .enumerate()
-            .find_map(|(i, o)| o.locations.iter().find(|l| o.prop(l) == *p).map(|l| (i, l.clone())))
-        else {
-            let known: Vec<String> = scen.propositions().into_iter().map(|p| p.name).collect();
-            return Err(WorldError::at(
-                ErrorKind::UnknownName,
-                &src,
-                format!("`{p}` is not an input (inputs: {})", names_list(&known)),
-            ));
-        };
-        let o = &mut scen.objects[oi];
-        if let Some(Placement::Location(prev)) = &o.initial {
-            return Err(WorldError::at(
-                ErrorKind::TwoPlaces,
-                &src,
-                format!("object `{}` starts in two places: `{prev}` and `{loc}`", o.name),
-            ));
-        }
-        o.initial = Some(Placement::Location(loc));
     }
+}
 
-    let d = RepairSettings::default();
-    scen.repair = RepairSettings {
-        mobile_repair: opts.mobile_repair.unwrap_or(d.mobile_repair),
-        switch_repair: opts.switch_repair.unwrap_or(d.switch_repair),
-        not_allowed: Vec::new(),
-        // env_repair's generated spec has no [NOT_ALLOWED_REPAIR] lines; its
-        // repair adds them itself.
-        not_allowed_frame: false,
-        enforce_reactive_variables: opts.enforce_reactive_variables.unwrap_or(d.enforce_reactive_variables),
-        post_first: opts.post_first.unwrap_or(d.post_first),
-        seed: opts.n_seeds.unwrap_or(d.seed),
-        max_repair_cnt: opts.max_repair_cnt.unwrap_or(d.max_repair_cnt),
+/// One `env_init_true` entry: a user input that starts true, or where an
+/// object starts.
+fn set_initially_true(scen: &mut Scenario, p: &str, src: SourceRef) -> Result<(), WorldError> {
+    if let Some(u) = scen.user_inputs.iter_mut().find(|u| u.name == p) {
+        u.initial = true;
+        return Ok(());
+    }
+    let Some((oi, loc)) = scen
+        .objects
+        .iter()
+        .enumerate()
+        .find_map(|(i, o)| o.locations.iter().find(|l| o.prop(l) == p).map(|l| (i, l.clone())))
+    else {
+        let known: Vec<String> = scen.propositions().into_iter().map(|p| p.name).collect();
+        return Err(WorldError::at(
+            ErrorKind::UnknownName,
+            &src,
+            format!("`{p}` is not an input (inputs: {})", names_list(&known)),
+        ));
     };
-    scen.grounding = GroundingSettings::default();
-    scen.simulator = SimSettings::default();
-    scen.validate()?;
-    Ok(scen)
+    let o = &mut scen.objects[oi];
+    if let Some(Placement::Location(prev)) = &o.initial {
+        return Err(WorldError::at(
+            ErrorKind::TwoPlaces,
+            &src,
+            format!("object `{}` starts in two places: `{prev}` and `{loc}`", o.name),
+        ));
+    }
+    o.initial = Some(Placement::Location(loc));
+    Ok(())
+}
+
+impl OptsJson {
+    /// The repair settings, defaults where `opts.json` says nothing.
+    fn repair_settings(&self) -> RepairSettings {
+        let d = RepairSettings::default();
+        RepairSettings {
+            mobile_repair: self.mobile_repair.unwrap_or(d.mobile_repair),
+            switch_repair: self.switch_repair.unwrap_or(d.switch_repair),
+            not_allowed: Vec::new(),
+            // env_repair's generated spec has no [NOT_ALLOWED_REPAIR] lines;
+            // its repair adds them itself.
+            not_allowed_frame: false,
+            enforce_reactive_variables: self.enforce_reactive_variables.unwrap_or(d.enforce_reactive_variables),
+            post_first: self.post_first.unwrap_or(d.post_first),
+            seed: self.n_seeds.unwrap_or(d.seed),
+            max_repair_cnt: self.max_repair_cnt.unwrap_or(d.max_repair_cnt),
+        }
+    }
 }

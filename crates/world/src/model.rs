@@ -439,6 +439,26 @@ impl Scenario {
     pub fn locate(&self, prop: &str) -> Option<(&Object, &str)> {
         self.objects.iter().find_map(|o| o.locations.iter().find(|l| o.prop(l) == prop).map(|l| (o, l.as_str())))
     }
+
+    /// A disturbance condition (a formula over the current inputs) parsed
+    /// as an `[ENV_INIT]` line of a spec declaring the scenario's
+    /// propositions, which checks both the syntax and the variables. The
+    /// scenario loader and the simulator both read conditions through this,
+    /// so they accept the same formulas.
+    pub fn condition_spec(&self, formula: &str) -> Result<mend_logic::Spec, String> {
+        if formula.contains('\n') || formula.trim().is_empty() {
+            return Err("a condition must be one non-empty line".into());
+        }
+        let mut text = String::from("[INPUT]\n");
+        for p in self.propositions() {
+            text.push_str(&p.name);
+            text.push('\n');
+        }
+        text.push_str("\n[ENV_INIT]\n");
+        text.push_str(formula.trim());
+        text.push('\n');
+        mend_logic::parse_str("condition", &text, mend_logic::Format::StructuredSlugs).map_err(|e| e.message)
+    }
 }
 
 /// An input state: the set of inputs that are true (all others false).

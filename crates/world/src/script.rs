@@ -2,27 +2,6 @@
 //! later stage) does to the world behind the robot's back, and when.
 
 use crate::error::SourceRef;
-use crate::model::Scenario;
-
-/// A disturbance condition (a formula over the current inputs) parsed as
-/// an `[ENV_INIT]` line of a spec declaring the scenario's propositions,
-/// which checks both the syntax and the variables. The scenario loader and
-/// the simulator both read conditions through this, so they accept the
-/// same formulas.
-pub fn condition_spec(scen: &Scenario, formula: &str) -> Result<mend_logic::Spec, String> {
-    if formula.contains('\n') || formula.trim().is_empty() {
-        return Err("a condition must be one non-empty line".into());
-    }
-    let mut text = String::from("[INPUT]\n");
-    for p in scen.propositions() {
-        text.push_str(&p.name);
-        text.push('\n');
-    }
-    text.push_str("\n[ENV_INIT]\n");
-    text.push_str(formula.trim());
-    text.push('\n');
-    mend_logic::parse_str("condition", &text, mend_logic::Format::StructuredSlugs).map_err(|e| e.message)
-}
 
 /// Settings of the kinematic simulator.
 #[derive(Clone, Debug, PartialEq)]

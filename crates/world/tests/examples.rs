@@ -2,15 +2,13 @@
 //! factory's strategy behaves as Section V-A describes, and Example 1's
 //! poses ground as Section II-B says.
 
-mod common;
-
-use common::repo;
 use mend_bdd::OxiddManager;
 use mend_synth::{Strategy, SynthOptions};
+use mend_test_support::example;
 use mend_world::{compile, grounding, load_scenario, InputState, Poses, Scenario};
 
 fn scenario(name: &str) -> Scenario {
-    load_scenario(&repo(&format!("examples/{name}"))).unwrap()
+    load_scenario(&example(name)).unwrap()
 }
 
 fn solve(s: &Scenario) -> mend_synth::Solved<OxiddManager> {

@@ -2,12 +2,13 @@
 
 mod common;
 
-use common::{fixture, repo};
+use common::fixture;
+use mend_test_support::data;
 use mend_world::{import_files_json, load_scenario, ErrorKind};
 use std::path::{Path, PathBuf};
 
 fn scenario_error(name: &str) -> (ErrorKind, String) {
-    let path = repo("tests/data/scenarios").join(name);
+    let path = data("scenarios").join(name);
     let e = load_scenario(&path).expect_err("the scenario is malformed");
     let text = e.to_string();
     let prefix = format!("{}:", path.display());

@@ -1,11 +1,9 @@
 //! The scenario parser returns errors, never panics, on damaged input.
 
-mod common;
-
 use proptest::prelude::*;
 
 fn factory() -> String {
-    std::fs::read_to_string(common::repo("examples/factory.toml")).unwrap()
+    std::fs::read_to_string(mend_test_support::example("factory.toml")).unwrap()
 }
 
 #[test]

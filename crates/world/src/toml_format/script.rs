@@ -132,5 +132,5 @@ pub(super) fn disturbance(cx: &Ctx, scen: &Scenario, raw: Spanned<RawDisturbance
 }
 
 fn check_condition(scen: &Scenario, formula: &str) -> Result<(), String> {
-    crate::script::condition_spec(scen, formula).map(|_| ())
+    scen.condition_spec(formula).map(|_| ())
 }

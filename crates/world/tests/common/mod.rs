@@ -1,5 +1,5 @@
-//! Helpers shared by the integration tests: paths, and comparing specs
-//! section by section as BDDs.
+//! Helpers shared by the integration tests: the env_repair fixture, and
+//! comparing specs section by section as BDDs.
 
 #![allow(dead_code)]
 
@@ -9,12 +9,9 @@ use mend_synth::{Encoding, OrderChoice};
 use std::collections::HashMap;
 use std::path::PathBuf;
 
-pub fn repo(rel: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..").join(rel)
-}
-
+/// A file of env_repair's `three_violations` input folder.
 pub fn fixture(rel: &str) -> PathBuf {
-    repo("tests/data/fixtures/env_repair/three_violations").join(rel)
+    mend_test_support::data("fixtures/env_repair/three_violations").join(rel)
 }
 
 /// `f` with its variables renamed into `to`'s table (by name).

@@ -8,12 +8,16 @@ use std::fmt;
 /// the entry (a dotted path such as `skills.move1`).
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct SourceRef {
+    /// The file, as given to the loader.
     pub file: String,
+    /// 1-based line.
     pub line: usize,
+    /// The entry, a dotted path such as `skills.move1`.
     pub entry: String,
 }
 
 impl SourceRef {
+    /// The place `entry` at `line` of `file`.
     pub fn new(file: impl Into<String>, line: usize, entry: impl Into<String>) -> Self {
         SourceRef { file: file.into(), line, entry: entry.into() }
     }
@@ -51,18 +55,25 @@ pub enum ErrorKind {
 /// from them.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct WorldError {
+    /// The class of the error.
     pub kind: ErrorKind,
+    /// The file it is in, when known.
     pub file: Option<String>,
+    /// The 1-based line, when known.
     pub line: Option<usize>,
+    /// The entry it is about, when known.
     pub entry: Option<String>,
+    /// What is wrong.
     pub message: String,
 }
 
 impl WorldError {
+    /// An error with no place yet (see [`WorldError::in_file`] and the others).
     pub fn new(kind: ErrorKind, message: impl Into<String>) -> Self {
         WorldError { kind, file: None, line: None, entry: None, message: message.into() }
     }
 
+    /// An error at a written piece of the scenario.
     pub fn at(kind: ErrorKind, src: &SourceRef, message: impl Into<String>) -> Self {
         WorldError {
             kind,
@@ -81,16 +92,19 @@ impl WorldError {
         }
     }
 
+    /// The same error, in `file`.
     pub fn in_file(mut self, file: impl Into<String>) -> Self {
         self.file = Some(file.into());
         self
     }
 
+    /// The same error, at `line`.
     pub fn with_line(mut self, line: usize) -> Self {
         self.line = Some(line);
         self
     }
 
+    /// The same error, about `entry`.
     pub fn with_entry(mut self, entry: impl Into<String>) -> Self {
         self.entry = Some(entry.into());
         self

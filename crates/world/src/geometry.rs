@@ -4,6 +4,7 @@
 /// A closed axis-aligned box: `bounds[i] = (lo, hi)` along dimension `i`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Aabb {
+    /// `(lo, hi)` per dimension, one to three of them, `lo <= hi`.
     pub bounds: Vec<(f64, f64)>,
 }
 
@@ -28,6 +29,7 @@ impl Aabb {
         Ok(Aabb { bounds })
     }
 
+    /// Number of dimensions.
     pub fn dims(&self) -> usize {
         self.bounds.len()
     }
@@ -43,6 +45,7 @@ impl Aabb {
         Some(self.bounds.iter().zip(p).all(|((lo, hi), x)| *x >= lo - EPS && *x <= hi + EPS))
     }
 
+    /// The centre point.
     pub fn center(&self) -> Vec<f64> {
         self.bounds.iter().map(|(lo, hi)| (lo + hi) / 2.0).collect()
     }

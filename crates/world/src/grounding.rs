@@ -14,10 +14,13 @@ use std::fmt;
 #[serde(deny_unknown_fields)]
 pub struct Poses {
     #[serde(default)]
+    /// Each object's pose.
     pub objects: BTreeMap<String, Vec<f64>>,
     #[serde(default)]
+    /// The end effector's pose, if the robot has an end effector.
     pub ee: Option<Vec<f64>>,
     #[serde(default)]
+    /// Each user input's value.
     pub user_inputs: BTreeMap<String, bool>,
 }
 
@@ -25,44 +28,79 @@ pub struct Poses {
 #[derive(Clone, Debug, PartialEq)]
 pub enum Grounding<'a> {
     /// `object`'s pose lies in the box.
-    InBox { object: &'a str, aabb: &'a Aabb },
+    InBox {
+        /// The object.
+        object: &'a str,
+        /// The location's box.
+        aabb: &'a Aabb,
+    },
     /// `object` is within `epsilon` of the end effector's pose.
-    NearEndEffector { object: &'a str, epsilon: f64 },
+    NearEndEffector {
+        /// The object.
+        object: &'a str,
+        /// The distance below which it counts as held.
+        epsilon: f64,
+    },
     /// A user input: its value is given, not observed.
-    UserInput { name: &'a str },
+    UserInput {
+        /// The user input.
+        name: &'a str,
+    },
 }
 
 #[derive(Clone, Debug, PartialEq)]
+/// One reason a physical state has no input state.
 pub enum GroundingProblem {
+    /// An object without a pose.
     MissingPose {
+        /// The object.
         object: String,
     },
+    /// A pose for a name that is no object.
     UnknownObject {
+        /// The name.
         object: String,
     },
+    /// A user input without a value.
     MissingInput {
+        /// The user input.
         input: String,
     },
+    /// A value for a name that is no user input.
     UnknownInput {
+        /// The name.
         input: String,
     },
+    /// An object whose pose is in none of its locations.
     NoLocation {
+        /// The object.
         object: String,
+        /// Its pose.
         pose: Vec<f64>,
     },
+    /// An object whose pose is in more than one of its locations.
     Ambiguous {
+        /// The object.
         object: String,
+        /// Its pose.
         pose: Vec<f64>,
+        /// The locations containing the pose.
         locations: Vec<String>,
     },
+    /// A pose with fewer coordinates than a location's box has dimensions.
     TooFewCoordinates {
+        /// The object.
         object: String,
+        /// The location.
         location: String,
+        /// The box's dimensions.
         needed: usize,
+        /// The pose's coordinates.
         given: usize,
     },
     /// A representative pose for an object in the end effector needs its pose.
     NoEndEffectorPose {
+        /// The object.
         object: String,
     },
 }
@@ -98,6 +136,7 @@ impl fmt::Display for GroundingProblem {
 /// Every problem found, so one run reports them all.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub struct GroundingError {
+    /// The problems, in the order found.
     pub problems: Vec<GroundingProblem>,
 }
 

@@ -13,6 +13,8 @@
 //! encoding env_repair uses), and [`grounding`] maps poses to input states
 //! and back.
 
+#![warn(missing_docs)]
+
 pub mod env_repair;
 pub mod error;
 pub mod geometry;

@@ -40,7 +40,9 @@ pub struct Trigger {
     pub robot_in: Option<String>,
     /// A structuredslugs formula over the current inputs.
     pub condition: Option<String>,
+    /// Fire on this time the conditions start holding together (1: the first).
     pub occurrence: u32,
+    /// Seconds between the conditions holding and the effects.
     pub delay: f64,
 }
 
@@ -55,22 +57,42 @@ impl Default for Trigger {
 pub enum Target {
     /// The centre of a region.
     Region(String),
+    /// A pose.
     Pose(Vec<f64>),
 }
 
 #[derive(Clone, Debug, PartialEq)]
+/// What a disturbance does.
 pub enum Effect {
-    Move { object: String, to: Target },
-    Set { input: String, value: bool },
+    /// Puts an object somewhere else.
+    Move {
+        /// The object.
+        object: String,
+        /// Where it goes.
+        to: Target,
+    },
+    /// Sets a user input.
+    Set {
+        /// The user input.
+        input: String,
+        /// Its new value.
+        value: bool,
+    },
 }
 
 #[derive(Clone, Debug, PartialEq)]
+/// Something that happens to the world behind the robot's back, when its
+/// trigger holds.
 pub struct Disturbance {
+    /// The name, for reports.
     pub name: String,
+    /// When it fires.
     pub trigger: Trigger,
+    /// What it does, in order.
     pub effects: Vec<Effect>,
     /// Fire every time the trigger holds again (a user who keeps filling
     /// the cup), not only once.
     pub repeat: bool,
+    /// Where it was written.
     pub source: Option<SourceRef>,
 }

@@ -13,7 +13,9 @@ use std::collections::HashMap;
 /// A generated spec: the parsed [`Spec`] and the text it was parsed from.
 #[derive(Clone, Debug)]
 pub struct CompiledSpec {
+    /// The spec.
     pub spec: Spec,
+    /// The structuredslugsplus text it was parsed from.
     pub text: String,
 }
 

@@ -12,11 +12,14 @@ use std::fmt;
 /// (manipulation).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum RegionType {
+    /// On the floor: the robot base and what moves on the floor.
     Mobile,
+    /// On tables and in the end effector: what the arm handles.
     Manipulation,
 }
 
 impl RegionType {
+    /// The type as both input formats write it.
     pub fn name(self) -> &'static str {
         match self {
             RegionType::Mobile => "mobile",
@@ -36,17 +39,23 @@ pub enum Shape {
 }
 
 #[derive(Clone, Debug, PartialEq)]
+/// A named location: a box of a type, or the end effector.
 pub struct Region {
+    /// The name, part of the propositions `p_<object>_<name>`.
     pub name: String,
+    /// Which objects can be in it.
     pub kind: RegionType,
+    /// How it is grounded.
     pub shape: Shape,
     /// For a table: the floor regions from which the arm reaches it (pick
     /// and place skills start and end with the base in one of them).
     pub reach: Vec<String>,
+    /// Where it was written.
     pub source: Option<SourceRef>,
 }
 
 impl Region {
+    /// The box, unless this is the end effector.
     pub fn aabb(&self) -> Option<&Aabb> {
         match &self.shape {
             Shape::Box(b) => Some(b),
@@ -54,12 +63,14 @@ impl Region {
         }
     }
 
+    /// Whether this is the end effector.
     pub fn is_end_effector(&self) -> bool {
         matches!(self.shape, Shape::EndEffector)
     }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+/// Whether the robot decides where an object is.
 pub enum Category {
     /// The robot can change where it is (its base, what it carries).
     Controllable,
@@ -68,6 +79,7 @@ pub enum Category {
 }
 
 impl Category {
+    /// The category as both input formats write it.
     pub fn name(self) -> &'static str {
         match self {
             Category::Controllable => "controllable",
@@ -116,17 +128,25 @@ pub enum Placement {
 }
 
 #[derive(Clone, Debug, PartialEq)]
+/// Something whose location the abstraction tracks: the robot base, an
+/// obstacle, an object the arm handles.
 pub struct Object {
+    /// The name, part of its propositions `p_<name>_<location>`.
     pub name: String,
+    /// Whether the robot moves it.
     pub category: Category,
+    /// Which regions it lives in.
     pub kind: ObjectType,
     /// The locations this object can be in, in proposition order.
     pub locations: Vec<String>,
+    /// Where it starts (else the scenario's initial state is not known).
     pub initial: Option<Placement>,
+    /// Where it was written.
     pub source: Option<SourceRef>,
 }
 
 impl Object {
+    /// Whether the robot moves it.
     pub fn controllable(&self) -> bool {
         self.category == Category::Controllable
     }
@@ -137,6 +157,7 @@ impl Object {
     }
 }
 
+/// The proposition `p_<object>_<location>`: the object is in the location.
 pub fn prop_name(object: &str, location: &str) -> String {
     format!("p_{object}_{location}")
 }
@@ -144,9 +165,13 @@ pub fn prop_name(object: &str, location: &str) -> String {
 /// A Boolean set from outside (a keyboard, a sensor), e.g. `empty`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct UserInput {
+    /// The name, also its proposition.
     pub name: String,
+    /// Its value in the initial state.
     pub initial: bool,
+    /// What it means, for people.
     pub description: Option<String>,
+    /// Where it was written.
     pub source: Option<SourceRef>,
 }
 
@@ -156,12 +181,16 @@ pub type SkillType = RegionType;
 /// What the runtime executes for a skill.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Primitive {
+    /// Drive the base (a mobile skill).
     MoveBase,
+    /// Pick an object up with the arm.
     Pick,
+    /// Put the held object down.
     Place,
 }
 
 impl Primitive {
+    /// mend's name for it.
     pub fn name(self) -> &'static str {
         match self {
             Primitive::MoveBase => "move_base",
@@ -180,6 +209,8 @@ impl Primitive {
         }
     }
 
+    /// The frame axioms of skills that execute it: mobile for moving the base,
+    /// manipulation for the arm.
     pub fn skill_type(self) -> SkillType {
         match self {
             Primitive::MoveBase => RegionType::Mobile,
@@ -194,14 +225,17 @@ impl Primitive {
 pub struct State(pub BTreeMap<String, bool>);
 
 impl State {
+    /// The empty assignment.
     pub fn new() -> Self {
         Self::default()
     }
 
+    /// Assigns `value` to `prop`.
     pub fn set(&mut self, prop: impl Into<String>, value: bool) {
         self.0.insert(prop.into(), value);
     }
 
+    /// The value assigned to `prop`, if any.
     pub fn get(&self, prop: &str) -> Option<bool> {
         self.0.get(prop).copied()
     }
@@ -229,18 +263,30 @@ impl fmt::Display for State {
 /// One intermediate state of a skill and its possible postconditions.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Step {
+    /// The state the robot is in during the step.
     pub pre: State,
+    /// Where the step may lead (more than one: the outcome is not certain).
     pub posts: Vec<State>,
 }
 
 #[derive(Clone, Debug, PartialEq, Eq)]
+/// A skill: what the robot can do, as the symbolic states it goes through
+/// (Section II-B's initial preconditions, intermediate states and final
+/// postconditions) and the primitive that carries it out.
 pub struct Skill {
+    /// The name, also its output proposition.
     pub name: String,
+    /// Which frame axioms apply (the symbols it may change).
     pub kind: SkillType,
+    /// What the runtime executes.
     pub primitive: Primitive,
+    /// The initial preconditions: where the skill may start.
     pub initial: Vec<State>,
+    /// The intermediate states and their successors.
     pub steps: Vec<Step>,
+    /// The final postconditions: where the skill ends.
     pub finals: Vec<State>,
+    /// Where it was written.
     pub source: Option<SourceRef>,
 }
 
@@ -250,6 +296,7 @@ impl Skill {
         self.steps.iter().any(|st| st.pre == *s)
     }
 
+    /// Whether `s` is one of the skill's final postconditions.
     pub fn is_final(&self, s: &State) -> bool {
         self.finals.contains(s)
     }
@@ -262,10 +309,12 @@ pub struct UserFormula {
     pub formula: String,
     /// A name for reports ("Constraint 2", "Assumption 1: stone static").
     pub name: Option<String>,
+    /// Where it was written.
     pub source: Option<SourceRef>,
 }
 
 impl UserFormula {
+    /// An unnamed formula built by a program.
     pub fn new(formula: impl Into<String>) -> Self {
         UserFormula { formula: formula.into(), name: None, source: None }
     }
@@ -302,9 +351,14 @@ pub struct RepairSettings {
     /// `[NOT_ALLOWED_REPAIR]` (env_repair adds it at repair time; its
     /// generated spec files do not have it).
     pub not_allowed_frame: bool,
+    /// Make the skill outputs reactive in the repaired spec (env_repair's
+    /// `enforce_reactive_variables`).
     pub enforce_reactive_variables: bool,
+    /// Start repair with Modify-Postconditions (env_repair's `post_first`).
     pub post_first: bool,
+    /// Seed of repair's random choices (env_repair's `n_seeds`).
     pub seed: u64,
+    /// Modifications per repair attempt (env_repair's `max_repair_cnt`).
     pub max_repair_cnt: u32,
 }
 
@@ -324,6 +378,7 @@ impl Default for RepairSettings {
 }
 
 #[derive(Clone, Debug, PartialEq)]
+/// How poses are mapped to input states.
 pub struct GroundingSettings {
     /// An object is in the end effector when it is closer than this to it.
     pub ee_epsilon: f64,
@@ -338,27 +393,40 @@ impl Default for GroundingSettings {
 /// Everything a robotics user knows about a setting.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Scenario {
+    /// The name, for reports (an env_repair folder's name when imported).
     pub name: String,
+    /// What the scenario is about, for people.
     pub description: Option<String>,
     /// The file it was read from, for messages.
     pub file: Option<String>,
+    /// Regions in declaration order.
     pub regions: Vec<Region>,
+    /// Objects in declaration order (it fixes the propositions' order).
     pub objects: Vec<Object>,
+    /// User inputs in declaration order.
     pub user_inputs: Vec<UserInput>,
+    /// Skills in declaration order.
     pub skills: Vec<Skill>,
+    /// The task.
     pub task: Task,
+    /// What repair may change.
     pub repair: RepairSettings,
+    /// How poses are grounded.
     pub grounding: GroundingSettings,
+    /// The simulator's settings.
     pub simulator: SimSettings,
+    /// What the simulator does behind the robot's back.
     pub disturbances: Vec<Disturbance>,
 }
 
 /// One input proposition and what it stands for.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Prop {
+    /// The proposition's name.
     pub name: String,
     /// `Some((object, location))` for `p_<object>_<location>`, `None` for a user input.
     pub at: Option<(String, String)>,
+    /// Whether the robot decides its value (an object it moves).
     pub controllable: bool,
     /// The object's type (user inputs: none).
     pub kind: Option<ObjectType>,
@@ -383,18 +451,22 @@ impl Scenario {
         }
     }
 
+    /// The region with this name.
     pub fn region(&self, name: &str) -> Option<&Region> {
         self.regions.iter().find(|r| r.name == name)
     }
 
+    /// The object with this name.
     pub fn object(&self, name: &str) -> Option<&Object> {
         self.objects.iter().find(|o| o.name == name)
     }
 
+    /// The skill with this name.
     pub fn skill(&self, name: &str) -> Option<&Skill> {
         self.skills.iter().find(|s| s.name == name)
     }
 
+    /// The user input with this name.
     pub fn user_input(&self, name: &str) -> Option<&UserInput> {
         self.user_inputs.iter().find(|u| u.name == name)
     }
@@ -464,14 +536,17 @@ impl Scenario {
 /// An input state: the set of inputs that are true (all others false).
 #[derive(Clone, Debug, Default, PartialEq, Eq, Hash)]
 pub struct InputState {
+    /// The inputs that are true.
     pub true_inputs: BTreeSet<String>,
 }
 
 impl InputState {
+    /// All inputs false.
     pub fn new() -> Self {
         Self::default()
     }
 
+    /// The inputs `names` true, all others false.
     pub fn from_true<I, S>(names: I) -> Self
     where
         I: IntoIterator<Item = S>,
@@ -480,10 +555,12 @@ impl InputState {
         InputState { true_inputs: names.into_iter().map(Into::into).collect() }
     }
 
+    /// Whether input `name` is true.
     pub fn is_true(&self, name: &str) -> bool {
         self.true_inputs.contains(name)
     }
 
+    /// Sets input `name` to `value`.
     pub fn set(&mut self, name: impl Into<String>, value: bool) {
         let name = name.into();
         if value {
@@ -502,45 +579,4 @@ impl fmt::Display for InputState {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn obj(name: &str, cat: Category, locations: &[&str]) -> Object {
-        Object {
-            name: name.into(),
-            category: cat,
-            kind: RegionType::Mobile,
-            locations: locations.iter().map(|s| s.to_string()).collect(),
-            initial: None,
-            source: None,
-        }
-    }
-
-    #[test]
-    fn propositions_follow_objects_then_user_inputs() {
-        let mut s = Scenario::new("t");
-        let mut cup = obj("cup", Category::Controllable, &["t"]);
-        cup.kind = RegionType::Manipulation;
-        s.objects.push(cup);
-        s.objects.push(obj("robot", Category::Controllable, &["a", "b"]));
-        s.objects.push(obj("obs", Category::Uncontrollable, &["a", "b"]));
-        s.user_inputs.push(UserInput { name: "go".into(), initial: false, description: None, source: None });
-        let names: Vec<String> = s.propositions().into_iter().map(|p| p.name).collect();
-        assert_eq!(names, ["p_robot_a", "p_robot_b", "p_obs_a", "p_obs_b", "p_cup_t", "go"]);
-        assert_eq!(s.robot().map(|o| o.name.as_str()), Some("robot"));
-        assert_eq!(s.locate("p_obs_b").map(|(o, l)| (o.name.as_str(), l)), Some(("obs", "b")));
-        assert!(s.locate("go").is_none());
-    }
-
-    #[test]
-    fn place_sets_one_location_and_clears_the_others() {
-        let o = obj("robot", Category::Controllable, &["a", "b", "c"]);
-        let mut st = State::new();
-        st.place(&o, "b");
-        assert_eq!(st.get("p_robot_b"), Some(true));
-        assert_eq!(st.get("p_robot_a"), Some(false));
-        assert_eq!(st.to_string(), "{p_robot_b}");
-        assert!(st.holds_in(&InputState::from_true(["p_robot_b", "x"])));
-        assert!(!st.holds_in(&InputState::from_true(["p_robot_a", "p_robot_b"])));
-    }
-}
+mod tests;

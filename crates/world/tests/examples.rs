@@ -17,6 +17,15 @@ fn solve(s: &Scenario) -> mend_synth::Solved<OxiddManager> {
     mend_synth::solve::<OxiddManager>(&spec, opts, &mend_synth::bdd_options_for(&spec)).unwrap()
 }
 
+/// The cooperative strategy of a realizable example and its skills' names.
+fn strategy(name: &str) -> (Strategy, Vec<String>) {
+    let s = scenario(name);
+    let mut solved = solve(&s);
+    assert!(solved.realizable, "{name} is unrealizable");
+    let st = solved.strategy().unwrap();
+    (st, s.skills.iter().map(|k| k.name.clone()).collect())
+}
+
 /// Walks the strategy from its initial node, the environment choosing the
 /// successor where `input` has value `value` each step, and lists the skills
 /// executed (consecutive steps of one skill count once) until `stop` holds.
@@ -50,11 +59,8 @@ fn walk(st: &Strategy, skills: &[&str], input: &str, value: bool, stop: &str) ->
 
 #[test]
 fn factory_is_realizable_and_with_a_full_cup_does_what_the_paper_says() {
-    let s = scenario("factory.toml");
-    let mut solved = solve(&s);
-    assert!(solved.realizable);
-    let st = solved.strategy().unwrap();
-    let skills: Vec<&str> = s.skills.iter().map(|k| k.name.as_str()).collect();
+    let (st, skills) = strategy("factory.toml");
+    let skills: Vec<&str> = skills.iter().map(String::as_str).collect();
     // The cup becomes full at the first step and stays full.
     let seq = walk(&st, &skills, "empty", false, "p_cup_t4");
     assert_eq!(seq, ["pick3", "place3", "pick1", "move2", "place2"]);
@@ -62,20 +68,15 @@ fn factory_is_realizable_and_with_a_full_cup_does_what_the_paper_says() {
 
 #[test]
 fn factory_while_the_cup_stays_empty_the_robot_has_nothing_to_bring() {
-    let s = scenario("factory.toml");
-    let mut solved = solve(&s);
-    let st = solved.strategy().unwrap();
-    let skills: Vec<&str> = s.skills.iter().map(|k| k.name.as_str()).collect();
+    let (st, skills) = strategy("factory.toml");
+    let skills: Vec<&str> = skills.iter().map(String::as_str).collect();
     // The first goal holds from the start (empty cup in t2).
     assert!(walk(&st, &skills, "empty", true, "p_cup_t2").is_empty());
 }
 
 #[test]
 fn example1_is_realizable_and_moves_to_loading() {
-    let s = scenario("example1.toml");
-    let mut solved = solve(&s);
-    assert!(solved.realizable);
-    let st = solved.strategy().unwrap();
+    let (st, _) = strategy("example1.toml");
     // The obstacle never moves: follow the successor where it stays in wlkwy.
     assert_eq!(walk(&st, &["move1"], "p_obs_wlkwy", true, "p_robot_load"), ["move1"]);
 }

@@ -21,6 +21,10 @@ pub fn parse(file: &str, text: &str) -> Result<Spec, ParseError> {
     Ok(spec)
 }
 
+/// The section headers slugsin has, for error messages.
+const SLUGSIN_SECTIONS: &str =
+    "[INPUT] [OUTPUT] [ENV_INIT] [SYS_INIT] [ENV_TRANS] [SYS_TRANS] [ENV_LIVENESS] [SYS_LIVENESS]";
+
 /// The spec being read, and the integer range constraint announced by the
 /// comment just read (the next formula is that constraint).
 struct SlugsinReader {
@@ -31,13 +35,11 @@ struct SlugsinReader {
 impl SectionReader for SlugsinReader {
     fn header(&self, text: &str) -> Result<Header, String> {
         match header(text) {
-            Some(Header::Formulas(s)) if s.is_plus_only() => Err(format!(
-                "{text} is a structuredslugsplus section; slugsin has [INPUT] [OUTPUT] [ENV_INIT] [SYS_INIT] [ENV_TRANS] [SYS_TRANS] [ENV_LIVENESS] [SYS_LIVENESS]"
-            )),
+            Some(Header::Formulas(s)) if s.is_plus_only() => {
+                Err(format!("{text} is a structuredslugsplus section; slugsin has {SLUGSIN_SECTIONS}"))
+            }
             Some(h) => Ok(h),
-            None => Err(format!(
-                "unknown section {text}: expected one of [INPUT] [OUTPUT] [ENV_INIT] [SYS_INIT] [ENV_TRANS] [SYS_TRANS] [ENV_LIVENESS] [SYS_LIVENESS]"
-            )),
+            None => Err(format!("unknown section {text}: expected one of {SLUGSIN_SECTIONS}")),
         }
     }
 

@@ -2,27 +2,6 @@
 //! later stage) does to the world behind the robot's back, and when.
 
 use crate::error::SourceRef;
-use crate::model::Scenario;
-
-/// A disturbance condition (a formula over the current inputs) parsed as
-/// an `[ENV_INIT]` line of a spec declaring the scenario's propositions,
-/// which checks both the syntax and the variables. The scenario loader and
-/// the simulator both read conditions through this, so they accept the
-/// same formulas.
-pub fn condition_spec(scen: &Scenario, formula: &str) -> Result<mend_logic::Spec, String> {
-    if formula.contains('\n') || formula.trim().is_empty() {
-        return Err("a condition must be one non-empty line".into());
-    }
-    let mut text = String::from("[INPUT]\n");
-    for p in scen.propositions() {
-        text.push_str(&p.name);
-        text.push('\n');
-    }
-    text.push_str("\n[ENV_INIT]\n");
-    text.push_str(formula.trim());
-    text.push('\n');
-    mend_logic::parse_str("condition", &text, mend_logic::Format::StructuredSlugs).map_err(|e| e.message)
-}
 
 /// Settings of the kinematic simulator.
 #[derive(Clone, Debug, PartialEq)]
@@ -61,7 +40,9 @@ pub struct Trigger {
     pub robot_in: Option<String>,
     /// A structuredslugs formula over the current inputs.
     pub condition: Option<String>,
+    /// Fire on this time the conditions start holding together (1: the first).
     pub occurrence: u32,
+    /// Seconds between the conditions holding and the effects.
     pub delay: f64,
 }
 
@@ -76,22 +57,42 @@ impl Default for Trigger {
 pub enum Target {
     /// The centre of a region.
     Region(String),
+    /// A pose.
     Pose(Vec<f64>),
 }
 
 #[derive(Clone, Debug, PartialEq)]
+/// What a disturbance does.
 pub enum Effect {
-    Move { object: String, to: Target },
-    Set { input: String, value: bool },
+    /// Puts an object somewhere else.
+    Move {
+        /// The object.
+        object: String,
+        /// Where it goes.
+        to: Target,
+    },
+    /// Sets a user input.
+    Set {
+        /// The user input.
+        input: String,
+        /// Its new value.
+        value: bool,
+    },
 }
 
 #[derive(Clone, Debug, PartialEq)]
+/// Something that happens to the world behind the robot's back, when its
+/// trigger holds.
 pub struct Disturbance {
+    /// The name, for reports.
     pub name: String,
+    /// When it fires.
     pub trigger: Trigger,
+    /// What it does, in order.
     pub effects: Vec<Effect>,
     /// Fire every time the trigger holds again (a user who keeps filling
     /// the cup), not only once.
     pub repeat: bool,
+    /// Where it was written.
     pub source: Option<SourceRef>,
 }

@@ -19,7 +19,8 @@ fn documented() -> Deps {
         if krate == "crate" || krate.starts_with("---") {
             continue;
         }
-        let mut deps: Vec<String> = deps.split(',').map(str::trim).filter(|d| !d.is_empty()).map(String::from).collect();
+        let mut deps: Vec<String> =
+            deps.split(',').map(str::trim).filter(|d| !d.is_empty()).map(String::from).collect();
         deps.sort();
         assert!(out.insert(krate.to_string(), deps).is_none(), "{krate} is listed twice");
     }
@@ -62,7 +63,11 @@ fn actual() -> Deps {
 
 #[test]
 fn the_dependency_table_equals_the_manifests() {
-    assert_eq!(documented(), actual(), "ARCHITECTURE.md's dependency table (left) against the Cargo.toml files (right)");
+    assert_eq!(
+        documented(),
+        actual(),
+        "ARCHITECTURE.md's dependency table (left) against the Cargo.toml files (right)"
+    );
 }
 
 #[test]

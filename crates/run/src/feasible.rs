@@ -7,7 +7,7 @@
 
 use crate::robot::Robot;
 use mend_recover::repair::{Feasibility, NewSkill, State as RepairState, Step};
-use mend_world::{ObjectType, Scenario, State};
+use mend_world::{Scenario, State};
 
 /// A repair step as a world state (the props it sets, true or false).
 pub fn world_state(s: &RepairState) -> State {
@@ -18,46 +18,10 @@ pub fn world_state(s: &RepairState) -> State {
     out
 }
 
-/// Where a (partial) state puts `object`, when it puts it in exactly one place.
-fn location<'s>(scenario: &'s Scenario, s: &RepairState, object: &str) -> Option<&'s str> {
-    let o = scenario.object(object)?;
-    let mut at = o.locations.iter().filter(|l| s.0.iter().any(|(n, v)| *v && *n == o.prop(l)));
-    match (at.next(), at.next()) {
-        (Some(l), None) => Some(l.as_str()),
-        _ => None,
-    }
-}
-
-/// Whether the scenario's geometry allows the step at all.
+/// Whether the scenario's geometry allows the step at all
+/// ([`Scenario::step_possible`]).
 pub fn geometrically_possible(scenario: &Scenario, step: &Step) -> bool {
-    let Some(base) = scenario.robot() else { return true };
-    let Some(base_at) = location(scenario, &step.pre, &base.name) else { return false };
-    let mut moved = 0;
-    for o in scenario.objects.iter().filter(|o| o.controllable()) {
-        let (Some(a), Some(b)) = (location(scenario, &step.pre, &o.name), location(scenario, &step.post, &o.name))
-        else {
-            return false;
-        };
-        if a == b {
-            continue;
-        }
-        moved += 1;
-        let ok = match (scenario.region(a), scenario.region(b)) {
-            (Some(p), Some(q)) if o.kind == ObjectType::Mobile => match (p.aabb(), q.aabb()) {
-                (Some(p), Some(q)) => p.adjacent(q),
-                _ => false,
-            },
-            (Some(p), Some(q)) if p.is_end_effector() != q.is_end_effector() => {
-                let table = if p.is_end_effector() { q } else { p };
-                table.reach.iter().any(|r| r == base_at)
-            }
-            _ => false,
-        };
-        if !ok {
-            return false;
-        }
-    }
-    moved == 1
+    scenario.step_possible(&step.pre.0, &step.post.0)
 }
 
 /// The hook handed to repair during a run.

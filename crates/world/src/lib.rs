@@ -20,6 +20,7 @@ pub mod error;
 pub mod geometry;
 pub mod grounding;
 pub mod model;
+mod moves;
 pub mod script;
 pub mod spec_gen;
 mod toml_format;

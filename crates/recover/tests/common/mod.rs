@@ -45,47 +45,9 @@ pub fn triplet(spec: &Spec, file: &str) -> Triplet {
 /// stands (never table to table, never through the base moving).
 pub struct Reach<'a>(pub &'a Scenario);
 
-impl Reach<'_> {
-    fn location<'s>(&self, s: &'s mend_recover::repair::State, object: &str) -> Option<&'s str> {
-        s.true_inputs().into_iter().find_map(|n| match self.0.locate(n) {
-            Some((o, l)) if o.name == object => Some(&n[n.len() - l.len()..]),
-            _ => None,
-        })
-    }
-}
-
+/// The workspace's own rule (`Scenario::step_possible`, as mend-run uses it).
 impl Feasibility for Reach<'_> {
     fn feasible(&mut self, _: &NewSkill, step: &Step) -> bool {
-        let sc = self.0;
-        let Some(base) = sc.robot().map(|o| o.name.clone()) else { return true };
-        let Some(base_at) = self.location(&step.pre, &base) else { return false };
-        let mut moved = 0;
-        for o in sc.objects.iter().filter(|o| o.controllable()) {
-            let (Some(a), Some(b)) = (self.location(&step.pre, &o.name), self.location(&step.post, &o.name)) else {
-                return false;
-            };
-            if a == b {
-                continue;
-            }
-            moved += 1;
-            let region = |n: &str| sc.region(n);
-            let ok = if o.kind == RegionType::Mobile {
-                match (region(a).and_then(|r| r.aabb()), region(b).and_then(|r| r.aabb())) {
-                    (Some(p), Some(q)) => p.adjacent(q),
-                    _ => false,
-                }
-            } else {
-                let table = match (region(a), region(b)) {
-                    (Some(p), Some(q)) if p.is_end_effector() && !q.is_end_effector() => q,
-                    (Some(p), Some(q)) if q.is_end_effector() && !p.is_end_effector() => p,
-                    _ => return false,
-                };
-                table.reach.iter().any(|r| r == base_at)
-            };
-            if !ok {
-                return false;
-            }
-        }
-        moved == 1
+        self.0.step_possible(&step.pre.0, &step.post.0)
     }
 }

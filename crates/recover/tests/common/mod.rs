@@ -7,7 +7,7 @@ use mend_logic::Spec;
 use mend_recover::repair::{Feasibility, NewSkill, Step};
 use mend_recover::{Controllable, Triplet};
 use mend_test_support::{data, example};
-use mend_world::{RegionType, Scenario};
+use mend_world::Scenario;
 
 /// A structuredslugsplus spec under `tests/data/`.
 pub fn load(rel: &str) -> Spec {

@@ -3,6 +3,7 @@
 use crate::files;
 use mend_world::{Scenario, WorldError};
 use miette::{Diagnostic, NamedSource, SourceSpan};
+use std::fmt;
 use std::path::Path;
 
 #[derive(Debug, thiserror::Error, Diagnostic)]
@@ -82,4 +83,76 @@ pub fn world_error(e: WorldError) -> miette::Report {
 /// offending line shown on errors.
 pub fn load_scenario(path: &Path, base_dir: Option<&Path>) -> miette::Result<Scenario> {
     mend_world::load(path, base_dir).map_err(world_error)
+}
+
+/// One message of a cause chain rebuilt by [`without_repeated_causes`].
+#[derive(Debug)]
+struct Cause {
+    message: String,
+    source: Option<Box<Cause>>,
+}
+
+impl fmt::Display for Cause {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+
+impl std::error::Error for Cause {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        self.source.as_deref().map(|c| c as &(dyn std::error::Error + 'static))
+    }
+}
+
+impl Diagnostic for Cause {}
+
+/// The report with every cause left out that the message before it already
+/// quotes. Library errors say what failed and why in one message (a log
+/// line needs both) and also keep the cause as their source, so the chain
+/// would print the cause twice. Diagnostics that show a file keep their
+/// form.
+pub fn without_repeated_causes(report: miette::Report) -> miette::Report {
+    if report.source_code().is_some() || report.labels().is_some() || report.help().is_some() {
+        return report;
+    }
+    let mut messages: Vec<String> = Vec::new();
+    for e in report.chain() {
+        let message = e.to_string();
+        if !messages.last().is_some_and(|before| before.contains(&message)) {
+            messages.push(message);
+        }
+    }
+    let chain = messages.into_iter().rev().fold(None, |source, message| Some(Box::new(Cause { message, source })));
+    match chain {
+        Some(top) => miette::Report::new(*top),
+        None => report,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[derive(Debug, thiserror::Error)]
+    #[error("connecting to the robot: {source}")]
+    struct Quoting {
+        source: std::io::Error,
+    }
+
+    fn messages(report: miette::Report) -> Vec<String> {
+        without_repeated_causes(report).chain().map(|e| e.to_string()).collect()
+    }
+
+    #[test]
+    fn a_cause_the_message_quotes_is_shown_once() {
+        let io = std::io::Error::new(std::io::ErrorKind::ConnectionRefused, "refused");
+        let report = miette::Report::from_err(Quoting { source: io }).wrap_err("--robot tcp:x");
+        assert_eq!(messages(report), ["--robot tcp:x", "connecting to the robot: refused"]);
+    }
+
+    #[test]
+    fn a_new_cause_is_kept() {
+        let report = miette::Report::from_err(std::io::Error::other("disk full")).wrap_err("writing out.json");
+        assert_eq!(messages(report), ["writing out.json", "disk full"]);
+    }
 }

@@ -99,7 +99,10 @@ fn main() -> miette::Result<()> {
     // Unwrapped messages keep `file:line:column: message` on one line for
     // editors and scripts.
     miette::set_hook(Box::new(|_| Box::new(miette::MietteHandlerOpts::new().wrap_lines(false).build())))?;
-    let cli = Cli::parse();
+    dispatch(Cli::parse()).map_err(diag::without_repeated_causes)
+}
+
+fn dispatch(cli: Cli) -> miette::Result<()> {
     match cli.command {
         Command::Check { file, format } => {
             let spec = diag::load_spec(&file, format.map(Into::into))?;

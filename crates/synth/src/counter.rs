@@ -123,28 +123,6 @@ fn write_header<'a>(
     out.push('>');
 }
 
-/// Runs `step` until its result equals the previous value; like Slugs'
-/// `BFFixedPoint`, the confirming pass runs the body too.
-fn iterate<M: BddManager, B: PartialEq>(
-    enc: &Encoding<M>,
-    start: B,
-    mut step: impl FnMut(&B) -> Result<B, SynthError>,
-) -> Result<B, SynthError> {
-    let mut value = start;
-    loop {
-        if let Some(d) = enc.deadline {
-            if std::time::Instant::now() > d {
-                return Err(SynthError::Timeout);
-            }
-        }
-        let next = step(&value)?;
-        if next == value {
-            return Ok(value);
-        }
-        value = next;
-    }
-}
-
 impl<M: BddManager> Encoding<M> {
     /// The environment's winning region against the system goals `goals`,
     /// with Slugs' stored layers when `record` is set.
@@ -153,7 +131,7 @@ impl<M: BddManager> Encoding<M> {
         let m = &self.mgr;
         let mut dump: Vec<(usize, usize, M::Bdd)> = Vec::new();
         let mut outer = 0;
-        let winning = iterate(self, m.ff(), |z| {
+        let winning = self.until_stable(m.ff(), |z| {
             outer += 1;
             let z_post = self.swap(z)?;
             let mut next_z = m.ff();
@@ -162,12 +140,12 @@ impl<M: BddManager> Encoding<M> {
                 // before this goal.
                 let kept = dump.len();
                 let mut live = m.or(&m.not(goal)?, &z_post)?;
-                let y = iterate(self, m.tt(), |y| {
+                let y = self.until_stable(m.tt(), |y| {
                     dump.truncate(kept);
                     live = m.and(&live, &self.swap(y)?)?;
                     let mut good = y.clone();
                     for (i, assumption) in self.env_goals.iter().enumerate() {
-                        let x = iterate(self, m.ff(), |x| {
+                        let x = self.until_stable(m.ff(), |x| {
                             let wanted = m.and(&live, &m.or(&self.swap(x)?, assumption)?)?;
                             let forced = m.imp_forall(&safety_sys, &wanted, &self.post_out)?;
                             let paths = m.and(&self.safety_env, &forced)?;
@@ -175,18 +153,16 @@ impl<M: BddManager> Encoding<M> {
                             if record {
                                 dump.push((i, j, paths));
                             }
-                            Ok(next)
+                            Ok::<_, SynthError>(next)
                         })?;
                         good = m.and(&good, &x)?;
                     }
-                    Ok(good)
+                    Ok::<_, SynthError>(good)
                 })?;
                 next_z = m.or(&next_z, &y)?;
             }
-            if m.live_nodes() > 1 << 22 {
-                m.gc();
-            }
-            Ok(next_z)
+            self.collect_garbage();
+            Ok::<_, SynthError>(next_z)
         })?;
         Ok(EnvSolution { winning, dump, outer_iterations: outer })
     }
@@ -439,13 +415,13 @@ impl<M: BddManager> Encoding<M> {
         let safety_sys = self.safety_sys()?;
         let m = &self.mgr;
         let mut layers: Vec<M::Bdd> = Vec::new();
-        iterate(self, m.ff(), |x| {
+        self.until_stable(m.ff(), |x| {
             let forced = m.imp_forall(&safety_sys, &self.swap(x)?, &self.post_out)?;
             let next = m.and_exists(&self.safety_env, &forced, &self.post_in)?;
             if next != *x {
                 layers.push(next.clone());
             }
-            Ok(next)
+            Ok::<_, SynthError>(next)
         })?;
         Ok(layers)
     }

@@ -1,14 +1,14 @@
 //! Realizability as a yes/no answer, for callers that issue many checks and
 //! need no strategy (repair's candidate search).
 //!
-//! The cooperative fixpoint is computed as in `fixpoint`, without the stored
-//! layers, and stops as soon as the answer is known to be "no": the outer
-//! iterates Z_0 = TRUE, Z_1, ... of the greatest fixpoint only shrink, and
-//! so does the conjunction of the goals' Y sets within one iteration, which
-//! contains the next iterate. The initial check is monotone in the winning
-//! set, so once a partial iterate fails it the final winning region fails it
-//! too. Almost every candidate repair is rejected, most of them after the
-//! first goal or two.
+//! The cooperative fixpoint is computed by the same body as in `fixpoint`,
+//! without the stored layers, and stops as soon as the answer is known to
+//! be "no": the outer iterates Z_0 = TRUE, Z_1, ... of the greatest
+//! fixpoint only shrink, and so does the conjunction of the goals' Y sets
+//! within one iteration, which contains the next iterate. The initial check
+//! is monotone in the winning set, so once a partial iterate fails it the
+//! final winning region fails it too. Almost every candidate repair is
+//! rejected, most of them after the first goal or two.
 //!
 //! The goals of one outer iteration all read the same Z, so the order in
 //! which they are computed does not change any iterate: the caller may
@@ -16,6 +16,7 @@
 //! changes how soon a "no" is found.
 
 use crate::encode::Encoding;
+use crate::fixpoint::{CoopPolicy, CoopTrace, Halt};
 use crate::{Semantics, SynthError};
 use mend_bdd::BddManager;
 
@@ -23,7 +24,10 @@ use mend_bdd::BddManager;
 /// initial check fail (`None`: the environment goals or the fixpoint).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Decision {
+    /// Whether the cooperative game is won from every admissible start.
     pub realizable: bool,
+    /// For "no": the system goal after whose Y set the partial iterate
+    /// failed the initial check (`None`: after an environment goal).
     pub failed_goal: Option<usize>,
 }
 
@@ -45,7 +49,7 @@ impl<B: Clone> Iterates<B> {
         self.ys.get(outer)?.get(goal)?.as_ref()
     }
 
-    fn set(&mut self, outer: usize, goal: usize, y: B) {
+    pub(crate) fn set(&mut self, outer: usize, goal: usize, y: B) {
         if self.ys.len() <= outer {
             self.ys.resize(outer + 1, Vec::new());
         }
@@ -54,6 +58,45 @@ impl<B: Clone> Iterates<B> {
             row.resize(goal + 1, None);
         }
         row[goal] = Some(y);
+    }
+}
+
+/// The decision policy: `first_goal` first in every pass, Y sets started
+/// from `below`'s, and a stop as soon as a partial iterate fails the
+/// initial check under `semantics`.
+struct Deciding<'a, B> {
+    semantics: Semantics,
+    first_goal: Option<usize>,
+    below: Option<&'a Iterates<B>>,
+}
+
+// By hand: a derive would ask for `B: Copy`, and only a reference is held.
+impl<B> Clone for Deciding<'_, B> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+
+impl<B> Copy for Deciding<'_, B> {}
+
+impl<M: BddManager> CoopPolicy<M> for Deciding<'_, M::Bdd> {
+    const STORES_LAYERS: bool = false;
+
+    fn goal_order(self, goals: usize) -> Vec<usize> {
+        let mut order: Vec<usize> = (0..goals).collect();
+        if let Some(f) = self.first_goal.filter(|f| *f < goals) {
+            order.retain(|j| *j != f);
+            order.insert(0, f);
+        }
+        order
+    }
+
+    fn y_start(self, outer: usize, goal: usize) -> Option<M::Bdd> {
+        self.below.and_then(|b| b.get(outer, goal)).cloned()
+    }
+
+    fn settles_no(self, enc: &Encoding<M>, partial: &M::Bdd) -> Result<bool, SynthError> {
+        Ok(!enc.check_initial(partial, self.semantics)?)
     }
 }
 
@@ -77,97 +120,26 @@ impl<M: BddManager> Encoding<M> {
     /// contains the one there, and so does each Y_kj: a least fixpoint
     /// iterated from below its value still reaches it, in the few steps the
     /// new options add (repair's candidates: one or two instead of ten).
+    ///
+    /// A decision cannot sift (it borrows the encoding shared): on an
+    /// encoding [`crate::solve`] armed for reordering
+    /// ([`crate::SynthOptions::reorder`]), a run that asks for a sift fails
+    /// with [`SynthError::Internal`].
     pub fn decide_cooperative_above(
         &self,
         semantics: Semantics,
         first_goal: Option<usize>,
         below: Option<&Iterates<M::Bdd>>,
-        mut record: Option<&mut Iterates<M::Bdd>>,
+        record: Option<&mut Iterates<M::Bdd>>,
     ) -> Result<Decision, SynthError> {
-        let m = &self.mgr;
-        // Slugs' nonDead & rho_e is `now & step`: `now` (system safety over
-        // the current state) is kept out of every relation and put back on
-        // the state sets, where it is small.
-        let env_moves = m.exists(&self.safety_env, &self.post)?;
-        let env_dead = m.not(&env_moves)?;
-        let now = &self.sys_now;
-        let step = m.and(&m.and(&self.sys_step, &self.swap(&env_moves)?)?, &self.safety_env)?;
-        // cox(now & step & t), inside the care set.
-        let cox_now = |t: &M::Bdd| self.cox_now(&env_dead, &m.and_exists(&step, t, &self.post_out)?);
-        let not_assumptions: Vec<M::Bdd> = self.env_goals.iter().map(|a| m.not(a)).collect::<Result<_, _>>()?;
-        let n = self.sys_goals.len();
-        let mut order: Vec<usize> = (0..n).collect();
-        if let Some(f) = first_goal.filter(|f| *f < n) {
-            order.retain(|j| *j != f);
-            order.insert(0, f);
-        }
-        let no = |failed_goal| Ok(Decision { realizable: false, failed_goal });
-        let care = self.care.clone().unwrap_or_else(|| m.tt());
-        let within = |f: M::Bdd| self.within_care(f);
-        let mut z = care.clone();
-        let mut outer = 0;
-        loop {
-            self.check_deadline()?;
-            let z_post = self.swap(&z)?;
-            let mut next_z = m.tt();
-            for &j in &order {
-                let mut live = m.and(&self.sys_goals[j], &z_post)?;
-                let y0 = below.and_then(|b| b.get(outer, j)).cloned().unwrap_or_else(|| m.ff());
-                let y = self.fixpoint(y0, |y| {
-                    live = m.or(&live, &self.swap(y)?)?;
-                    let mut good = y.clone();
-                    for not_a in &not_assumptions {
-                        let x = if m.is_false(not_a) {
-                            // A TRUE assumption: nothing to wait in, so C
-                            // and X converge after one step each.
-                            cox_now(&live)?
-                        } else {
-                            self.fixpoint(care.clone(), |x| {
-                                // C := exists post. (rho_e & T) with
-                                // T = (L | (X & C)' & !A) & nonDead & rho_e;
-                                // T itself is only needed once C is stable.
-                                let target = |coop: &M::Bdd| -> Result<M::Bdd, SynthError> {
-                                    Ok(m.or(&live, &m.and(&self.swap(&m.and(x, coop)?)?, not_a)?)?)
-                                };
-                                let coop = self.fixpoint(m.ff(), |coop| {
-                                    within(m.and(now, &m.and_exists(&step, &target(coop)?, &self.post)?)?)
-                                })?;
-                                cox_now(&target(&coop)?)
-                            })?
-                        };
-                        good = m.or(&good, &x)?;
-                    }
-                    Ok::<_, SynthError>(good)
-                })?;
-                next_z = m.and(&next_z, &y)?;
-                if let Some(r) = record.as_deref_mut() {
-                    r.set(outer, j, y);
-                }
-                if !self.check_initial(&next_z, semantics)? {
-                    return no(Some(j));
-                }
-            }
-            for assumption in &self.env_goals {
-                let next_z_post = self.swap(&next_z)?;
-                let here = m.and(now, &next_z)?;
-                let base = m.and(&step, &here)?;
-                let mut good = m.and(&m.and(assumption, &base)?, &next_z_post)?;
-                let reach = self.fixpoint(m.ff(), |reach| {
-                    let states = within(m.exists(&good, &self.post)?)?;
-                    good = m.or(&good, &m.and(&self.swap(&states)?, &base)?)?;
-                    Ok::<_, SynthError>(m.or(&states, reach)?)
-                })?;
-                next_z = m.and(&next_z, &reach)?;
-                if !self.check_initial(&next_z, semantics)? {
-                    return no(None);
-                }
-            }
-            self.collect_garbage();
-            if next_z == z {
-                return Ok(Decision { realizable: true, failed_goal: None });
-            }
-            z = next_z;
-            outer += 1;
+        let policy = Deciding { semantics, first_goal, below };
+        let mut trace = CoopTrace { ys: record, ..CoopTrace::default() };
+        match self.cooperative(policy, self.mgr.tt(), 0, &mut trace) {
+            // Every partial iterate of the last pass passed the check, the
+            // winning region among them.
+            Ok(_) => Ok(Decision { realizable: true, failed_goal: None }),
+            Err(Halt::Losing(failed_goal)) => Ok(Decision { realizable: false, failed_goal }),
+            Err(h) => Err(h.into_error()),
         }
     }
 }

@@ -2,7 +2,7 @@
 //! translation, and the prepared variable sets and renamings every fixpoint
 //! needs.
 
-use crate::order::{variable_order, OrderChoice};
+use crate::order::{slugs_order, variable_order, OrderChoice};
 use crate::SynthError;
 use mend_bdd::{BddManager, BddOptions};
 use mend_logic::{BinOp, Formula, Lit, Node, Section, Spec, VarId, VarKind};
@@ -49,13 +49,11 @@ pub struct Encoding<M: BddManager> {
     pub deadline: Option<std::time::Instant>,
     /// Live-node count above which a fixpoint asks to be interrupted for
     /// sifting (usize::MAX: never).
-    pub reorder_at: std::cell::Cell<usize>,
+    pub(crate) reorder_at: std::cell::Cell<usize>,
     /// Live nodes after encoding or after the last sift.
-    pub reorder_base: std::cell::Cell<usize>,
+    pub(crate) reorder_base: std::cell::Cell<usize>,
     /// How many more sifts a run may do.
-    pub reorders_left: std::cell::Cell<u32>,
-    /// The outer iterate at which a fixpoint stopped for sifting.
-    pub interrupted: std::cell::RefCell<Option<M::Bdd>>,
+    pub(crate) reorders_left: std::cell::Cell<u32>,
     /// A set of states closed under the transition relations that contains
     /// every initial state: the fixpoints (standard, cooperative and
     /// [`Encoding::decide_cooperative`]) compute inside it only (`None`: all
@@ -65,15 +63,6 @@ pub struct Encoding<M: BddManager> {
 
 /// Largest `sys_now` (in nodes) that is folded into `sys_step`.
 const SMALL_NOW_NODES: usize = 16;
-
-/// The variables in the order Slugs allocates them.
-pub fn slugs_order(spec: &Spec) -> Vec<VarId> {
-    let mut ids: Vec<(VarId, VarKind)> = spec.vars.bools().map(|(id, v)| (id, v.kind)).collect();
-    if spec.format != mend_logic::Format::Slugsin {
-        ids.sort_by_key(|(_, k)| *k);
-    }
-    ids.into_iter().map(|(id, _)| id).collect()
-}
 
 impl<M: BddManager> Encoding<M> {
     /// Encodes a spec; `levels` chooses the BDD variable order (x, x', x''
@@ -124,7 +113,6 @@ impl<M: BddManager> Encoding<M> {
             reorder_at: std::cell::Cell::new(usize::MAX),
             reorders_left: std::cell::Cell::new(0),
             reorder_base: std::cell::Cell::new(0),
-            interrupted: std::cell::RefCell::new(None),
             care: None,
             pre_vars,
             post_vars,
@@ -319,7 +307,7 @@ impl<M: BddManager> Encoding<M> {
 
     /// Lets fixpoints ask for a sift once the live BDDs have grown to four
     /// times their present size (and at least [`Self::MIN_REORDER_NODES`]).
-    pub fn arm_reordering(&self, sifts_left: u32) {
+    pub(crate) fn arm_reordering(&self, sifts_left: u32) {
         let base = self.mgr.live_nodes().max(Self::MIN_REORDER_NODES / 4);
         self.reorder_base.set(base);
         self.reorders_left.set(sifts_left);
@@ -327,7 +315,7 @@ impl<M: BddManager> Encoding<M> {
     }
 
     /// Below this many live nodes sifting never pays for itself.
-    pub const MIN_REORDER_NODES: usize = 1 << 20;
+    pub(crate) const MIN_REORDER_NODES: usize = 1 << 20;
 
     /// x -> x' (and x' -> x): Slugs' SwapVariables.
     pub fn swap(&self, f: &M::Bdd) -> Result<M::Bdd, SynthError> {

@@ -16,9 +16,9 @@ pub mod strategy_json;
 pub mod verify;
 
 pub use decide::Decision;
-pub use encode::{slugs_order, Encoding};
+pub use encode::Encoding;
 pub use fixpoint::Solution;
-pub use order::{OrderChoice, OrderError};
+pub use order::{slugs_order, OrderChoice, OrderError};
 pub use strategy::{ExtractOptions, Strategy, StrategyNode};
 
 use mend_bdd::{BddError, BddManager, BddOptions};
@@ -33,12 +33,6 @@ pub enum SynthError {
     Order(#[from] OrderError),
     #[error("gave up: the time limit was reached")]
     Timeout,
-    /// Internal: an inner fixpoint step wants the variable order sifted.
-    #[error("internal: reordering requested outside a resumable fixpoint")]
-    ReorderWanted,
-    /// Internal: the outer fixpoint stopped for sifting at this iterate.
-    #[error("internal: fixpoint interrupted for reordering")]
-    Reorder { outer: usize },
     #[error("internal error: {0}")]
     Internal(String),
 }
@@ -137,28 +131,7 @@ pub fn solve<M: BddManager>(spec: &Spec, options: SynthOptions, bdd: &BddOptions
         enc.arm_reordering(MAX_SIFTS);
     }
     let start = Instant::now();
-    let mut sift_time = Duration::ZERO;
-    let mut z = enc.mgr.tt();
-    let mut outer = 0;
-    let solution = loop {
-        let run =
-            if options.cooperative { enc.solve_cooperative_from(z, outer) } else { enc.solve_standard_from(z, outer) };
-        match run {
-            Ok(s) => break s,
-            Err(SynthError::Reorder { outer: o }) => {
-                let zk = enc.interrupted.borrow_mut().take().ok_or_else(|| {
-                    SynthError::Internal("a fixpoint stopped for reordering without its iterate".into())
-                })?;
-                let t = Instant::now();
-                enc.sift()?;
-                sift_time += t.elapsed();
-                enc.arm_reordering(enc.reorders_left.get() - 1);
-                z = zk;
-                outer = o;
-            }
-            Err(e) => return Err(e),
-        }
-    };
+    let (solution, sift_time) = enc.solve_resuming(options.cooperative)?;
     timings.phases.push(("fixpoint", start.elapsed() - sift_time));
     if !sift_time.is_zero() {
         timings.phases.push(("sift", sift_time));

@@ -7,7 +7,7 @@
 //! other, whose bits are interleaved most significant first. A variable's
 //! x, x' and x'' always stay adjacent.
 
-use mend_logic::{Formula, IntExpr, IntId, Node, Section, Spec, VarId};
+use mend_logic::{Formula, IntExpr, IntId, Node, Section, Spec, VarId, VarKind};
 use std::collections::HashMap;
 
 /// How to order BDD variables.
@@ -43,10 +43,21 @@ pub fn parse_order_file(text: &str) -> Vec<(usize, String)> {
         .collect()
 }
 
+/// The variables in the order Slugs allocates them (the declaration
+/// order: [`OrderChoice::Declared`], and the numbering of
+/// [`crate::Encoding::order`]).
+pub fn slugs_order(spec: &Spec) -> Vec<VarId> {
+    let mut ids: Vec<(VarId, VarKind)> = spec.vars.bools().map(|(id, v)| (id, v.kind)).collect();
+    if spec.format != mend_logic::Format::Slugsin {
+        ids.sort_by_key(|(_, k)| *k);
+    }
+    ids.into_iter().map(|(id, _)| id).collect()
+}
+
 /// The variables, top level first.
 pub fn variable_order(spec: &Spec, choice: &OrderChoice) -> Result<Vec<VarId>, OrderError> {
     match choice {
-        OrderChoice::Declared => Ok(crate::encode::slugs_order(spec)),
+        OrderChoice::Declared => Ok(slugs_order(spec)),
         OrderChoice::Heuristic => Ok(force_order(spec)),
         OrderChoice::Explicit(names) => {
             let mut out = Vec::new();
@@ -183,7 +194,7 @@ fn support(f: &Formula, spec: &Spec) -> Vec<VarId> {
 /// FORCE: repeatedly move every unit to the mean centre of gravity of the
 /// formulas it occurs in, keeping the order with the smallest total span.
 pub fn force_order(spec: &Spec) -> Vec<VarId> {
-    let declared = crate::encode::slugs_order(spec);
+    let declared = slugs_order(spec);
     // Units: one per Boolean variable, one per integer cluster.
     let mut unit_of: HashMap<VarId, usize> = HashMap::new();
     let mut units: Vec<Vec<VarId>> = Vec::new();

@@ -1,0 +1,336 @@
+//! The GR(1) fixpoints, computed exactly as Slugs computes them (same loop
+//! order, same stored layers), so strategies extracted from the stored
+//! layers match Slugs' node for node.
+//!
+//! Every loop here runs through [`Encoding::until_stable`] (the deadline)
+//! and the inner ones through [`Encoding::fixpoint`] (garbage collection
+//! and the reorder limit); the outer loop turns a wanted reorder into a
+//! resumable stop ([`Halt::Reorder`]). The cooperative fixpoint has one body
+//! for strategies and decisions (`cooperative`).
+
+mod cooperative;
+
+pub(crate) use cooperative::{CoopPolicy, CoopTrace};
+
+use crate::encode::Encoding;
+use crate::{Semantics, SynthError};
+use mend_bdd::{BddError, BddManager};
+use std::time::{Duration, Instant};
+
+/// What strategy extraction needs from a solved game.
+pub struct Solution<B> {
+    /// The winning positions W (over x, y).
+    pub winning: B,
+    /// Stored layers `(goal, transitions)` of the last outer iteration, in
+    /// the order Slugs pushes them.
+    pub dump: Vec<(usize, B)>,
+    /// The goal list strategies cycle through: the system goals, then (in
+    /// cooperative mode) one goal per environment liveness assumption.
+    pub goals: Vec<B>,
+    /// Passes of the outer fixpoint, the last (confirming) one included.
+    pub outer_iterations: usize,
+    /// Whether the initial check passed (the fixpoints leave it `false`;
+    /// [`crate::solve`] reports the verdict in [`crate::Solved`]).
+    pub realizable: bool,
+    /// A condition on the current state every stored layer is conjoined
+    /// with (`None`: none). The cooperative fixpoint keeps the system's
+    /// current-state safety here instead of in each layer.
+    pub layer_guard: Option<B>,
+}
+
+/// Why a fixpoint run stopped before its end. Only the solver sees these:
+/// the public entry points turn each into a result or a [`SynthError`].
+pub(crate) enum Halt<B> {
+    /// A real error (the deadline, a BDD failure): the run is lost.
+    Failed(SynthError),
+    /// An inner step found the store grown past the reorder limit; the
+    /// outer loop turns this into [`Halt::Reorder`].
+    ReorderWanted,
+    /// The outer fixpoint stopped for sifting at iterate `z` after `outer`
+    /// passes: resumed from there, it computes the same sequence.
+    Reorder { z: B, outer: usize },
+    /// A decision knows the answer is "no": a partial iterate failed the
+    /// initial check after the Y set of this system goal (`None`: after an
+    /// environment goal).
+    Losing(Option<usize>),
+}
+
+impl<B> From<SynthError> for Halt<B> {
+    fn from(e: SynthError) -> Self {
+        Halt::Failed(e)
+    }
+}
+
+impl<B> From<BddError> for Halt<B> {
+    fn from(e: BddError) -> Self {
+        Halt::Failed(e.into())
+    }
+}
+
+impl<B> Halt<B> {
+    /// The error an entry point that cannot resume reports for this stop.
+    pub(crate) fn into_error(self) -> SynthError {
+        match self {
+            Halt::Failed(e) => e,
+            Halt::ReorderWanted | Halt::Reorder { .. } => {
+                SynthError::Internal("reordering requested outside a resumable fixpoint".into())
+            }
+            Halt::Losing(_) => SynthError::Internal("a fixpoint stopped early outside a decision".into()),
+        }
+    }
+}
+
+impl<M: BddManager> Encoding<M> {
+    /// Collects garbage between outer iterations, but only once the store
+    /// holds enough dead nodes to matter: a collection also clears the
+    /// apply cache, which small specs would pay for on every pass.
+    pub(crate) fn collect_garbage(&self) {
+        if self.mgr.live_nodes() > 1 << 22 {
+            self.mgr.gc();
+        }
+    }
+
+    /// `f` inside the care set (see [`Encoding::care`]).
+    pub(crate) fn within_care(&self, f: M::Bdd) -> Result<M::Bdd, SynthError> {
+        match &self.care {
+            Some(c) => Ok(self.mgr.and(&f, c)?),
+            None => Ok(f),
+        }
+    }
+
+    /// cox(sys_now & T) given `some_output` = exists y'. T, with `env_dead`
+    /// the states where the environment has no legal move: there the
+    /// universal quantifier holds vacuously, elsewhere `sys_now` must hold
+    /// too, as it does not depend on the next state. Inside the care set.
+    pub(crate) fn cox_now(&self, env_dead: &M::Bdd, some_output: &M::Bdd) -> Result<M::Bdd, SynthError> {
+        let m = &self.mgr;
+        let all = m.imp_forall(&self.safety_env, some_output, &self.post_in)?;
+        if m.is_true(&self.sys_now) {
+            // Where the environment cannot move, `all` holds already.
+            return self.within_care(all);
+        }
+        self.within_care(m.or(env_dead, &m.and(&self.sys_now, &all)?)?)
+    }
+
+    /// Gives up with [`SynthError::Timeout`] once the deadline has passed.
+    pub(crate) fn check_deadline(&self) -> Result<(), SynthError> {
+        if let Some(d) = self.deadline {
+            if Instant::now() > d {
+                return Err(SynthError::Timeout);
+            }
+        }
+        Ok(())
+    }
+
+    /// Runs `step` until its result equals the previous value (Slugs'
+    /// `BFFixedPoint`: the last, confirming pass also runs the body),
+    /// checking the deadline before every pass. Every fixpoint loop of the
+    /// solver is this one.
+    pub(crate) fn until_stable<B: PartialEq, E: From<SynthError>>(
+        &self,
+        start: B,
+        mut step: impl FnMut(&B) -> Result<B, E>,
+    ) -> Result<B, E> {
+        let mut value = start;
+        loop {
+            self.check_deadline()?;
+            let next = step(&value)?;
+            if next == value {
+                return Ok(value);
+            }
+            value = next;
+        }
+    }
+
+    /// Between inner iterations: once the store (live nodes plus garbage)
+    /// passes the check point, collect garbage and see whether what is
+    /// really live has grown past the reorder limit. Check points are far
+    /// apart because a collection also clears the apply cache.
+    fn between_steps(&self) -> Result<(), Halt<M::Bdd>> {
+        let check_at = self.reorder_at.get();
+        if self.mgr.live_nodes() <= check_at {
+            return Ok(());
+        }
+        self.mgr.gc();
+        let live = self.mgr.live_nodes();
+        let base = self.reorder_base.get();
+        if live > 4 * base && self.reorders_left.get() > 0 {
+            return Err(Halt::ReorderWanted);
+        }
+        self.reorder_at.set(live + (8 * base).max(1 << 22));
+        Ok(())
+    }
+
+    /// An inner fixpoint of the game: [`Self::until_stable`], collecting
+    /// garbage and asking for a sift between passes when the store has grown
+    /// (see [`Self::between_steps`]).
+    pub(crate) fn fixpoint<B: PartialEq>(
+        &self,
+        start: B,
+        mut step: impl FnMut(&B) -> Result<B, Halt<M::Bdd>>,
+    ) -> Result<B, Halt<M::Bdd>> {
+        self.until_stable(start, |value| {
+            self.between_steps()?;
+            step(value)
+        })
+    }
+
+    /// The outer greatest fixpoint from iterate `start` after `outer0`
+    /// passes; `step` gets each pass's number (counted from the first
+    /// iterate, TRUE) with its iterate. If an inner step asks for
+    /// reordering, the run stops with [`Halt::Reorder`] carrying the current
+    /// iterate, so the caller can sift and resume exactly where it was.
+    /// Returns the fixpoint and the number of passes.
+    fn outer_fixpoint(
+        &self,
+        start: M::Bdd,
+        outer0: usize,
+        mut step: impl FnMut(usize, &M::Bdd) -> Result<M::Bdd, Halt<M::Bdd>>,
+    ) -> Result<(M::Bdd, usize), Halt<M::Bdd>> {
+        let mut passes = outer0;
+        let value = self.until_stable(start, |z| match step(passes, z) {
+            Ok(next) => {
+                passes += 1;
+                Ok(next)
+            }
+            Err(Halt::ReorderWanted) => Err(Halt::Reorder { z: z.clone(), outer: passes }),
+            Err(e) => Err(e),
+        })?;
+        Ok((value, passes))
+    }
+
+    /// The system goal's least fixpoint `mu Y. \/_i X_i` shared by the
+    /// standard and the cooperative game: each pass widens the target
+    /// `live = G & Z' | Y'` and asks `x_for(live, !A_i)` for each X_i.
+    fn goal_fixpoint(
+        &self,
+        goal: &M::Bdd,
+        z_post: &M::Bdd,
+        y0: M::Bdd,
+        not_assumptions: &[M::Bdd],
+        mut x_for: impl FnMut(&M::Bdd, &M::Bdd) -> Result<M::Bdd, Halt<M::Bdd>>,
+    ) -> Result<M::Bdd, Halt<M::Bdd>> {
+        let m = &self.mgr;
+        let mut live = m.and(goal, z_post)?;
+        self.fixpoint(y0, |y| {
+            live = m.or(&live, &self.swap(y)?)?;
+            let mut good = y.clone();
+            for not_a in not_assumptions {
+                good = m.or(&good, &x_for(&live, not_a)?)?;
+            }
+            Ok(good)
+        })
+    }
+
+    /// The negated environment goals, `!A_i`, in order.
+    fn not_assumptions(&self) -> Result<Vec<M::Bdd>, SynthError> {
+        Ok(self.env_goals.iter().map(|a| self.mgr.not(a)).collect::<Result<_, _>>()?)
+    }
+}
+
+impl<M: BddManager> Encoding<M> {
+    /// nu Z. /\_j mu Y. \/_i nu X. cox(G_j & Z' | Y' | !A_i & X'), transition based.
+    pub fn solve_standard(&self) -> Result<Solution<M::Bdd>, SynthError> {
+        self.solve_standard_from(self.mgr.tt(), 0).map_err(Halt::into_error)
+    }
+
+    /// Slugs' `--cooperativeGR1Strategy` fixpoint with its stored layers.
+    pub fn solve_cooperative(&self) -> Result<Solution<M::Bdd>, SynthError> {
+        self.solve_cooperative_from(self.mgr.tt(), 0).map_err(Halt::into_error)
+    }
+
+    /// The standard fixpoint, starting the outer iteration from `z0` (TRUE,
+    /// or an iterate of an interrupted run: the sequence goes on unchanged).
+    pub(crate) fn solve_standard_from(&self, z0: M::Bdd, outer0: usize) -> Result<Solution<M::Bdd>, Halt<M::Bdd>> {
+        let m = &self.mgr;
+        // rho_s is `now & sys_step` (see `Encoding::sys_now`).
+        let env_dead = m.not(&m.exists(&self.safety_env, &self.post)?)?;
+        let cox_found = |found: &M::Bdd| self.cox_now(&env_dead, &m.exists(found, &self.post_out)?);
+        let not_assumptions = self.not_assumptions()?;
+        let z0 = self.within_care(z0)?;
+        let mut dump = Vec::new();
+        let (winning, outer) = self.outer_fixpoint(z0, outer0, |_, z| {
+            dump.clear();
+            let z_post = self.swap(z)?;
+            let mut next_z = m.tt();
+            for (j, goal) in self.sys_goals.iter().enumerate() {
+                let y = self.goal_fixpoint(goal, &z_post, m.ff(), &not_assumptions, |live, not_a| {
+                    let mut found = m.tt();
+                    let x = if m.is_false(not_a) {
+                        // A TRUE assumption: X converges after one step.
+                        found = m.and(live, &self.sys_step)?;
+                        cox_found(&found)?
+                    } else {
+                        self.fixpoint(m.tt(), |x| {
+                            let stay = m.and(&self.swap(x)?, not_a)?;
+                            found = m.and(&m.or(live, &stay)?, &self.sys_step)?;
+                            Ok(cox_found(&found)?)
+                        })?
+                    };
+                    dump.push((j, found));
+                    Ok(x)
+                })?;
+                next_z = m.and(&next_z, &y)?;
+            }
+            self.collect_garbage();
+            Ok(next_z)
+        })?;
+        Ok(Solution {
+            winning,
+            dump,
+            goals: self.sys_goals.clone(),
+            outer_iterations: outer,
+            realizable: false,
+            layer_guard: Some(self.sys_now.clone()),
+        })
+    }
+
+    /// The standard or the cooperative fixpoint, sifting the variable order
+    /// whenever a run stops for it (see [`Encoding::arm_reordering`]) and
+    /// resuming from the iterate where it stopped. Returns the solution and
+    /// the time spent sifting.
+    pub(crate) fn solve_resuming(&mut self, cooperative: bool) -> Result<(Solution<M::Bdd>, Duration), SynthError> {
+        let mut sift_time = Duration::ZERO;
+        let mut z = self.mgr.tt();
+        let mut outer = 0;
+        loop {
+            let run =
+                if cooperative { self.solve_cooperative_from(z, outer) } else { self.solve_standard_from(z, outer) };
+            match run {
+                Ok(s) => return Ok((s, sift_time)),
+                Err(Halt::Reorder { z: zk, outer: o }) => {
+                    let t = Instant::now();
+                    self.sift()?;
+                    sift_time += t.elapsed();
+                    self.arm_reordering(self.reorders_left.get() - 1);
+                    z = zk;
+                    outer = o;
+                }
+                Err(h) => return Err(h.into_error()),
+            }
+        }
+    }
+
+    /// Whether every admissible initial input has a winning start.
+    pub fn check_initial(&self, winning: &M::Bdd, semantics: Semantics) -> Result<bool, SynthError> {
+        let m = &self.mgr;
+        let result = match semantics {
+            Semantics::Standard => {
+                let some_start = m.and_exists(winning, &self.init_sys, &self.pre_out)?;
+                m.imp_forall(&self.init_env, &some_start, &self.pre_in)?
+            }
+            Semantics::Robotics => {
+                let init = m.and(&self.init_env, &self.init_sys)?;
+                let all = m.imp_forall(&init, winning, &self.pre_out)?;
+                m.forall(&all, &self.pre_in)?
+            }
+        };
+        if m.is_true(&result) {
+            Ok(true)
+        } else if m.is_false(&result) {
+            Ok(false)
+        } else {
+            Err(SynthError::Internal("could not establish realizability: the initial check is not constant".into()))
+        }
+    }
+}

@@ -14,26 +14,40 @@ pub const COPIES: u32 = 3;
 
 /// A spec encoded over one BDD manager.
 pub struct Encoding<M: BddManager> {
+    /// The manager every BDD of the encoding lives in.
     pub mgr: M,
     /// Spec variables in Slugs' declaration order (slugsin: file order;
     /// structured formats: inputs, then outputs, as Slugs' compiler writes
     /// them). Position `k` owns BDD variables `3k`, `3k+1`, `3k+2`.
     pub order: Vec<VarId>,
+    /// Spec variable names, by position.
     pub names: Vec<String>,
+    /// Input or output, by position.
     pub kinds: Vec<VarKind>,
     position: HashMap<VarId, u32>,
+    /// Every x (current state).
     pub pre: M::VarSet,
+    /// The current inputs.
     pub pre_in: M::VarSet,
+    /// The current outputs.
     pub pre_out: M::VarSet,
+    /// Every x' (next state).
     pub post: M::VarSet,
+    /// The next inputs.
     pub post_in: M::VarSet,
+    /// The next outputs.
     pub post_out: M::VarSet,
     /// Swaps x <-> x' for every variable.
     pub swap: M::Renaming,
+    /// The BDD variables of x, by position.
     pub pre_vars: Vec<u32>,
+    /// The BDD variables of x', by position.
     pub post_vars: Vec<u32>,
+    /// theta_e, `[ENV_INIT]`.
     pub init_env: M::Bdd,
+    /// theta_s, `[SYS_INIT]`.
     pub init_sys: M::Bdd,
+    /// rho_e, `[ENV_TRANS]`.
     pub safety_env: M::Bdd,
     /// The system safety rho_s as `sys_now & sys_step`: the formulas over
     /// the current state only, and the others. In the interleaved order a
@@ -42,8 +56,11 @@ pub struct Encoding<M: BddManager> {
     /// to build), so the fixpoints keep the two apart and only
     /// [`Encoding::safety_sys`] multiplies them.
     pub sys_now: M::Bdd,
+    /// The system safety formulas that read the next state.
     pub sys_step: M::Bdd,
+    /// The environment liveness assumptions A_i (TRUE when there are none).
     pub env_goals: Vec<M::Bdd>,
+    /// The system liveness guarantees G_j (TRUE when there are none).
     pub sys_goals: Vec<M::Bdd>,
     /// Fixpoints stop with a timeout error after this instant.
     pub deadline: Option<std::time::Instant>,
@@ -71,15 +88,9 @@ impl<M: BddManager> Encoding<M> {
         let order = slugs_order(spec);
         let n = order.len() as u32;
         let position: HashMap<VarId, u32> = order.iter().enumerate().map(|(i, v)| (*v, i as u32)).collect();
-        let level_vars = variable_order(spec, levels)?;
-        let mut level_order = Vec::with_capacity((n * COPIES) as usize);
-        for v in &level_vars {
-            let k = position[v];
-            level_order.extend((0..COPIES).map(|c| k * COPIES + c));
-        }
         let mut opts = opts.clone();
         if n > 0 {
-            opts.initial_order = Some(level_order);
+            opts.initial_order = Some(Self::level_order(spec, levels, &position)?);
         }
         let mgr = M::new((n * COPIES).max(1), &opts)?;
         let kinds: Vec<VarKind> = order.iter().map(|v| spec.vars.kind(*v)).collect();
@@ -89,11 +100,8 @@ impl<M: BddManager> Encoding<M> {
         };
         let pre_vars = sel(0, None);
         let post_vars = sel(1, None);
-        let mut swap_pairs = Vec::new();
-        for k in 0..n {
-            swap_pairs.push((k * COPIES, k * COPIES + 1));
-            swap_pairs.push((k * COPIES + 1, k * COPIES));
-        }
+        let swap_pairs: Vec<(u32, u32)> =
+            (0..n).flat_map(|k| [(k * COPIES, k * COPIES + 1), (k * COPIES + 1, k * COPIES)]).collect();
         let mut enc = Encoding {
             pre: mgr.varset(&pre_vars)?,
             pre_in: mgr.varset(&sel(0, Some(VarKind::Input)))?,
@@ -122,52 +130,75 @@ impl<M: BddManager> Encoding<M> {
             position,
             mgr,
         };
+        enc.encode_sections(spec)?;
+        Ok(enc)
+    }
+
+    /// The BDD levels for `levels`: each spec variable's x, x', x'' in a
+    /// row, the variables in the chosen order.
+    fn level_order(spec: &Spec, levels: &OrderChoice, position: &HashMap<VarId, u32>) -> Result<Vec<u32>, SynthError> {
+        let level_vars = variable_order(spec, levels)?;
+        let mut level_order = Vec::with_capacity(level_vars.len() * COPIES as usize);
+        for v in &level_vars {
+            let k = position[v];
+            level_order.extend((0..COPIES).map(|c| k * COPIES + c));
+        }
+        Ok(level_order)
+    }
+
+    /// The BDDs of the spec's sections, as Slugs' view of them has them.
+    fn encode_sections(&mut self, spec: &Spec) -> Result<(), SynthError> {
         let lowered = spec.lowered();
         let mut memo = HashMap::new();
-        let conj =
-            |enc: &Encoding<M>, memo: &mut HashMap<*const Node, M::Bdd>, s: Section| -> Result<M::Bdd, SynthError> {
-                let mut parts = Vec::new();
-                for f in lowered.slugs_view(s) {
-                    parts.push(enc.formula(&f.formula, memo)?);
-                }
-                enc.conjoin(parts)
-            };
-        enc.init_env = conj(&enc, &mut memo, Section::EnvInit)?;
-        enc.init_sys = conj(&enc, &mut memo, Section::SysInit)?;
-        enc.safety_env = conj(&enc, &mut memo, Section::EnvTrans)?;
+        let mut conj = |enc: &Self, s: Section| -> Result<M::Bdd, SynthError> {
+            let parts = lowered
+                .slugs_view(s)
+                .into_iter()
+                .map(|f| enc.formula(&f.formula, &mut memo))
+                .collect::<Result<_, _>>()?;
+            enc.conjoin(parts)
+        };
+        self.init_env = conj(self, Section::EnvInit)?;
+        self.init_sys = conj(self, Section::SysInit)?;
+        self.safety_env = conj(self, Section::EnvTrans)?;
         let (mut now, mut step) = (Vec::new(), Vec::new());
         for f in lowered.slugs_view(Section::SysTrans) {
-            let b = enc.formula(&f.formula, &mut memo)?;
+            let b = self.formula(&f.formula, &mut memo)?;
             if f.formula.max_primes() == 0 {
                 now.push(b);
             } else {
                 step.push(b);
             }
         }
-        enc.sys_now = enc.conjoin(now)?;
-        enc.sys_step = enc.conjoin(step)?;
+        self.sys_now = self.conjoin(now)?;
+        self.sys_step = self.conjoin(step)?;
         // A small `sys_now` cannot blow the product up: one relation is
         // cheaper in every step than two.
-        if enc.mgr.node_count(&enc.sys_now) <= SMALL_NOW_NODES {
-            enc.sys_step = enc.mgr.and(&enc.sys_now, &enc.sys_step)?;
-            enc.sys_now = enc.mgr.tt();
+        if self.mgr.node_count(&self.sys_now) <= SMALL_NOW_NODES {
+            self.sys_step = self.mgr.and(&self.sys_now, &self.sys_step)?;
+            self.sys_now = self.mgr.tt();
         }
-        for (s, out) in [(Section::EnvLiveness, 0), (Section::SysLiveness, 1)] {
-            let mut goals = Vec::new();
-            for f in lowered.formulas(s) {
-                goals.push(enc.formula(&f.formula, &mut memo)?);
-            }
-            // Slugs adds one TRUE goal to a side without liveness.
-            if goals.is_empty() {
-                goals.push(enc.mgr.tt());
-            }
-            if out == 0 {
-                enc.env_goals = goals;
-            } else {
-                enc.sys_goals = goals;
-            }
+        self.env_goals = self.goals(&lowered, Section::EnvLiveness, &mut memo)?;
+        self.sys_goals = self.goals(&lowered, Section::SysLiveness, &mut memo)?;
+        Ok(())
+    }
+
+    /// The liveness formulas of a section; Slugs adds one TRUE goal to a
+    /// side without liveness.
+    fn goals(
+        &self,
+        lowered: &Spec,
+        section: Section,
+        memo: &mut HashMap<*const Node, M::Bdd>,
+    ) -> Result<Vec<M::Bdd>, SynthError> {
+        let mut goals = Vec::new();
+        for f in lowered.formulas(section) {
+            goals.push(self.formula(&f.formula, memo)?);
         }
-        Ok(enc)
+        if goals.is_empty() {
+            goals.push(self.mgr.tt());
+        }
+        Ok(goals)
     }
 
     /// The conjunction of many small BDDs, as a balanced tree: conjoining
@@ -255,6 +286,7 @@ impl<M: BddManager> Encoding<M> {
         out
     }
 
+    /// Number of Boolean spec variables.
     pub fn num_vars(&self) -> usize {
         self.order.len()
     }

@@ -5,6 +5,8 @@
 //! `--cooperativeGR1Strategy`), and `strategy` extracts explicit strategies
 //! in Slugs' JSON and text layouts.
 
+#![warn(missing_docs)]
+
 pub mod counter;
 pub mod decide;
 pub mod encode;
@@ -25,14 +27,19 @@ use mend_bdd::{BddError, BddManager, BddOptions};
 use mend_logic::Spec;
 use std::time::{Duration, Instant};
 
+/// Why synthesis gave no answer.
 #[derive(Debug, thiserror::Error)]
 pub enum SynthError {
+    /// A BDD operation failed (most often: the node store is full).
     #[error(transparent)]
     Bdd(#[from] BddError),
+    /// The variable order asked for is not one of the spec's variables.
     #[error(transparent)]
     Order(#[from] OrderError),
+    /// [`SynthOptions::deadline`] passed before the answer was known.
     #[error("gave up: the time limit was reached")]
     Timeout,
+    /// A broken invariant of the solver (a bug, not the spec's fault).
     #[error("internal error: {0}")]
     Internal(String),
 }
@@ -58,6 +65,7 @@ pub struct SynthOptions {
     pub reorder: bool,
     /// BDD variable order (never changes an answer, only its speed).
     pub order: OrderChoice,
+    /// How initial states are judged.
     pub semantics: Semantics,
     /// `--cooperativeGR1Strategy`.
     pub cooperative: bool,
@@ -77,10 +85,12 @@ pub struct SynthOptions {
 /// Wall time of each phase.
 #[derive(Clone, Debug, Default)]
 pub struct Timings {
+    /// Each phase's name and wall time, in the order they ran.
     pub phases: Vec<(&'static str, Duration)>,
 }
 
 impl Timings {
+    /// Runs `f` and records its wall time as phase `name`.
     pub fn record<T>(&mut self, name: &'static str, f: impl FnOnce() -> T) -> T {
         let start = Instant::now();
         let r = f();
@@ -88,6 +98,7 @@ impl Timings {
         r
     }
 
+    /// The phases' wall times summed.
     pub fn total(&self) -> Duration {
         self.phases.iter().map(|(_, d)| *d).sum()
     }
@@ -95,10 +106,15 @@ impl Timings {
 
 /// A solved spec: the encoding (and its BDD manager) plus the solution.
 pub struct Solved<M: BddManager> {
+    /// The spec's encoding, with the manager that holds every BDD below.
     pub enc: Encoding<M>,
+    /// The winning region and the stored layers.
     pub solution: Solution<M::Bdd>,
+    /// Whether the initial check passed under [`SynthOptions::semantics`].
     pub realizable: bool,
+    /// The options it was solved with.
     pub options: SynthOptions,
+    /// Wall time of each phase so far.
     pub timings: Timings,
 }
 
@@ -141,6 +157,7 @@ pub fn solve<M: BddManager>(spec: &Spec, options: SynthOptions, bdd: &BddOptions
 }
 
 impl<M: BddManager> Solved<M> {
+    /// Slugs' explicit strategy for the solved spec (its phase is timed).
     pub fn strategy(&mut self) -> Result<Strategy, SynthError> {
         let opts = ExtractOptions { simple_recovery: self.options.simple_recovery };
         let start = Instant::now();

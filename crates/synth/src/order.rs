@@ -22,14 +22,33 @@ pub enum OrderChoice {
     Explicit(Vec<String>),
 }
 
+/// Why an explicit variable order cannot be used.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum OrderError {
+    /// A name that is no Boolean variable of the spec.
     #[error("order file line {line}: unknown variable `{name}`")]
-    Unknown { line: usize, name: String },
+    Unknown {
+        /// The line (1-based) it is on.
+        line: usize,
+        /// The name.
+        name: String,
+    },
+    /// A variable named twice.
     #[error("order file line {line}: variable `{name}` appears twice")]
-    Twice { line: usize, name: String },
+    Twice {
+        /// The line (1-based) of the second mention.
+        line: usize,
+        /// The name.
+        name: String,
+    },
+    /// Variables the order leaves out.
     #[error("order file misses {count} variable(s), e.g. `{example}`: every variable must appear once")]
-    Missing { count: usize, example: String },
+    Missing {
+        /// How many.
+        count: usize,
+        /// One of them.
+        example: String,
+    },
 }
 
 /// Parses an order file: one unprimed variable name per line (`#` comments
@@ -195,11 +214,20 @@ fn support(f: &Formula, spec: &Spec) -> Vec<VarId> {
 /// formulas it occurs in, keeping the order with the smallest total span.
 pub fn force_order(spec: &Spec) -> Vec<VarId> {
     let declared = slugs_order(spec);
-    // Units: one per Boolean variable, one per integer cluster.
+    let (units, unit_of) = units(spec, &declared);
+    let placement = declared_placement(&units, &unit_of, &declared);
+    let edges = unit_edges(spec, &unit_of);
+    let best = if edges.is_empty() || units.len() < 3 { placement } else { force_placement(placement, &edges) };
+    best.iter().flat_map(|u| units[*u].clone()).collect()
+}
+
+/// FORCE's units: one per integer cluster (its integers' bits interleaved,
+/// most significant first), then one per remaining Boolean variable; and
+/// each variable's unit.
+fn units(spec: &Spec, declared: &[VarId]) -> (Vec<Vec<VarId>>, HashMap<VarId, usize>) {
     let mut unit_of: HashMap<VarId, usize> = HashMap::new();
     let mut units: Vec<Vec<VarId>> = Vec::new();
     for cluster in int_clusters(spec) {
-        // Interleave the bits of the cluster's integers, most significant first.
         let bits: Vec<&Vec<VarId>> = cluster.iter().map(|i| &spec.vars.int_var(*i).bits).collect();
         let width = bits.iter().map(|b| b.len()).max().unwrap_or(0);
         let mut unit = Vec::new();
@@ -218,25 +246,30 @@ pub fn force_order(spec: &Spec) -> Vec<VarId> {
         }
         units.push(unit);
     }
-    for v in &declared {
+    for v in declared {
         if !unit_of.contains_key(v) {
             unit_of.insert(*v, units.len());
             units.push(vec![*v]);
         }
     }
-    // Units start in the order of their first declared variable.
-    let first_decl: HashMap<usize, usize> = {
-        let mut m = HashMap::new();
-        for (i, v) in declared.iter().enumerate() {
-            m.entry(unit_of[v]).or_insert(i);
-        }
-        m
-    };
+    (units, unit_of)
+}
+
+/// The units in the order of their first declared variable.
+fn declared_placement(units: &[Vec<VarId>], unit_of: &HashMap<VarId, usize>, declared: &[VarId]) -> Vec<usize> {
+    let mut first_decl: HashMap<usize, usize> = HashMap::new();
+    for (i, v) in declared.iter().enumerate() {
+        first_decl.entry(unit_of[v]).or_insert(i);
+    }
     let mut placement: Vec<usize> = (0..units.len()).collect();
     placement.sort_by_key(|u| first_decl.get(u).copied().unwrap_or(usize::MAX));
+    placement
+}
 
-    // Only what the solver builds BDDs of: repair metadata must not pull
-    // the order around.
+/// FORCE's hyperedges: the units each formula of the solver's sections
+/// reads, where there are two or more. Only what the solver builds BDDs
+/// of: repair metadata must not pull the order around.
+fn unit_edges(spec: &Spec, unit_of: &HashMap<VarId, usize>) -> Vec<Vec<usize>> {
     let mut edges: Vec<Vec<usize>> = Vec::new();
     for s in Section::SLUGS {
         for f in spec.slugs_view(s) {
@@ -248,48 +281,62 @@ pub fn force_order(spec: &Spec) -> Vec<VarId> {
             }
         }
     }
-    if edges.is_empty() || units.len() < 3 {
-        return placement.iter().flat_map(|u| units[*u].clone()).collect();
+    edges
+}
+
+/// What an edge's span is divided by, and its weight the inverse: small
+/// constraints (mutual exclusions, frame axioms) decide BDD sizes far more
+/// than big ones that span everything anyway.
+fn edge_scale(e: &[usize]) -> f64 {
+    ((e.len() - 1) * (e.len() - 1)) as f64
+}
+
+/// The weighted span of every edge under positions `pos` (what FORCE
+/// lowers).
+fn total_span(edges: &[Vec<usize>], pos: &[f64]) -> f64 {
+    edges
+        .iter()
+        .map(|e| {
+            let (lo, hi) = e.iter().fold((f64::MAX, f64::MIN), |(lo, hi), u| (lo.min(pos[*u]), hi.max(pos[*u])));
+            (hi - lo) / edge_scale(e)
+        })
+        .sum()
+}
+
+/// Each unit's position in `placement`.
+fn positions(placement: &[usize]) -> Vec<f64> {
+    let mut pos = vec![0.0; placement.len()];
+    for (i, u) in placement.iter().enumerate() {
+        pos[*u] = i as f64;
     }
-    let span = |pos: &[f64]| -> f64 {
-        edges
-            .iter()
-            .map(|e| {
-                let (lo, hi) = e.iter().fold((f64::MAX, f64::MIN), |(lo, hi), u| (lo.min(pos[*u]), hi.max(pos[*u])));
-                (hi - lo) / ((e.len() - 1) * (e.len() - 1)) as f64
-            })
-            .sum()
-    };
-    let positions = |placement: &[usize]| -> Vec<f64> {
-        let mut pos = vec![0.0; units.len()];
-        for (i, u) in placement.iter().enumerate() {
-            pos[*u] = i as f64;
-        }
-        pos
-    };
+    pos
+}
+
+/// FORCE's iterations from `placement`: every unit moves to the weighted
+/// centre of gravity of its edges, until nothing moves (at most 100
+/// rounds); the placement of least span seen wins.
+fn force_placement(placement: Vec<usize>, edges: &[Vec<usize>]) -> Vec<usize> {
+    let units = placement.len();
     let mut best = placement.clone();
-    let mut best_span = span(&positions(&best));
+    let mut best_span = total_span(edges, &positions(&best));
     let mut current = placement;
     for _ in 0..100 {
         let pos = positions(&current);
-        let mut sum = vec![0.0; units.len()];
-        let mut weight = vec![0.0f64; units.len()];
-        for e in &edges {
+        let mut sum = vec![0.0; units];
+        let mut weight = vec![0.0f64; units];
+        for e in edges {
             let cog = e.iter().map(|u| pos[*u]).sum::<f64>() / e.len() as f64;
-            // Small constraints (mutual exclusions, frame axioms) decide BDD
-            // sizes far more than big ones that span everything anyway.
-            let w = 1.0 / ((e.len() - 1) * (e.len() - 1)) as f64;
+            let w = 1.0 / edge_scale(e);
             for u in e {
                 sum[*u] += w * cog;
                 weight[*u] += w;
             }
         }
-        let target: Vec<f64> =
-            (0..units.len()).map(|u| if weight[u] == 0.0 { pos[u] } else { sum[u] / weight[u] }).collect();
-        let mut next: Vec<usize> = (0..units.len()).collect();
+        let target: Vec<f64> = (0..units).map(|u| if weight[u] == 0.0 { pos[u] } else { sum[u] / weight[u] }).collect();
+        let mut next: Vec<usize> = (0..units).collect();
         // Ties keep the current relative order, so the result is deterministic.
         next.sort_by(|a, b| target[*a].total_cmp(&target[*b]).then(pos[*a].total_cmp(&pos[*b])));
-        let s = span(&positions(&next));
+        let s = total_span(edges, &positions(&next));
         if next == current {
             break;
         }
@@ -299,5 +346,5 @@ pub fn force_order(spec: &Spec) -> Vec<VarId> {
         }
         current = next;
     }
-    best.iter().flat_map(|u| units[*u].clone()).collect()
+    best
 }

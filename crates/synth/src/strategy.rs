@@ -13,6 +13,7 @@ use std::fmt::Write;
 /// goal it pursues.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct StrategyNode {
+    /// The goal (index into [`crate::Solution::goals`]) the node pursues.
     pub rank: usize,
     /// Values in [`Strategy::variables`] order.
     pub state: Vec<bool>,
@@ -20,9 +21,12 @@ pub struct StrategyNode {
     pub trans: Vec<usize>,
 }
 
+/// An explicit strategy of the system: a Mealy machine over full states.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Strategy {
+    /// The unprimed variables, in declaration order.
     pub variables: Vec<String>,
+    /// Nodes by number, in the order Slugs numbers them.
     pub nodes: Vec<StrategyNode>,
 }
 
@@ -59,6 +63,8 @@ impl<M: BddManager> Encoding<M> {
         Ok(out)
     }
 
+    /// Slugs' explicit strategy from the stored layers of a solved game,
+    /// node for node as Slugs extracts it.
     pub fn extract_strategy(&self, sol: &Solution<M::Bdd>, opts: ExtractOptions) -> Result<Strategy, SynthError> {
         let m = &self.mgr;
         let strategies = self.goal_strategies(sol)?;

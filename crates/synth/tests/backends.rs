@@ -4,26 +4,8 @@
 use mend_bdd::{BddManager, BiodivineManager, OxiddManager};
 use mend_logic::{parse_str, Format, Spec};
 use mend_synth::{solve, SynthOptions};
-use std::path::{Path, PathBuf};
-
-fn specs() -> Vec<PathBuf> {
-    let mut out = Vec::new();
-    let mut stack = vec![Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data")];
-    while let Some(d) = stack.pop() {
-        for e in std::fs::read_dir(&d).unwrap() {
-            let p = e.unwrap().path();
-            if p.is_dir() {
-                if !p.ends_with("expected") {
-                    stack.push(p);
-                }
-            } else if Format::from_extension(&p).is_some() {
-                out.push(p);
-            }
-        }
-    }
-    out.sort();
-    out
-}
+use mend_test_support::{data, spec_files};
+use std::path::Path;
 
 fn load(p: &Path) -> Option<Spec> {
     let text = std::fs::read_to_string(p).ok()?;
@@ -34,7 +16,7 @@ fn load(p: &Path) -> Option<Spec> {
 fn oxidd_and_biodivine_agree() {
     let mut compared = 0;
     let budget = std::time::Instant::now() + std::time::Duration::from_secs(45);
-    for p in specs() {
+    for p in spec_files(data("")) {
         if std::time::Instant::now() > budget {
             println!("time budget reached at {}", p.display());
             break;

@@ -301,26 +301,7 @@ where
             return finish(&sw, report, false);
         }
 
-        // Blocks in the current order: a group sits where its topmost member
-        // is, members in the group's given order.
-        let mut group_of = vec![usize::MAX; num_levels];
-        for (gi, g) in groups.iter().enumerate() {
-            for &v in g {
-                group_of[v as usize] = gi;
-            }
-        }
-        let mut placed = vec![false; groups.len()];
-        let mut blocks = Vec::new();
-        for v in sw.levels_to_vars() {
-            match group_of[v as usize] {
-                usize::MAX => blocks.push(vec![v]),
-                gi if !placed[gi] => {
-                    placed[gi] = true;
-                    blocks.push(groups[gi].clone());
-                }
-                _ => {}
-            }
-        }
+        let blocks = blocks_in_order(groups, &sw, num_levels);
         let target: Vec<u32> = blocks.iter().flatten().copied().collect();
         if sw.apply_order(&target).is_err() {
             return finish(&sw, report, true);
@@ -332,45 +313,89 @@ where
         todo.sort_by(|a, b| b.0.cmp(&a.0).then(a.1.cmp(&b.1)));
 
         for &(_, first) in &todo {
-            let nb = bl.blocks.len();
-            let mut pos = bl.blocks.iter().position(|b| b[0] == first).expect("block exists");
-            let mut best = sw.total;
-            let mut best_pos = pos;
-            let mut sifter = Sifter { moves: HashMap::new() };
-            // the nearer end first, then the other end
-            let down_first = nb - 1 - pos <= pos;
-            let mut stopped = false;
-            'phases: for phase in 0..2 {
-                let down = (phase == 0) == down_first;
-                while if down { pos + 1 < nb } else { pos > 0 } {
-                    match sifter.step(&mut bl, &mut sw, pos, down) {
-                        Ok(p) => pos = p,
-                        Err(NoHeadroom) => {
-                            stopped = true;
-                            break 'phases;
-                        }
-                    }
-                    if sw.total < best {
-                        best = sw.total;
-                        best_pos = pos;
-                    } else if sw.total as f64 > best as f64 * max_growth {
-                        break;
-                    }
-                }
-            }
-            // Back to the best position seen (every transition on the way is
-            // recorded, so the bounds are exact).
-            while pos != best_pos {
-                match sifter.step(&mut bl, &mut sw, pos, pos < best_pos) {
-                    Ok(p) => pos = p,
-                    Err(NoHeadroom) => return finish(&sw, report, true),
-                }
-            }
-            if stopped {
+            if sift_block(&mut bl, &mut sw, first, max_growth).is_err() {
                 return finish(&sw, report, true);
             }
         }
         report.swaps = sw.swaps;
         finish(&sw, report, false)
     })
+}
+
+/// The blocks in the current order: a group sits where its topmost member
+/// is, members in the group's given order; an ungrouped variable is a block
+/// of its own.
+fn blocks_in_order<M: Manager>(groups: &[Vec<u32>], sw: &Swapper<'_, M>, num_levels: usize) -> Vec<Vec<u32>>
+where
+    M::InnerNode: HasLevel,
+{
+    let mut group_of = vec![usize::MAX; num_levels];
+    for (gi, g) in groups.iter().enumerate() {
+        for &v in g {
+            group_of[v as usize] = gi;
+        }
+    }
+    let mut placed = vec![false; groups.len()];
+    let mut blocks = Vec::new();
+    for v in sw.levels_to_vars() {
+        match group_of[v as usize] {
+            usize::MAX => blocks.push(vec![v]),
+            gi if !placed[gi] => {
+                placed[gi] = true;
+                blocks.push(groups[gi].clone());
+            }
+            _ => {}
+        }
+    }
+    blocks
+}
+
+/// Sifts the block whose first variable is `first`: through every position,
+/// the nearer end first, each direction given up once the store grows past
+/// `max_growth` times the best size seen, then back to the best position.
+/// `Err` when the store ran out of room (the block is left at its best
+/// position seen if it could be moved back).
+fn sift_block<M: Manager>(
+    bl: &mut Blocks,
+    sw: &mut Swapper<'_, M>,
+    first: u32,
+    max_growth: f64,
+) -> Result<(), NoHeadroom>
+where
+    M::InnerNode: HasLevel,
+{
+    let nb = bl.blocks.len();
+    let mut pos = bl.blocks.iter().position(|b| b[0] == first).expect("block exists");
+    let mut best = sw.total;
+    let mut best_pos = pos;
+    let mut sifter = Sifter { moves: HashMap::new() };
+    let down_first = nb - 1 - pos <= pos;
+    let mut stopped = false;
+    'phases: for phase in 0..2 {
+        let down = (phase == 0) == down_first;
+        while if down { pos + 1 < nb } else { pos > 0 } {
+            match sifter.step(bl, sw, pos, down) {
+                Ok(p) => pos = p,
+                Err(NoHeadroom) => {
+                    stopped = true;
+                    break 'phases;
+                }
+            }
+            if sw.total < best {
+                best = sw.total;
+                best_pos = pos;
+            } else if sw.total as f64 > best as f64 * max_growth {
+                break;
+            }
+        }
+    }
+    // Back to the best position seen (every transition on the way is
+    // recorded, so the bounds are exact).
+    while pos != best_pos {
+        pos = sifter.step(bl, sw, pos, pos < best_pos)?;
+    }
+    if stopped {
+        return Err(NoHeadroom);
+    }
+    Ok(())
 }

@@ -311,6 +311,18 @@ impl<M: BddManager> Encoding<M> {
         }
     }
 
+    /// The value of an initial check, a closed formula; `what` names what
+    /// it establishes for the error when it is not constant.
+    pub(crate) fn initial_verdict(&self, result: &M::Bdd, what: &str) -> Result<bool, SynthError> {
+        if self.mgr.is_true(result) {
+            Ok(true)
+        } else if self.mgr.is_false(result) {
+            Ok(false)
+        } else {
+            Err(SynthError::Internal(format!("could not establish {what}: the initial check is not constant")))
+        }
+    }
+
     /// Whether every admissible initial input has a winning start.
     pub fn check_initial(&self, winning: &M::Bdd, semantics: Semantics) -> Result<bool, SynthError> {
         let m = &self.mgr;
@@ -325,12 +337,6 @@ impl<M: BddManager> Encoding<M> {
                 m.forall(&all, &self.pre_in)?
             }
         };
-        if m.is_true(&result) {
-            Ok(true)
-        } else if m.is_false(&result) {
-            Ok(false)
-        } else {
-            Err(SynthError::Internal("could not establish realizability: the initial check is not constant".into()))
-        }
+        self.initial_verdict(&result, "realizability")
     }
 }

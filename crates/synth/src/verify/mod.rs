@@ -134,24 +134,31 @@ pub struct VerifyOptions {
     /// environment dead end, every environment goal reachable from every
     /// reachable node.
     pub cooperative: bool,
+    /// Which nodes are the initial ones.
     pub initial: InitialNodes,
 }
 
 /// Counts of what was checked.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct VerifyReport {
+    /// Nodes of the strategy.
     pub nodes: usize,
+    /// Edges of the strategy.
     pub edges: usize,
+    /// Initial nodes (given or inferred).
     pub initial_nodes: usize,
     /// Nodes reachable from the initial nodes.
     pub reachable_nodes: usize,
     /// Nodes without an admissible next input (environment dead ends).
     pub dead_ends: usize,
+    /// Environment liveness assumptions checked.
     pub env_goals: usize,
+    /// System liveness guarantees checked.
     pub sys_goals: usize,
     /// Strongly connected components with at least one internal edge,
     /// summed over the system goals.
     pub sccs_examined: usize,
+    /// Wall time of the check.
     pub elapsed: Duration,
 }
 
@@ -179,6 +186,7 @@ impl fmt::Display for VerifyReport {
 pub struct Valuation(pub Vec<(String, bool)>);
 
 impl Valuation {
+    /// The value of variable `name`, if the valuation has it.
     pub fn get(&self, name: &str) -> Option<bool> {
         self.0.iter().find(|(n, _)| n == name).map(|(_, v)| *v)
     }
@@ -199,9 +207,11 @@ impl fmt::Display for Valuation {
 /// Where a formula is: its section and, when it was written in a file, its line.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Place {
+    /// The section the formula is in.
     pub section: Section,
     /// 0-based index among the section's formulas (for liveness: the goal number).
     pub index: usize,
+    /// 1-based source line, when it was read from a file.
     pub line: Option<u32>,
 }
 
@@ -232,61 +242,172 @@ fn show_cycle(cycle: &[usize], states: &[Valuation]) -> String {
 #[derive(Debug, thiserror::Error)]
 pub enum VerifyError {
     #[error("variable `{name}` is in the strategy but not a Boolean variable of the spec")]
-    UnknownVariable { name: String },
+    /// A strategy variable the spec does not declare as a Boolean.
+    UnknownVariable {
+        /// The strategy's name for it.
+        name: String,
+    },
     #[error("variable `{name}` of the spec is missing from the strategy's variables")]
-    MissingVariable { name: String },
+    /// A Boolean variable of the spec the strategy does not list.
+    MissingVariable {
+        /// The spec's name for it.
+        name: String,
+    },
     #[error("variable `{name}` appears twice in the strategy's variables")]
-    DuplicateVariable { name: String },
+    /// A variable the strategy lists twice.
+    DuplicateVariable {
+        /// Its name.
+        name: String,
+    },
     #[error("node {node}: {what}")]
-    Malformed { node: usize, what: String },
+    /// A node that is not well formed (state length, successor numbers).
+    Malformed {
+        /// The node.
+        node: usize,
+        /// What is wrong with it.
+        what: String,
+    },
     #[error("{asked} initial nodes asked for, but the strategy has only {nodes} nodes")]
-    InitialCount { asked: usize, nodes: usize },
+    /// More initial nodes asked for ([`InitialNodes::Prefix`]) than there are nodes.
+    InitialCount {
+        /// How many were asked for.
+        asked: usize,
+        /// How many nodes the strategy has.
+        nodes: usize,
+    },
     #[error("initial node {node} violates the initial condition {place}: {state}")]
-    InitialViolates { node: usize, place: Place, state: Valuation },
+    /// A given initial node violates an initial condition.
+    InitialViolates {
+        /// The node.
+        node: usize,
+        /// The formula it violates.
+        place: Place,
+        /// Its state.
+        state: Valuation,
+    },
     #[error(
         "no initial node for the admissible initial input {inputs} (every input satisfying [ENV_INIT] needs an \
          initial node with a state satisfying [ENV_INIT] and [SYS_INIT])"
     )]
-    InputNotCovered { inputs: Valuation },
+    /// Standard semantics: an admissible initial input without an initial node.
+    InputNotCovered {
+        /// The input.
+        inputs: Valuation,
+    },
     #[error(
         "no initial node for the initial state {state}, which satisfies [ENV_INIT] and [SYS_INIT] \
          (robotics semantics: every such state must be an initial node)"
     )]
-    StateNotCovered { state: Valuation },
+    /// Robotics semantics: an admissible initial state without an initial node.
+    StateNotCovered {
+        /// The state.
+        state: Valuation,
+    },
     #[error(
         "edge {node} -> {successor}: the successor's input is not admissible, it violates the environment \
          safety {}\n  from {from}\n  to   {to}", place.map_or("[ENV_TRANS] (by its BDD; direct evaluation disagrees)".to_string(), |p| p.to_string())
     )]
-    InputNotAdmissible { node: usize, successor: usize, place: Option<Place>, from: Valuation, to: Valuation },
+    /// An edge whose next input violates the environment's safety.
+    InputNotAdmissible {
+        /// The edge's source node.
+        node: usize,
+        /// The edge's target node.
+        successor: usize,
+        /// The formula violated (`None`: only the BDD says so).
+        place: Option<Place>,
+        /// The source state.
+        from: Valuation,
+        /// The target state.
+        to: Valuation,
+    },
     #[error(
         "node {node}: successors {first} and {second} have the same input {inputs} (a strategy answers each input \
          once)"
     )]
-    DuplicateInput { node: usize, first: usize, second: usize, inputs: Valuation },
+    /// Two successors of a node with the same input.
+    DuplicateInput {
+        /// The node.
+        node: usize,
+        /// The first successor with that input.
+        first: usize,
+        /// The second one.
+        second: usize,
+        /// The input.
+        inputs: Valuation,
+    },
     #[error(
         "node {node} has no successor for the admissible next input {inputs} ({admissible} admissible inputs, {} \
          successors)\n  state {state}",
         successors
     )]
-    MissingInput { node: usize, inputs: Valuation, admissible: f64, successors: usize, state: Valuation },
+    /// An admissible next input a node has no successor for.
+    MissingInput {
+        /// The node.
+        node: usize,
+        /// The input left unanswered.
+        inputs: Valuation,
+        /// How many next inputs are admissible there.
+        admissible: f64,
+        /// How many successors the node has.
+        successors: usize,
+        /// The node's state.
+        state: Valuation,
+    },
     #[error("edge {node} -> {successor} violates the system safety {place}\n  from {from}\n  to   {to}")]
-    SysSafety { node: usize, successor: usize, place: Place, from: Valuation, to: Valuation },
+    /// An edge that violates the system's safety.
+    SysSafety {
+        /// The edge's source node.
+        node: usize,
+        /// The edge's target node.
+        successor: usize,
+        /// The formula violated.
+        place: Place,
+        /// The source state.
+        from: Valuation,
+        /// The target state.
+        to: Valuation,
+    },
     #[error(
         "reachable cycle on which every environment liveness assumption holds but system liveness {goal} never \
          does (the system loses this play): {}",
         show_cycle(cycle, states)
     )]
-    LosingCycle { goal: Place, cycle: Vec<usize>, states: Vec<Valuation> },
+    /// A reachable cycle that meets every environment goal but misses a
+    /// system goal.
+    LosingCycle {
+        /// The system goal missed.
+        goal: Place,
+        /// The cycle's nodes, in order.
+        cycle: Vec<usize>,
+        /// Their states.
+        states: Vec<Valuation>,
+    },
     #[error(
         "cooperative: reachable node {node} is an environment dead end (no admissible next input)\n  state {state}"
     )]
-    DeadEnd { node: usize, state: Valuation },
+    /// Cooperative: a reachable node without admissible next inputs.
+    DeadEnd {
+        /// The node.
+        node: usize,
+        /// Its state.
+        state: Valuation,
+    },
     #[error(
         "cooperative: from reachable node {node} no path of the strategy reaches an edge satisfying environment \
          liveness {goal}\n  state {state}"
     )]
-    EnvGoalUnreachable { node: usize, goal: Place, state: Valuation },
+    /// Cooperative: a reachable node from which an environment goal cannot
+    /// be reached.
+    EnvGoalUnreachable {
+        /// The node.
+        node: usize,
+        /// The environment goal.
+        goal: Place,
+        /// The node's state.
+        state: Valuation,
+    },
     #[error(transparent)]
+    /// The spec could not be encoded or a BDD operation failed.
     Synth(#[from] SynthError),
 }
 

@@ -4,11 +4,14 @@
 
 #![allow(dead_code)]
 
+pub mod checks;
+
 use mend_logic::{parse_str, Format, Spec};
+use mend_test_support::data;
 use std::path::{Path, PathBuf};
 
 pub fn bench_dir() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/benchmarks")
+    data("benchmarks")
 }
 
 pub fn load(p: &Path) -> Spec {
@@ -69,11 +72,8 @@ pub fn expected_outputs(suffixes: &[&'static str]) -> Vec<(PathBuf, PathBuf, &'s
                 continue;
             };
             let rel = p.parent().unwrap().strip_prefix(&root).unwrap();
-            let spec = if rel.starts_with("fixtures") {
-                bench_dir().join("..").join(rel).join(&stem)
-            } else {
-                bench_dir().join(rel).join(&stem)
-            };
+            let spec =
+                if rel.starts_with("fixtures") { data(rel).join(&stem) } else { bench_dir().join(rel).join(&stem) };
             out.push((spec, p, suffix));
         }
     }

@@ -15,9 +15,10 @@
 use crate::encode::Encoding;
 use crate::{Semantics, SynthError};
 use mend_bdd::BddManager;
-use mend_logic::{Spec, VarKind};
-use std::collections::HashMap;
+use mend_logic::Spec;
 use std::fmt::Write;
+
+mod extract;
 
 pub use crate::explain::{explain_unrealizability, Cause, Explanation, FormulaRef, Valuation};
 
@@ -29,6 +30,7 @@ pub struct EnvSolution<B> {
     /// in the order Slugs pushes them: for every pass of the outer fixpoint,
     /// the last pass of each middle fixpoint.
     pub dump: Vec<(usize, usize, B)>,
+    /// Passes of the outer fixpoint, the confirming one included.
     pub outer_iterations: usize,
 }
 
@@ -206,13 +208,7 @@ impl<M: BddManager> Encoding<M> {
                 m.and_exists(&init, env_winning, &self.pre)?
             }
         };
-        if m.is_true(&result) {
-            Ok(true)
-        } else if m.is_false(&result) {
-            Ok(false)
-        } else {
-            Err(SynthError::Internal("could not establish unrealizability: the initial check is not constant".into()))
-        }
+        self.initial_verdict(&result, "unrealizability")
     }
 
     /// Slugs' `--counterStrategy` (standard semantics): `None` when the spec
@@ -228,183 +224,6 @@ impl<M: BddManager> Encoding<M> {
             return Ok(None);
         }
         self.extract_counterstrategy(&sol).map(Some)
-    }
-
-    /// The positional strategy of the environment for each pair (i, j): the
-    /// first stored layer that contains a state wins, with all its next
-    /// inputs kept.
-    pub(crate) fn counter_layers(&self, sol: &EnvSolution<M::Bdd>) -> Result<Vec<Vec<M::Bdd>>, SynthError> {
-        let m = &self.mgr;
-        let n = self.sys_goals.len();
-        let mut strategies = vec![vec![m.ff(); n]; self.env_goals.len()];
-        let mut covered = vec![vec![m.ff(); n]; self.env_goals.len()];
-        for (i, j, layer) in &sol.dump {
-            let (i, j) = (*i, *j);
-            let new = m.and(layer, &m.not(&covered[i][j])?)?;
-            strategies[i][j] = m.or(&strategies[i][j], &new)?;
-            covered[i][j] = m.or(&covered[i][j], &m.exists(layer, &self.post_in)?)?;
-        }
-        Ok(strategies)
-    }
-
-    /// Slugs' explicit counterstrategy, from the layers of [`Self::solve_env`].
-    pub fn extract_counterstrategy(&self, sol: &EnvSolution<M::Bdd>) -> Result<CounterStrategy, SynthError> {
-        let safety_sys = self.safety_sys()?;
-        let m = &self.mgr;
-        let strategies = self.counter_layers(sol)?;
-        let n = self.sys_goals.len();
-        let envs = self.env_goals.len();
-        let post_in_vars: Vec<u32> = self.kind_vars(&self.post_vars, VarKind::Input);
-        let post_out_vars: Vec<u32> = self.kind_vars(&self.post_vars, VarKind::Output);
-        let pre_in_vars: Vec<u32> = self.kind_vars(&self.pre_vars, VarKind::Input);
-        let mut drop_vars: Vec<u32> = self.pre_vars.clone();
-        drop_vars.extend(&post_out_vars);
-        let pre_and_post_out = m.varset(&drop_vars)?;
-        // Where some next input leaves the system without a legal move.
-        let stuck = m.forall(&m.not(&safety_sys)?, &self.post_out)?;
-
-        let mut nodes: Vec<CounterNode> = Vec::new();
-        let mut cubes: Vec<M::Bdd> = Vec::new();
-        let mut lookup: HashMap<(M::Bdd, (usize, usize)), usize> = HashMap::new();
-        let mut todo: Vec<usize> = Vec::new();
-
-        let mut init = m.and(&m.and(&sol.winning, &self.init_env)?, &self.init_sys)?;
-        while !m.is_false(&init) {
-            let cube = m.pick_min_cube(&init, &self.pre_vars)?;
-            let mut j0 = 0;
-            for (j, s) in strategies.first().into_iter().flatten().enumerate() {
-                if !m.is_false(&m.and(&cube, s)?) {
-                    j0 = j;
-                    break;
-                }
-            }
-            init = m.and(&init, &m.not(&cube)?)?;
-            let state = self.counter_values(&cube, &self.pre_vars)?;
-            lookup.insert((cube.clone(), (0, j0)), nodes.len());
-            todo.push(nodes.len());
-            nodes.push(CounterNode {
-                rank: (0, j0),
-                state,
-                successors: Vec::new(),
-                deadlock: false,
-                forces_deadlock: false,
-            });
-            cubes.push(cube);
-        }
-
-        let mut next_todo = 0;
-        while next_todo < todo.len() {
-            let id = todo[next_todo];
-            next_todo += 1;
-            let cube = cubes[id].clone();
-            let (i, mut j) = nodes[id].rank;
-            let mut successors = Vec::new();
-
-            let deadlock = m.and(&m.and(&cube, &self.safety_env)?, &stuck)?;
-            if !m.is_false(&deadlock) {
-                let pick = m.pick_min_cube(&deadlock, &self.post_vars)?;
-                let target = self.swap(&m.exists(&pick, &pre_and_post_out)?)?;
-                let key = (target, (i, j));
-                let t = match lookup.get(&key) {
-                    Some(&t) => t,
-                    None => {
-                        let t = nodes.len();
-                        let state = self.counter_values(&key.0, &pre_in_vars)?;
-                        lookup.insert(key.clone(), t);
-                        nodes.push(CounterNode {
-                            rank: (i, j),
-                            state,
-                            successors: Vec::new(),
-                            deadlock: true,
-                            forces_deadlock: false,
-                        });
-                        cubes.push(key.0);
-                        t
-                    }
-                };
-                successors.push(t);
-                nodes[id].successors = successors;
-                nodes[id].forces_deadlock = true;
-                continue;
-            }
-
-            // Move on to a guarantee whose layers hold this state.
-            let mut here = m.and(&cube, &strategies[i][j])?;
-            let mut tries = 0;
-            while m.is_false(&here) {
-                tries += 1;
-                if tries > n {
-                    return Err(SynthError::Internal(
-                        "counterstrategy extraction reached a state outside the environment's layers".into(),
-                    ));
-                }
-                j = (j + 1) % n;
-                here = m.and(&cube, &strategies[i][j])?;
-            }
-            // Fix one next input; every legal answer of the system is a successor.
-            let mut remaining = m.pick_min_cube(&here, &post_in_vars)?;
-            loop {
-                let safe = m.and(&remaining, &safety_sys)?;
-                if m.is_false(&safe) {
-                    break;
-                }
-                let step = m.pick_min_cube(&safe, &post_out_vars)?;
-                // Skip past every assumption this transition satisfies.
-                let mut next = i;
-                let mut first = true;
-                while (next != i || first) && !m.is_false(&m.and(&self.env_goals[next], &step)?) {
-                    next = (next + 1) % envs;
-                    first = false;
-                }
-                // ... and past every guarantee it satisfies.
-                let mut nj = j;
-                let mut first = true;
-                while (nj != j || first) && !m.is_false(&m.and(&self.sys_goals[nj], &step)?) {
-                    nj = (nj + 1) % n;
-                    first = false;
-                }
-                remaining = m.and(&remaining, &m.not(&step)?)?;
-                let target = self.swap(&m.exists(&step, &self.pre)?)?;
-                let key = (target, (next, nj));
-                let t = match lookup.get(&key) {
-                    Some(&t) => t,
-                    None => {
-                        let t = nodes.len();
-                        let state = self.counter_values(&key.0, &self.pre_vars)?;
-                        lookup.insert(key.clone(), t);
-                        nodes.push(CounterNode {
-                            rank: (next, nj),
-                            state,
-                            successors: Vec::new(),
-                            deadlock: false,
-                            forces_deadlock: false,
-                        });
-                        cubes.push(key.0);
-                        todo.push(t);
-                        t
-                    }
-                };
-                successors.push(t);
-            }
-            nodes[id].successors = successors;
-        }
-        Ok(CounterStrategy {
-            variables: self.names.clone(),
-            is_input: self.kinds.iter().map(|k| *k == VarKind::Input).collect(),
-            nodes,
-        })
-    }
-
-    /// The BDD variables of `vars` (pre or post copies, in declaration
-    /// order) that belong to variables of `kind`.
-    pub(crate) fn kind_vars(&self, vars: &[u32], kind: VarKind) -> Vec<u32> {
-        vars.iter().zip(&self.kinds).filter(|(_, k)| **k == kind).map(|(v, _)| *v).collect()
-    }
-
-    pub(crate) fn counter_values(&self, cube: &M::Bdd, vars: &[u32]) -> Result<Vec<bool>, SynthError> {
-        self.mgr
-            .cube_values(cube, vars)?
-            .ok_or_else(|| SynthError::Internal("counterstrategy extraction reached an empty state".into()))
     }
 
     /// The environment's safety attractor, layer by layer: layer 0 holds the

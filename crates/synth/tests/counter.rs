@@ -197,18 +197,22 @@ fn realizable_specs_have_no_counterstrategy() {
     assert!(explain_unrealizability(&spec, &enc, Semantics::Standard).unwrap().is_none());
 }
 
-fn explain(path: &str) -> (Spec, mend_synth::counter::Explanation) {
+/// The explanation of a corpus spec, and its text (printed).
+fn explain(path: &str) -> (mend_synth::counter::Explanation, String) {
     let spec = load(&bench_dir().join(path));
     let enc = encode(&spec);
-    let e = explain_unrealizability(&spec, &enc, Semantics::Standard).unwrap().expect("unrealizable");
-    (spec, e)
+    shown(explain_unrealizability(&spec, &enc, Semantics::Standard).unwrap().expect("unrealizable"))
+}
+
+fn shown(e: mend_synth::counter::Explanation) -> (mend_synth::counter::Explanation, String) {
+    let text = e.to_string();
+    eprintln!("{text}");
+    (e, text)
 }
 
 #[test]
 fn explains_unrealizable1() {
-    let (_, e) = explain("slugs-examples/unrealizable1.slugsin");
-    let text = e.to_string();
-    eprintln!("{text}");
+    let (e, text) = explain("slugs-examples/unrealizable1.slugsin");
     match &e.cause {
         Cause::Liveness { goal, alone, .. } => {
             assert_eq!(goal.line, Some(24));
@@ -224,9 +228,7 @@ fn explains_unrealizable1() {
 
 #[test]
 fn explains_nine_squares() {
-    let (_, e) = explain("robot-repair/nine_squares/nine_squares_a.structuredslugs");
-    let text = e.to_string();
-    eprintln!("{text}");
+    let (e, text) = explain("robot-repair/nine_squares/nine_squares_a.structuredslugs");
     match &e.cause {
         Cause::Liveness { goal, alone, others, .. } => {
             assert_eq!(goal.line, Some(100));
@@ -240,17 +242,16 @@ fn explains_nine_squares() {
     assert!(text.contains("x0=1"), "{text}");
 }
 
-fn explain_text(src: &str, semantics: Semantics) -> mend_synth::counter::Explanation {
+/// The explanation of an inline slugsin spec, and its text (printed).
+fn explain_text(src: &str, semantics: Semantics) -> (mend_synth::counter::Explanation, String) {
     let spec = parse_str("inline.slugsin", src, Format::Slugsin).unwrap();
     let enc = encode(&spec);
-    explain_unrealizability(&spec, &enc, semantics).unwrap().expect("unrealizable")
+    shown(explain_unrealizability(&spec, &enc, semantics).unwrap().expect("unrealizable"))
 }
 
 #[test]
 fn explains_an_initial_condition_without_start() {
-    let e = explain_text("[INPUT]\na\n[OUTPUT]\nx\n[SYS_INIT]\n^ a x\n& a x\n", Semantics::Standard);
-    let text = e.to_string();
-    eprintln!("{text}");
+    let (e, text) = explain_text("[INPUT]\na\n[OUTPUT]\nx\n[SYS_INIT]\n^ a x\n& a x\n", Semantics::Standard);
     match &e.cause {
         Cause::InitialCondition { inputs, count } => {
             assert_eq!(*count, 2.0);
@@ -268,9 +269,7 @@ fn explains_a_forced_deadlock() {
     // The system must copy the input with one step of delay... but may
     // never output 1 after an input of 1.
     let src = "[INPUT]\na\n[OUTPUT]\nx\n[SYS_INIT]\n! x\n[SYS_TRANS]\n| ! a x'\n| ! a' ! x'\n[SYS_LIVENESS]\nx\n";
-    let e = explain_text(src, Semantics::Standard);
-    let text = e.to_string();
-    eprintln!("{text}");
+    let (e, text) = explain_text(src, Semantics::Standard);
     match &e.cause {
         Cause::Safety { trace, deadlock_inputs, conflict } => {
             assert!(!trace.is_empty());
@@ -291,9 +290,7 @@ fn explains_a_forced_deadlock() {
 fn explains_goals_blocked_only_together() {
     // Each goal alone is easy, but the environment forbids switching.
     let src = "[INPUT]\na\n[OUTPUT]\nx\n[SYS_TRANS]\n| ! a ^ x ! x'\n[ENV_TRANS]\na'\n[SYS_LIVENESS]\nx\n! x\n";
-    let e = explain_text(src, Semantics::Standard);
-    let text = e.to_string();
-    eprintln!("{text}");
+    let (e, text) = explain_text(src, Semantics::Standard);
     match &e.cause {
         Cause::Liveness { alone, .. } => assert!(!alone),
         c => panic!("wrong cause {c:?}"),

@@ -29,8 +29,8 @@ pub struct Solution<B> {
     pub goals: Vec<B>,
     /// Passes of the outer fixpoint, the last (confirming) one included.
     pub outer_iterations: usize,
-    /// Whether the initial check passed (the fixpoints leave it `false`;
-    /// [`crate::solve`] reports the verdict in [`crate::Solved`]).
+    /// Left `false` by the fixpoints, which do not judge the initial
+    /// states: the verdict is [`crate::Solved::realizable`].
     pub realizable: bool,
     /// A condition on the current state every stored layer is conjoined
     /// with (`None`: none). The cooperative fixpoint keeps the system's

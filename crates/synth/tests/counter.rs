@@ -204,6 +204,13 @@ fn explain(path: &str) -> (mend_synth::counter::Explanation, String) {
     shown(explain_unrealizability(&spec, &enc, Semantics::Standard).unwrap().expect("unrealizable"))
 }
 
+/// `text` contains every one of `parts`.
+fn assert_says(text: &str, parts: &[&str]) {
+    for part in parts {
+        assert!(text.contains(part), "{text}");
+    }
+}
+
 fn shown(e: mend_synth::counter::Explanation) -> (mend_synth::counter::Explanation, String) {
     let text = e.to_string();
     eprintln!("{text}");
@@ -221,9 +228,7 @@ fn explains_unrealizable1() {
         }
         c => panic!("wrong cause {c:?}"),
     }
-    assert!(text.contains("line 24"), "{text}");
-    assert!(text.contains("a=0, b=0; outputs x=0, y=0"), "{text}");
-    assert!(text.contains("liveness problem"), "{text}");
+    assert_says(&text, &["line 24", "a=0, b=0; outputs x=0, y=0", "liveness problem"]);
 }
 
 #[test]
@@ -238,8 +243,7 @@ fn explains_nine_squares() {
         }
         c => panic!("wrong cause {c:?}"),
     }
-    assert!(text.contains("line 100"), "{text}");
-    assert!(text.contains("x0=1"), "{text}");
+    assert_says(&text, &["line 100", "x0=1"]);
 }
 
 /// The explanation of an inline slugsin spec, and its text (printed).
@@ -259,9 +263,7 @@ fn explains_an_initial_condition_without_start() {
         }
         c => panic!("wrong cause {c:?}"),
     }
-    assert!(text.contains("initial condition"), "{text}");
-    assert!(text.contains("No initial state satisfies both"), "{text}");
-    assert!(text.contains("(inputs a=0), (inputs a=1)"), "{text}");
+    assert_says(&text, &["initial condition", "No initial state satisfies both", "(inputs a=0), (inputs a=1)"]);
 }
 
 #[test]

@@ -2,10 +2,10 @@
 //! order, same stored layers), so strategies extracted from the stored
 //! layers match Slugs' node for node.
 //!
-//! Every loop here runs through [`Encoding::until_stable`] (the deadline)
-//! and the inner ones through [`Encoding::fixpoint`] (garbage collection
+//! Every loop here runs through `Encoding::until_stable` (the deadline)
+//! and the inner ones through `Encoding::fixpoint` (garbage collection
 //! and the reorder limit); the outer loop turns a wanted reorder into a
-//! resumable stop ([`Halt::Reorder`]). The cooperative fixpoint has one body
+//! resumable stop (`Halt::Reorder`). The cooperative fixpoint has one body
 //! for strategies and decisions (`cooperative`).
 
 mod cooperative;

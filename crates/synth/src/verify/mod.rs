@@ -7,7 +7,7 @@
 //! spec's formulas (as written, integer comparisons included) directly with
 //! [`mend_logic::Compiled`] on an [`Assignment`] holding the source state at
 //! primes 0 and the target state at primes 1. BDDs (built by
-//! [`Encoding`], i.e. only the formula translation) are used where
+//! [`crate::Encoding`], i.e. only the formula translation) are used where
 //! enumeration would explode: counting the admissible next inputs of a node
 //! and checking that the initial nodes cover every admissible initial input.
 //!

@@ -5,6 +5,8 @@
 //! `--cooperativeGR1Strategy`), and `strategy` extracts explicit strategies
 //! in Slugs' JSON and text layouts.
 
+#![warn(missing_docs)]
+
 pub mod counter;
 pub mod decide;
 pub mod encode;
@@ -16,29 +18,28 @@ pub mod strategy_json;
 pub mod verify;
 
 pub use decide::Decision;
-pub use encode::{slugs_order, Encoding};
+pub use encode::Encoding;
 pub use fixpoint::Solution;
-pub use order::{OrderChoice, OrderError};
+pub use order::{slugs_order, OrderChoice, OrderError};
 pub use strategy::{ExtractOptions, Strategy, StrategyNode};
 
 use mend_bdd::{BddError, BddManager, BddOptions};
 use mend_logic::Spec;
 use std::time::{Duration, Instant};
 
+/// Why synthesis gave no answer.
 #[derive(Debug, thiserror::Error)]
 pub enum SynthError {
+    /// A BDD operation failed (most often: the node store is full).
     #[error(transparent)]
     Bdd(#[from] BddError),
+    /// The variable order asked for is not one of the spec's variables.
     #[error(transparent)]
     Order(#[from] OrderError),
+    /// [`SynthOptions::deadline`] passed before the answer was known.
     #[error("gave up: the time limit was reached")]
     Timeout,
-    /// Internal: an inner fixpoint step wants the variable order sifted.
-    #[error("internal: reordering requested outside a resumable fixpoint")]
-    ReorderWanted,
-    /// Internal: the outer fixpoint stopped for sifting at this iterate.
-    #[error("internal: fixpoint interrupted for reordering")]
-    Reorder { outer: usize },
+    /// A broken invariant of the solver (a bug, not the spec's fault).
     #[error("internal error: {0}")]
     Internal(String),
 }
@@ -64,6 +65,7 @@ pub struct SynthOptions {
     pub reorder: bool,
     /// BDD variable order (never changes an answer, only its speed).
     pub order: OrderChoice,
+    /// How initial states are judged.
     pub semantics: Semantics,
     /// `--cooperativeGR1Strategy`.
     pub cooperative: bool,
@@ -83,10 +85,12 @@ pub struct SynthOptions {
 /// Wall time of each phase.
 #[derive(Clone, Debug, Default)]
 pub struct Timings {
+    /// Each phase's name and wall time, in the order they ran.
     pub phases: Vec<(&'static str, Duration)>,
 }
 
 impl Timings {
+    /// Runs `f` and records its wall time as phase `name`.
     pub fn record<T>(&mut self, name: &'static str, f: impl FnOnce() -> T) -> T {
         let start = Instant::now();
         let r = f();
@@ -94,6 +98,7 @@ impl Timings {
         r
     }
 
+    /// The phases' wall times summed.
     pub fn total(&self) -> Duration {
         self.phases.iter().map(|(_, d)| *d).sum()
     }
@@ -101,10 +106,15 @@ impl Timings {
 
 /// A solved spec: the encoding (and its BDD manager) plus the solution.
 pub struct Solved<M: BddManager> {
+    /// The spec's encoding, with the manager that holds every BDD below.
     pub enc: Encoding<M>,
+    /// The winning region and the stored layers.
     pub solution: Solution<M::Bdd>,
+    /// Whether the initial check passed under [`SynthOptions::semantics`].
     pub realizable: bool,
+    /// The options it was solved with.
     pub options: SynthOptions,
+    /// Wall time of each phase so far.
     pub timings: Timings,
 }
 
@@ -137,28 +147,7 @@ pub fn solve<M: BddManager>(spec: &Spec, options: SynthOptions, bdd: &BddOptions
         enc.arm_reordering(MAX_SIFTS);
     }
     let start = Instant::now();
-    let mut sift_time = Duration::ZERO;
-    let mut z = enc.mgr.tt();
-    let mut outer = 0;
-    let solution = loop {
-        let run =
-            if options.cooperative { enc.solve_cooperative_from(z, outer) } else { enc.solve_standard_from(z, outer) };
-        match run {
-            Ok(s) => break s,
-            Err(SynthError::Reorder { outer: o }) => {
-                let zk = enc.interrupted.borrow_mut().take().ok_or_else(|| {
-                    SynthError::Internal("a fixpoint stopped for reordering without its iterate".into())
-                })?;
-                let t = Instant::now();
-                enc.sift()?;
-                sift_time += t.elapsed();
-                enc.arm_reordering(enc.reorders_left.get() - 1);
-                z = zk;
-                outer = o;
-            }
-            Err(e) => return Err(e),
-        }
-    };
+    let (solution, sift_time) = enc.solve_resuming(options.cooperative)?;
     timings.phases.push(("fixpoint", start.elapsed() - sift_time));
     if !sift_time.is_zero() {
         timings.phases.push(("sift", sift_time));
@@ -168,6 +157,7 @@ pub fn solve<M: BddManager>(spec: &Spec, options: SynthOptions, bdd: &BddOptions
 }
 
 impl<M: BddManager> Solved<M> {
+    /// Slugs' explicit strategy for the solved spec (its phase is timed).
     pub fn strategy(&mut self) -> Result<Strategy, SynthError> {
         let opts = ExtractOptions { simple_recovery: self.options.simple_recovery };
         let start = Instant::now();

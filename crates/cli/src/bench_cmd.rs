@@ -1,11 +1,12 @@
 //! `mend bench`: solve every spec in folders or files and print a table;
-//! `mend bench monitor` and `mend bench recovery` time the other stages.
+//! `mend bench monitor`, `mend bench recovery` and `mend bench scale` time
+//! the other stages and generated workspaces of growing size.
 
-use crate::{bench_monitor, bench_recovery, diag};
+use crate::{bench_monitor, bench_recovery, bench_scale, child, diag};
 use miette::{IntoDiagnostic, WrapErr};
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 #[derive(clap::Args)]
 #[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true, disable_help_subcommand = true)]
@@ -26,6 +27,8 @@ pub enum BenchCommand {
     },
     /// Time the paper's four recoveries stage by stage.
     Recovery,
+    /// Grow generated workspaces and time compile, synthesis and a run of each.
+    Scale(bench_scale::ScaleArgs),
 }
 
 /// The specs to solve and how.
@@ -53,6 +56,7 @@ pub fn run(args: BenchArgs) -> miette::Result<()> {
     match args.command {
         Some(BenchCommand::Monitor { spec }) => bench_monitor::run(&spec),
         Some(BenchCommand::Recovery) => bench_recovery::run(),
+        Some(BenchCommand::Scale(scale)) => bench_scale::run(&scale),
         None => solve_all(&args.solve),
     }
 }
@@ -113,8 +117,7 @@ struct SolveRun {
 /// one step of a large spec can run for minutes; a child process also gives
 /// every spec a fresh node store, so one spec's memory never slows the next.
 fn solve_one(exe: &Path, spec: &Path, args: &SolveBench) -> miette::Result<SolveRun> {
-    use std::process::{Command, Stdio};
-    let mut cmd = Command::new(exe);
+    let mut cmd = std::process::Command::new(exe);
     cmd.arg("synth").arg("--timings");
     if args.cooperative {
         cmd.arg("--cooperativeGR1Strategy");
@@ -122,40 +125,26 @@ fn solve_one(exe: &Path, spec: &Path, args: &SolveBench) -> miette::Result<Solve
     if args.explicit_strategy {
         cmd.arg("--explicitStrategy");
     }
-    cmd.arg(spec).stdin(Stdio::null()).stdout(Stdio::null()).stderr(Stdio::piped());
-    let start = Instant::now();
-    let mut child = cmd.spawn().into_diagnostic().wrap_err_with(|| format!("cannot run {}", exe.display()))?;
-    let limit = Duration::from_secs_f64(args.timeout.max(0.0));
-    let status = loop {
-        if let Some(status) = child.try_wait().into_diagnostic().wrap_err("waiting for mend synth")? {
-            break Some(status);
-        }
-        if start.elapsed() > limit {
-            let _ = child.kill();
-            let _ = child.wait();
-            break None;
-        }
-        std::thread::sleep(Duration::from_millis(2));
-    };
-    let seconds = start.elapsed().as_secs_f64();
-    let mut stderr = String::new();
-    if let Some(mut e) = child.stderr.take() {
-        use std::io::Read;
-        let _ = e.read_to_string(&mut stderr);
-    }
-    let peak = stderr
+    cmd.arg(spec);
+    let done = child::run(cmd, Duration::from_secs_f64(args.timeout.max(0.0)))?;
+    Ok(SolveRun { verdict: synth_verdict(&done), seconds: done.seconds, peak: peak_nodes(&done.stderr) })
+}
+
+/// `peak BDD nodes` of `mend synth --timings`, or 0.
+pub fn peak_nodes(stderr: &str) -> u64 {
+    stderr
         .lines()
         .find_map(|l| l.trim().strip_prefix("peak BDD nodes"))
         .and_then(|n| n.trim().parse().ok())
-        .unwrap_or(0);
-    let verdict = match status {
+        .unwrap_or(0)
+}
+
+/// `realizable`, `unrealizable`, `TIMEOUT` or the error of a `mend synth` child.
+pub fn synth_verdict(done: &child::Finished) -> String {
+    match done.status {
         None => "TIMEOUT".to_string(),
-        Some(_) if stderr.contains("RESULT: Specification is realizable.") => "realizable".to_string(),
-        Some(_) if stderr.contains("RESULT: Specification is unrealizable.") => "unrealizable".to_string(),
-        Some(_) => {
-            let why = stderr.lines().find(|l| !l.trim().is_empty()).unwrap_or("no output").trim().to_string();
-            format!("error: {why}")
-        }
-    };
-    Ok(SolveRun { verdict, seconds, peak })
+        Some(_) if done.stderr.contains("RESULT: Specification is realizable.") => "realizable".to_string(),
+        Some(_) if done.stderr.contains("RESULT: Specification is unrealizable.") => "unrealizable".to_string(),
+        Some(_) => format!("error: {}", done.first_error_line()),
+    }
 }

@@ -3,6 +3,8 @@
 mod bench_cmd;
 mod bench_monitor;
 mod bench_recovery;
+mod bench_scale;
+mod child;
 mod diag;
 mod files;
 mod monitor_cmd;
@@ -75,7 +77,7 @@ enum Command {
     Synth(synth_cmd::SynthArgs),
     /// Check that a strategy (Slugs' JSON) wins a spec, independently of the solver.
     Verify(verify_cmd::VerifyArgs),
-    /// Solve every spec in folders or files and print a table; `bench monitor`, `bench recovery`: time those stages.
+    /// Solve every spec in folders or files and print a table; `bench monitor`, `bench recovery`: time those stages; `bench scale`: grow generated workspaces.
     Bench(bench_cmd::BenchArgs),
     /// Check an observed step (X, Y, X') against the environment safety assumptions.
     Monitor(monitor_cmd::MonitorArgs),
@@ -89,6 +91,8 @@ enum Command {
     Compile(world_cmd::CompileArgs),
     /// Map object poses to the input state (inverse grounding).
     Ground(world_cmd::GroundArgs),
+    /// Write a generated grid workspace as a scenario (for scale tests; `mend bench scale` grows them).
+    Gen(world_cmd::GenArgs),
     /// Print the timeline of a logged run (`--report OUT.html`: rebuild its report).
     Replay(replay_cmd::ReplayArgs),
     /// Run a scenario on the simulator: execute, monitor, recover, resume (exit 2: unrecoverable).
@@ -117,6 +121,7 @@ fn dispatch(cli: Cli) -> miette::Result<()> {
         Command::Recover(args) => recover_cmd::run(args),
         Command::Compile(args) => world_cmd::compile(args),
         Command::Ground(args) => world_cmd::ground(args),
+        Command::Gen(args) => world_cmd::generate(args),
         Command::Replay(args) => replay_cmd::run(args),
         Command::Run(args) => {
             let code = run_cmd::run(args)?;

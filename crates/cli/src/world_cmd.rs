@@ -1,5 +1,5 @@
-//! `mend compile` (scenario or env_repair folder -> spec) and `mend ground`
-//! (poses -> input state).
+//! `mend compile` (scenario or env_repair folder -> spec), `mend ground`
+//! (poses -> input state) and `mend gen` (a generated grid workspace).
 
 use crate::diag::{load_scenario, world_error};
 use crate::files;
@@ -24,6 +24,47 @@ pub struct CompileArgs {
     /// (`--init ''`: all false). Default: the scenario's initial state.
     #[arg(long)]
     pub init: Option<String>,
+}
+
+/// `mend gen`: a grid workspace as scenario TOML.
+#[derive(Args)]
+pub struct GenArgs {
+    /// Cells along x; the robot shuttles along row 0.
+    #[arg(long)]
+    pub width: usize,
+    /// Rows of cells (1: a corridor).
+    #[arg(long, default_value_t = 2)]
+    pub height: usize,
+    /// Static obstacles, parked off the route (in a corridor, each in a side room).
+    #[arg(long, default_value_t = 0)]
+    pub obstacles: usize,
+    /// Objects carried back and forth between a table at each end of the route.
+    #[arg(long, default_value_t = 0)]
+    pub carried: usize,
+    /// Disturbances that move an obstacle onto the route in use (at most one per obstacle).
+    #[arg(long, default_value_t = 0)]
+    pub blockages: usize,
+    /// Output file (default: standard output).
+    #[arg(short, long)]
+    pub output: Option<PathBuf>,
+}
+
+pub fn generate(args: GenArgs) -> miette::Result<()> {
+    let w = mend_world::generate::GridWorkspace {
+        width: args.width,
+        height: args.height,
+        obstacles: args.obstacles,
+        carried: args.carried,
+        blockages: args.blockages,
+    };
+    let text = w.to_toml().map_err(world_error)?;
+    match args.output {
+        Some(path) => files::write_atomically(&path, &text),
+        None => {
+            print!("{text}");
+            Ok(())
+        }
+    }
 }
 
 #[derive(Args)]

@@ -50,3 +50,50 @@ fn the_subcommands_have_their_own_help_and_refuse_the_folder_options() {
     let o = mend(&["bench"]);
     assert_eq!(o.status.code(), Some(2), "a folder or a subcommand is required");
 }
+
+#[test]
+fn bench_scale_grows_generated_workspaces_and_draws_the_curve() {
+    let dir = temp_dir("scale");
+    let chart = dir.join("scale.svg");
+    let args = ["bench", "scale", "--sizes", "3,4", "--cycles", "0", "--timeout", "60", "--keep", arg(&dir)];
+    let o = mend(&[&args[..], &["--chart", arg(&chart)]].concat());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    let rows: Vec<&str> = out.lines().filter(|l| l.trim_start().starts_with(['3', '4'])).collect();
+    assert_eq!(rows.len(), 2, "{out}");
+    // 3 x 2 and 4 x 2 cells, a robot and a cone over them.
+    assert!(rows[0].split_whitespace().take(3).eq(["3", "6", "12"]), "{out}");
+    assert!(rows[1].split_whitespace().take(3).eq(["4", "8", "16"]), "{out}");
+    assert!(dir.join("grid4x2_o1_c0_b1.toml").is_file());
+    let svg = std::fs::read_to_string(&chart).unwrap();
+    assert!(svg.starts_with("<svg") && svg.matches("<circle").count() >= 4, "{svg}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn gen_writes_a_scenario_that_compiles_and_refuses_impossible_shapes() {
+    let dir = temp_dir("gen");
+    let toml = dir.join("w.toml");
+    let o = mend(&[
+        "gen",
+        "--width",
+        "6",
+        "--height",
+        "3",
+        "--obstacles",
+        "2",
+        "--carried",
+        "1",
+        "--blockages",
+        "2",
+        "-o",
+        arg(&toml),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = mend(&["compile", arg(&toml), "-o", arg(&dir.join("w.structuredslugsplus"))]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = mend(&["gen", "--width", "5", "--obstacles", "1", "--blockages", "3"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("3 blockages need as many obstacles"), "{}", stderr(&o));
+    std::fs::remove_dir_all(&dir).ok();
+}

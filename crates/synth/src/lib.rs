@@ -12,6 +12,7 @@ pub mod decide;
 pub mod encode;
 pub mod explain;
 pub mod fixpoint;
+mod one_hot;
 pub mod order;
 pub mod strategy;
 pub mod strategy_json;

@@ -3,9 +3,11 @@
 //! read off in declaration order whatever the levels are.
 //!
 //! The heuristic is FORCE (Aloul, Markov, Sakallah 2003) over "units": a
-//! Boolean variable, or a cluster of integer variables compared with each
-//! other, whose bits are interleaved most significant first. A variable's
-//! x, x' and x'' always stay adjacent.
+//! Boolean variable, a cluster of integer variables compared with each
+//! other, whose bits are interleaved most significant first, or the
+//! propositions of one place of several one-hot location groups (one per
+//! object, `crate::one_hot`). A variable's x, x' and x'' always stay
+//! adjacent.
 
 use mend_logic::{Formula, IntExpr, IntId, Node, Section, Spec, VarId, VarKind};
 use std::collections::HashMap;
@@ -239,6 +241,16 @@ fn units(spec: &Spec, declared: &[VarId]) -> (Vec<Vec<VarId>>, HashMap<VarId, us
             }
         }
         if unit.is_empty() {
+            continue;
+        }
+        for v in &unit {
+            unit_of.insert(*v, units.len());
+        }
+        units.push(unit);
+    }
+    // One unit per place of the one-hot location groups: see crate::one_hot.
+    for unit in crate::one_hot::place_units(spec) {
+        if unit.iter().any(|v| unit_of.contains_key(v)) {
             continue;
         }
         for v in &unit {

@@ -17,6 +17,7 @@
 
 pub mod env_repair;
 pub mod error;
+pub mod generate;
 pub mod geometry;
 pub mod grounding;
 pub mod model;

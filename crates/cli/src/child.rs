@@ -1,0 +1,64 @@
+//! Running a child `mend` with a time limit: the benchmarks run every case
+//! in its own process, so that one huge fixpoint step cannot overrun the
+//! limit (a deadline inside the solver is only checked between steps) and
+//! every case starts with a fresh node store.
+
+use miette::{IntoDiagnostic, WrapErr};
+use std::io::Read;
+use std::process::{Command, ExitStatus, Stdio};
+use std::time::{Duration, Instant};
+
+/// What a child did.
+pub struct Finished {
+    /// `None` when it was killed at the limit.
+    pub status: Option<ExitStatus>,
+    pub stdout: String,
+    pub stderr: String,
+    pub seconds: f64,
+}
+
+impl Finished {
+    /// Whether it exited with code 0.
+    pub fn succeeded(&self) -> bool {
+        self.status.is_some_and(|s| s.success())
+    }
+
+    /// The first non-empty line of its error output, for a table cell.
+    pub fn first_error_line(&self) -> String {
+        self.stderr.lines().map(str::trim).find(|l| !l.is_empty()).unwrap_or("no output").to_string()
+    }
+}
+
+/// Runs `cmd` (stdin closed, output captured) and kills it after `limit`.
+pub fn run(mut cmd: Command, limit: Duration) -> miette::Result<Finished> {
+    cmd.stdin(Stdio::null()).stdout(Stdio::piped()).stderr(Stdio::piped());
+    let what = format!("{:?}", cmd.get_program());
+    let start = Instant::now();
+    let mut child = cmd.spawn().into_diagnostic().wrap_err_with(|| format!("cannot run {what}"))?;
+    // Read both pipes while waiting: a child that writes more than a pipe
+    // holds would otherwise block forever.
+    let drain = |pipe: Option<Box<dyn Read + Send>>| {
+        std::thread::spawn(move || {
+            let mut text = String::new();
+            if let Some(mut p) = pipe {
+                let _ = p.read_to_string(&mut text);
+            }
+            text
+        })
+    };
+    let out = drain(child.stdout.take().map(|p| Box::new(p) as Box<dyn Read + Send>));
+    let err = drain(child.stderr.take().map(|p| Box::new(p) as Box<dyn Read + Send>));
+    let status = loop {
+        if let Some(status) = child.try_wait().into_diagnostic().wrap_err_with(|| format!("waiting for {what}"))? {
+            break Some(status);
+        }
+        if start.elapsed() > limit {
+            let _ = child.kill();
+            let _ = child.wait();
+            break None;
+        }
+        std::thread::sleep(Duration::from_millis(2));
+    };
+    let seconds = start.elapsed().as_secs_f64();
+    Ok(Finished { status, stdout: out.join().unwrap_or_default(), stderr: err.join().unwrap_or_default(), seconds })
+}

@@ -1,0 +1,250 @@
+//! One-hot location groups, for the variable order.
+//!
+//! A robot spec names each place of an object with its own proposition
+//! (`p_robot_c0_0`, `p_robot_c1_0`, ...) and says that exactly one of them
+//! holds: pairwise exclusions `!(a & b)` and one disjunction `a | b | ...`
+//! over the current state. Relations between two objects are stated per
+//! place (`!(p_robot_c1_0 & p_cone_c1_0)`: one object per region). With
+//! each object's propositions kept together, such a relation is a BDD
+//! exponential in the number of places until the one-hot constraints cut
+//! it; with the propositions of one place next to each other it is linear.
+//! So the order puts, for each place, every group's proposition of that
+//! place side by side.
+//!
+//! Groups and places are found from the spec's own formulas, not from
+//! names: a group is a disjunction of unprimed inputs that are pairwise
+//! excluded, and two members of different groups belong to one place when
+//! one formula relates just the two of them.
+
+use mend_logic::{BinOp, Formula, Lit, Node, Section, Spec, VarId, VarKind};
+use std::collections::{HashMap, HashSet};
+
+/// Below this many places per object the objects' blocks are no worse:
+/// measured on generated two-row grids, peak nodes with and without the
+/// interleaving cross at 8 cells (6 cells: 6 800 against 5 800; 12 cells:
+/// 20 000 against 35 000), and the paper's factory (at most 7 places an
+/// object) needs half the nodes without it.
+const MIN_PLACES: usize = 8;
+
+/// Sets of variables that the order should keep side by side, each listed
+/// in the order of the groups (first group first), and only sets of at
+/// least two variables. Every variable is in at most one set.
+pub(crate) fn place_units(spec: &Spec) -> Vec<Vec<VarId>> {
+    let groups = exactly_one_groups(spec);
+    if groups.iter().all(|g| g.len() < MIN_PLACES) {
+        return Vec::new();
+    }
+    places(spec, &groups)
+}
+
+/// The places of `groups`: members of different groups that one formula
+/// relates, joined.
+fn places(spec: &Spec, groups: &[Vec<VarId>]) -> Vec<Vec<VarId>> {
+    if groups.len() < 2 {
+        return Vec::new();
+    }
+    let mut group_of: HashMap<VarId, usize> = HashMap::new();
+    for (g, members) in groups.iter().enumerate() {
+        for v in members {
+            group_of.insert(*v, g);
+        }
+    }
+    // Union-find over grouped variables; a merge never puts two members of
+    // one group into the same place.
+    let mut joined = Places::new(groups);
+    for s in Section::SLUGS {
+        for f in spec.slugs_view(s) {
+            if let Some((a, b)) = binary_support(&f.formula) {
+                if let (Some(&ga), Some(&gb)) = (group_of.get(&a), group_of.get(&b)) {
+                    if ga != gb {
+                        joined.merge(a, b);
+                    }
+                }
+            }
+        }
+    }
+    joined.units(groups)
+}
+
+/// Disjunctions of unprimed input literals (at least two) whose members
+/// are pairwise excluded by `!(a & b)` formulas, in spec order; a variable
+/// joins only the first group it is found in.
+fn exactly_one_groups(spec: &Spec) -> Vec<Vec<VarId>> {
+    let mut excluded: HashSet<(VarId, VarId)> = HashSet::new();
+    let mut candidates: Vec<Vec<VarId>> = Vec::new();
+    for s in Section::SLUGS {
+        for f in spec.slugs_view(s) {
+            if let Some((a, b)) = exclusion(&f.formula) {
+                excluded.insert((a.min(b), a.max(b)));
+            } else if let Some(members) = positive_disjunction(&f.formula) {
+                if members.len() >= 2 && members.iter().all(|v| spec.vars.kind(*v) == VarKind::Input) {
+                    candidates.push(members);
+                }
+            }
+        }
+    }
+    let mut taken: HashSet<VarId> = HashSet::new();
+    let mut out = Vec::new();
+    for members in candidates {
+        let pairwise = members
+            .iter()
+            .enumerate()
+            .all(|(i, a)| members[i + 1..].iter().all(|b| excluded.contains(&((*a).min(*b), (*a).max(*b)))));
+        if pairwise && members.iter().all(|v| !taken.contains(v)) {
+            taken.extend(members.iter().copied());
+            out.push(members);
+        }
+    }
+    out
+}
+
+fn unprimed_var(f: &Formula) -> Option<VarId> {
+    match f.node() {
+        Node::Var(Lit { var, primes: 0 }) => Some(*var),
+        _ => None,
+    }
+}
+
+/// `!(a & b)` over two different unprimed variables.
+fn exclusion(f: &Formula) -> Option<(VarId, VarId)> {
+    let Node::Not(inner) = f.node() else { return None };
+    let Node::Bin(BinOp::And, x, y) = inner.node() else { return None };
+    let (a, b) = (unprimed_var(x)?, unprimed_var(y)?);
+    (a != b).then_some((a, b))
+}
+
+/// `a | b | ...` over distinct unprimed variables, in the order written.
+fn positive_disjunction(f: &Formula) -> Option<Vec<VarId>> {
+    let mut out = Vec::new();
+    let mut stack = vec![f];
+    while let Some(g) = stack.pop() {
+        match g.node() {
+            Node::Bin(BinOp::Or, x, y) => {
+                stack.push(y);
+                stack.push(x);
+            }
+            _ => out.push(unprimed_var(g)?),
+        }
+    }
+    let distinct: HashSet<VarId> = out.iter().copied().collect();
+    (distinct.len() == out.len()).then_some(out)
+}
+
+/// The two variables of a formula over exactly two variables (any primes).
+fn binary_support(f: &Formula) -> Option<(VarId, VarId)> {
+    let mut vars: Vec<VarId> = Vec::with_capacity(2);
+    let mut too_many = false;
+    f.visit_dag(|n| {
+        if let Node::Var(l) = n.node() {
+            if !vars.contains(&l.var) {
+                too_many |= vars.len() == 2;
+                vars.push(l.var);
+            }
+        }
+    });
+    match (too_many, &vars[..]) {
+        (false, &[a, b]) => Some((a, b)),
+        _ => None,
+    }
+}
+
+/// Union-find whose classes remember which groups they hold.
+struct Places {
+    parent: HashMap<VarId, VarId>,
+    groups_in: HashMap<VarId, HashSet<usize>>,
+}
+
+impl Places {
+    fn new(groups: &[Vec<VarId>]) -> Self {
+        let mut parent = HashMap::new();
+        let mut groups_in = HashMap::new();
+        for (g, members) in groups.iter().enumerate() {
+            for v in members {
+                parent.insert(*v, *v);
+                groups_in.insert(*v, HashSet::from([g]));
+            }
+        }
+        Places { parent, groups_in }
+    }
+
+    fn find(&mut self, v: VarId) -> VarId {
+        let mut root = v;
+        while self.parent[&root] != root {
+            root = self.parent[&root];
+        }
+        let mut c = v;
+        while self.parent[&c] != root {
+            let next = self.parent[&c];
+            self.parent.insert(c, root);
+            c = next;
+        }
+        root
+    }
+
+    fn merge(&mut self, a: VarId, b: VarId) {
+        let (ra, rb) = (self.find(a), self.find(b));
+        if ra == rb || !self.groups_in[&ra].is_disjoint(&self.groups_in[&rb]) {
+            return;
+        }
+        let moved = self.groups_in.remove(&ra).unwrap_or_default();
+        self.groups_in.entry(rb).or_default().extend(moved);
+        self.parent.insert(ra, rb);
+    }
+
+    /// The classes of two or more variables, members in group order, classes
+    /// in the order of their first member within the first group.
+    fn units(mut self, groups: &[Vec<VarId>]) -> Vec<Vec<VarId>> {
+        let mut by_root: HashMap<VarId, Vec<VarId>> = HashMap::new();
+        let mut roots = Vec::new();
+        for v in groups.iter().flatten() {
+            let r = self.find(*v);
+            let class = by_root.entry(r).or_default();
+            if class.is_empty() {
+                roots.push(r);
+            }
+            class.push(*v);
+        }
+        roots.into_iter().filter_map(|r| by_root.remove(&r)).filter(|c| c.len() >= 2).collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn spec(text: &str) -> Spec {
+        mend_logic::parse_str("t", text, mend_logic::Format::StructuredSlugsPlus).unwrap()
+    }
+
+    fn names(spec: &Spec, units: &[Vec<VarId>]) -> Vec<Vec<String>> {
+        units.iter().map(|u| u.iter().map(|v| spec.vars.name(*v).to_string()).collect()).collect()
+    }
+
+    const TWO_OBJECTS: &str = "[INPUT]\nr_a\nr_b\nr_c\no_a\no_b\no_c\n[OUTPUT]\ngo\n[ENV_TRANS_HARD]\n\
+        !(r_a & r_b)\n!(r_a & r_c)\n!(r_b & r_c)\n(r_a | r_b | r_c)\n\
+        !(o_a & o_b)\n!(o_a & o_c)\n!(o_b & o_c)\n(o_a | o_b | o_c)\n\
+        [SYS_TRANS_HARD]\n!(r_a & o_a)\n!(r_a' & o_a')\n!(r_c & o_c)\n";
+
+    #[test]
+    fn places_pair_the_groups_members_that_one_formula_relates() {
+        let s = spec(TWO_OBJECTS);
+        assert_eq!(exactly_one_groups(&s).len(), 2);
+        assert_eq!(names(&s, &places(&s, &exactly_one_groups(&s))), [["r_a", "o_a"], ["r_c", "o_c"]]);
+        // Three places an object: the objects' own blocks order as well.
+        assert!(place_units(&s).is_empty());
+    }
+
+    #[test]
+    fn a_disjunction_without_all_exclusions_is_no_group() {
+        let s = spec(&TWO_OBJECTS.replace("!(o_b & o_c)\n", ""));
+        assert_eq!(exactly_one_groups(&s).len(), 1);
+        assert!(places(&s, &exactly_one_groups(&s)).is_empty());
+    }
+
+    #[test]
+    fn a_place_never_holds_two_members_of_one_group() {
+        // o_a is related to r_a and to r_b: it joins r_a's place only.
+        let s = spec(&format!("{TWO_OBJECTS}!(r_b & o_a)\n"));
+        assert_eq!(names(&s, &places(&s, &exactly_one_groups(&s))), [["r_a", "o_a"], ["r_c", "o_c"]]);
+    }
+}

@@ -38,6 +38,11 @@ fn only() -> Option<String> {
     std::env::var("MEND_PARITY_ONLY").ok()
 }
 
+/// Whether `path` is among the specs `MEND_PARITY_ONLY` selects (all when unset).
+fn selected(path: &std::path::Path) -> bool {
+    only().is_none_or(|o| path.display().to_string().contains(o.as_str()))
+}
+
 /// `(spec, expected counterstrategy)` pairs, mapped as the JSON parity test
 /// maps them.
 fn expected_counterstrategies() -> Vec<(PathBuf, PathBuf)> {
@@ -51,10 +56,8 @@ fn counterstrategies_are_byte_identical() {
     let mut failures = Vec::new();
     let mut checked = 0;
     for (spec_path, txt) in all {
-        if let Some(o) = only() {
-            if !txt.display().to_string().contains(o.as_str()) {
-                continue;
-            }
+        if !selected(&txt) {
+            continue;
         }
         let start = Instant::now();
         let spec = load(&spec_path);
@@ -114,10 +117,8 @@ fn environment_region_is_the_complement_of_the_systems() {
     let mut checked = 0;
     let mut unrealizable = 0;
     for row in manifest() {
-        if let Some(o) = only() {
-            if !row.path.display().to_string().contains(o.as_str()) {
-                continue;
-            }
+        if !selected(&row.path) {
+            continue;
         }
         let start = Instant::now();
         let spec = load(&row.path);
@@ -163,10 +164,8 @@ fn environment_region_is_the_complement_of_the_systems() {
 fn every_unrealizable_spec_is_explained() {
     let mut explained = 0;
     for row in manifest().into_iter().filter(|r| !r.realizable) {
-        if let Some(o) = only() {
-            if !row.path.display().to_string().contains(o.as_str()) {
-                continue;
-            }
+        if !selected(&row.path) {
+            continue;
         }
         let start = Instant::now();
         let spec = load(&row.path);

@@ -23,6 +23,15 @@ pub enum Family {
 }
 
 impl Family {
+    /// The name as written on the command line.
+    fn name(self) -> &'static str {
+        match self {
+            Family::Corridor => "corridor",
+            Family::Strip => "strip",
+            Family::Warehouse => "warehouse",
+        }
+    }
+
     fn workspace(self, n: usize) -> GridWorkspace {
         match self {
             Family::Corridor => GridWorkspace::grid(n, 1),
@@ -201,7 +210,8 @@ fn chart(family: Family, rows: &[Row]) -> String {
     let right = panel(480.0, "peak BDD nodes", &[("synthesis", "#2ca02c", &nodes)]);
     format!(
         "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"960\" height=\"400\" font-family=\"sans-serif\" font-size=\"12\">\n\
-         <text x=\"480\" y=\"20\" text-anchor=\"middle\" font-size=\"15\">mend bench scale --family {family:?}: against floor regions (log-log)</text>\n{left}{right}</svg>\n"
+         <text x=\"480\" y=\"20\" text-anchor=\"middle\" font-size=\"15\">mend bench scale --family {}: against floor regions (log-log)</text>\n{left}{right}</svg>\n",
+        family.name()
     )
 }
 

@@ -3,7 +3,7 @@
 
 use crate::formula::{BinOp, CmpOp, Formula, IntExpr, Lit, Node};
 use crate::vars::{VarId, VarTable};
-use std::collections::HashMap;
+use crate::NodeMap;
 
 /// Slots per variable: current, next, next-next.
 const TIMES: usize = 3;
@@ -127,14 +127,14 @@ pub struct Compiled {
 impl Compiled {
     /// Compiles a formula; shared sub-formulas get one memo slot each.
     pub fn new(f: &Formula) -> Self {
-        let mut uses: HashMap<*const Node, usize> = HashMap::new();
+        let mut uses: NodeMap<usize> = NodeMap::default();
         f.visit_dag(|n| {
             for c in n.children() {
                 *uses.entry(c.ptr()).or_default() += 1;
             }
         });
         let mut c = Compiled { ops: Vec::new(), cmps: Vec::new(), memo_slots: 0, max_stack: 0 };
-        let mut slots = HashMap::new();
+        let mut slots = NodeMap::default();
         c.emit(f, &uses, &mut slots);
         let mut depth = 0usize;
         for op in &c.ops {
@@ -148,7 +148,7 @@ impl Compiled {
         c
     }
 
-    fn emit(&mut self, f: &Formula, uses: &HashMap<*const Node, usize>, slots: &mut HashMap<*const Node, usize>) {
+    fn emit(&mut self, f: &Formula, uses: &NodeMap<usize>, slots: &mut NodeMap<usize>) {
         if let Some(&s) = slots.get(&f.ptr()) {
             self.ops.push(Op::Load(s));
             return;

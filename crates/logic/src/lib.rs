@@ -18,7 +18,7 @@ pub mod vars;
 
 pub use error::{ParseError, ReadError};
 pub use eval::{Assignment, Compiled};
-pub use formula::{BinOp, CmpOp, Formula, IntExpr, Lit, Node};
+pub use formula::{BinOp, CmpOp, Formula, IntExpr, Lit, Node, NodeMap, NodeSet};
 pub use print::PrintError;
 pub use spec::{Entry, Format, Origin, Section, Spec, SpecFormula, Summary};
 pub use vars::{IntId, IntVar, Symbol, VarId, VarKind, VarTable};

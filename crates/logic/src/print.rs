@@ -4,6 +4,7 @@
 use crate::formula::{BinOp, Formula, IntExpr, Lit, Node};
 use crate::spec::{Entry, Origin, Section, Spec, SpecFormula};
 use crate::vars::{Symbol, VarKind, VarTable};
+use crate::NodeMap;
 use std::fmt::Write;
 
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -130,8 +131,8 @@ pub(crate) fn write_primed(out: &mut String, name: &str, primes: u8) {
 
 /// Size of the formula written as a tree (shared nodes counted each time).
 pub fn tree_size(f: &Formula) -> u128 {
-    let mut memo = std::collections::HashMap::new();
-    fn go(f: &Formula, memo: &mut std::collections::HashMap<*const Node, u128>) -> u128 {
+    let mut memo = NodeMap::default();
+    fn go(f: &Formula, memo: &mut NodeMap<u128>) -> u128 {
         if let Some(v) = memo.get(&f.ptr()) {
             return *v;
         }

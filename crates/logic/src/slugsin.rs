@@ -7,7 +7,7 @@ use crate::lines::{check_var_name, header, read_sections, Errors, Header, Line, 
 use crate::print::{write_primed, write_section};
 use crate::spec::{Format, Origin, Section, Spec};
 use crate::vars::{Symbol, VarId, VarKind, VarTable};
-use std::collections::HashMap;
+use crate::NodeMap;
 use std::convert::Infallible;
 use std::fmt::Write;
 
@@ -416,11 +416,11 @@ fn declaration_runs(source: Format, vars: &VarTable) -> Vec<(VarKind, Vec<VarId>
 /// in a single `$` buffer and recalled with `? i`. Integer comparisons must
 /// have been lowered.
 pub fn formula_to_slugsin(f: &Formula, vars: &VarTable) -> String {
-    let mut uses: HashMap<*const Node, usize> = HashMap::new();
+    let mut uses: NodeMap<usize> = NodeMap::default();
     count_uses(f, &mut uses);
     let mut shared: Vec<Formula> = Vec::new();
-    collect_shared(f, &uses, &mut HashMap::new(), &mut shared);
-    let mut slot: HashMap<*const Node, usize> = HashMap::new();
+    collect_shared(f, &uses, &mut NodeMap::default(), &mut shared);
+    let mut slot: NodeMap<usize> = NodeMap::default();
     let mut out = String::new();
     if shared.is_empty() {
         write_prefix(f, vars, &slot, &mut out);
@@ -441,7 +441,7 @@ fn is_leaf(f: &Formula) -> bool {
     matches!(f.node(), Node::Const(_) | Node::Var(_))
 }
 
-fn count_uses(f: &Formula, uses: &mut HashMap<*const Node, usize>) {
+fn count_uses(f: &Formula, uses: &mut NodeMap<usize>) {
     // Iterative DFS counting parent edges; children of a node are counted once.
     let mut stack = vec![f.clone()];
     while let Some(n) = stack.pop() {
@@ -455,12 +455,7 @@ fn count_uses(f: &Formula, uses: &mut HashMap<*const Node, usize>) {
 }
 
 /// Shared non-leaf nodes in post-order (children before parents).
-fn collect_shared(
-    f: &Formula,
-    uses: &HashMap<*const Node, usize>,
-    seen: &mut HashMap<*const Node, ()>,
-    out: &mut Vec<Formula>,
-) {
+fn collect_shared(f: &Formula, uses: &NodeMap<usize>, seen: &mut NodeMap<()>, out: &mut Vec<Formula>) {
     let mut stack = vec![(f.clone(), false)];
     while let Some((n, expanded)) = stack.pop() {
         if expanded {
@@ -477,7 +472,7 @@ fn collect_shared(
     }
 }
 
-fn write_prefix(f: &Formula, vars: &VarTable, slot: &HashMap<*const Node, usize>, out: &mut String) {
+fn write_prefix(f: &Formula, vars: &VarTable, slot: &NodeMap<usize>, out: &mut String) {
     let mut stack = vec![f.clone()];
     let mut first = true;
     while let Some(n) = stack.pop() {

@@ -5,6 +5,7 @@
 use crate::order::{slugs_order, variable_order, OrderChoice};
 use crate::SynthError;
 use mend_bdd::{BddManager, BddOptions};
+use mend_logic::NodeMap;
 use mend_logic::{BinOp, Formula, Lit, Node, Section, Spec, VarId, VarKind};
 use std::collections::HashMap;
 
@@ -149,7 +150,7 @@ impl<M: BddManager> Encoding<M> {
     /// The BDDs of the spec's sections, as Slugs' view of them has them.
     fn encode_sections(&mut self, spec: &Spec) -> Result<(), SynthError> {
         let lowered = spec.lowered();
-        let mut memo = HashMap::new();
+        let mut memo = NodeMap::default();
         let mut conj = |enc: &Self, s: Section| -> Result<M::Bdd, SynthError> {
             let parts = lowered
                 .slugs_view(s)
@@ -185,12 +186,7 @@ impl<M: BddManager> Encoding<M> {
 
     /// The liveness formulas of a section; Slugs adds one TRUE goal to a
     /// side without liveness.
-    fn goals(
-        &self,
-        lowered: &Spec,
-        section: Section,
-        memo: &mut HashMap<*const Node, M::Bdd>,
-    ) -> Result<Vec<M::Bdd>, SynthError> {
+    fn goals(&self, lowered: &Spec, section: Section, memo: &mut NodeMap<M::Bdd>) -> Result<Vec<M::Bdd>, SynthError> {
         let mut goals = Vec::new();
         for f in lowered.formulas(section) {
             goals.push(self.formula(&f.formula, memo)?);
@@ -298,7 +294,7 @@ impl<M: BddManager> Encoding<M> {
 
     /// Translates a formula whose integer comparisons have been lowered.
     /// Shared sub-formulas are translated once.
-    pub fn formula(&self, f: &Formula, memo: &mut HashMap<*const Node, M::Bdd>) -> Result<M::Bdd, SynthError> {
+    pub fn formula(&self, f: &Formula, memo: &mut NodeMap<M::Bdd>) -> Result<M::Bdd, SynthError> {
         if let Some(b) = memo.get(&f.ptr()) {
             return Ok(b.clone());
         }

@@ -4,7 +4,7 @@
 
 use super::{BinOp, CmpOp, Formula, IntExpr, Node};
 use crate::vars::VarTable;
-use std::collections::HashMap;
+use crate::NodeMap;
 
 impl Formula {
     /// Replaces every integer comparison by its Boolean circuit over the
@@ -12,11 +12,11 @@ impl Formula {
     /// counts as bits + min, `+` is exact (one bit wider, no wrap-around),
     /// comparisons are unsigned. Shared sub-circuits stay shared.
     pub fn lower(&self, vars: &VarTable) -> Formula {
-        let mut memo = HashMap::new();
+        let mut memo = NodeMap::default();
         self.lower_rec(vars, &mut memo)
     }
 
-    fn lower_rec(&self, vars: &VarTable, memo: &mut HashMap<*const Node, Formula>) -> Formula {
+    fn lower_rec(&self, vars: &VarTable, memo: &mut NodeMap<Formula>) -> Formula {
         if let Some(done) = memo.get(&self.ptr()) {
             return done.clone();
         }
@@ -184,6 +184,7 @@ mod tests {
     use super::*;
     use crate::formula::Lit;
     use crate::vars::{VarKind, VarTable};
+    use std::collections::HashMap;
 
     fn eval_lowered(f: &Formula, bits: &HashMap<Lit, bool>) -> bool {
         match f.node() {

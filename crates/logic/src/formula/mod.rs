@@ -3,8 +3,10 @@
 //! integer arithmetic stay DAGs instead of exploding into trees.
 
 use crate::vars::{IntId, VarId, VarTable};
-use std::collections::HashMap;
+use rustc_hash::FxHasher;
+use std::collections::{HashMap, HashSet};
 use std::fmt;
+use std::hash::BuildHasherDefault;
 use std::sync::Arc;
 
 mod lower;
@@ -107,6 +109,15 @@ pub enum Node {
     /// An integer comparison (removed by [`Formula::lower`]).
     Cmp(CmpOp, IntExpr, IntExpr),
 }
+
+/// A map keyed by the address of a formula node: the memo of every walk
+/// over a DAG-shared formula. Addresses need no keyed hashing (they come
+/// from our own allocator, not from input), and a generated robot spec has
+/// millions of nodes, where SipHash took a quarter of the encoding time.
+pub type NodeMap<V> = HashMap<*const Node, V, BuildHasherDefault<FxHasher>>;
+
+/// The set of formula nodes a walk has seen; see [`NodeMap`].
+pub type NodeSet = HashSet<*const Node, BuildHasherDefault<FxHasher>>;
 
 /// A formula: a cheap-to-clone handle on a shared node.
 #[derive(Clone, PartialEq, Eq, Hash)]
@@ -219,7 +230,7 @@ impl Formula {
 
     /// Visits every distinct node once (shared nodes are not revisited).
     pub fn visit_dag(&self, mut f: impl FnMut(&Formula)) {
-        let mut seen = std::collections::HashSet::new();
+        let mut seen = NodeSet::default();
         let mut stack = vec![self.clone()];
         while let Some(n) = stack.pop() {
             if !seen.insert(n.ptr()) {
@@ -283,16 +294,11 @@ impl Formula {
 
     /// Adds `by` primes to every occurrence (the `next(...)` operator).
     pub fn primed(&self, by: u8) -> Formula {
-        let mut memo = HashMap::new();
+        let mut memo = NodeMap::default();
         self.map_lits(&mut memo, &mut |l| Lit { var: l.var, primes: l.primes + by }, by)
     }
 
-    fn map_lits(
-        &self,
-        memo: &mut HashMap<*const Node, Formula>,
-        f: &mut impl FnMut(Lit) -> Lit,
-        int_primes: u8,
-    ) -> Formula {
+    fn map_lits(&self, memo: &mut NodeMap<Formula>, f: &mut impl FnMut(Lit) -> Lit, int_primes: u8) -> Formula {
         if let Some(done) = memo.get(&self.ptr()) {
             return done.clone();
         }
@@ -317,11 +323,11 @@ impl Formula {
     /// the slugsin writer emits it: `a -> b` is `!a | b`, `a <-> b` is
     /// `!(a ^ b)`. Used to compare a spec with its slugsin conversion.
     pub fn slugs_normal(&self) -> Formula {
-        let mut memo = HashMap::new();
+        let mut memo = NodeMap::default();
         self.slugs_normal_rec(&mut memo)
     }
 
-    fn slugs_normal_rec(&self, memo: &mut HashMap<*const Node, Formula>) -> Formula {
+    fn slugs_normal_rec(&self, memo: &mut NodeMap<Formula>) -> Formula {
         if let Some(done) = memo.get(&self.ptr()) {
             return done.clone();
         }

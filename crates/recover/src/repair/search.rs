@@ -15,7 +15,7 @@ use mend_bdd::BddManager;
 use mend_logic::{Formula, Section, Spec, VarId};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use std::collections::{BTreeSet, HashMap};
+use std::collections::BTreeSet;
 use std::time::Instant;
 
 /// What one round of the search ends with.
@@ -161,7 +161,7 @@ impl<M: BddManager> Round<'_, M> {
         let game = &self.game;
         let m = game.m();
         let mut out = Vec::new();
-        let mut memo = HashMap::new();
+        let mut memo = mend_logic::NodeMap::default();
         for sec in [Section::SysTransHard, Section::EnvTransHard] {
             for f in self.spec.lowered().formulas(sec) {
                 if f.formula.max_primes() > 0 {

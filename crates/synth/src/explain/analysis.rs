@@ -287,7 +287,7 @@ fn conflict<M: BddManager>(spec: &Spec, enc: &Encoding<M>, at: &M::Bdd) -> Resul
     if view.len() != original.len() {
         return Ok(Vec::new());
     }
-    let mut memo = HashMap::new();
+    let mut memo = mend_logic::NodeMap::default();
     let mut parts = Vec::with_capacity(view.len());
     for f in &view {
         parts.push(m.and(at, &enc.formula(&f.formula, &mut memo)?)?);

@@ -4,9 +4,9 @@
 #![allow(dead_code)]
 
 use mend_bdd::{BddManager, OxiddManager};
+use mend_logic::NodeMap;
 use mend_logic::{Formula, Node, Section, Spec};
 use mend_synth::{Encoding, OrderChoice};
-use std::collections::HashMap;
 use std::path::PathBuf;
 
 /// A file of env_repair's `three_violations` input folder.
@@ -41,10 +41,10 @@ pub fn differing_sections(actual: &Spec, expected: &Spec) -> Result<Vec<Section>
         Encoding::new(expected, &mend_synth::bdd_options_for(expected), &OrderChoice::Heuristic)
             .map_err(|e| e.to_string())?;
     let m = &enc.mgr;
-    let mut memo = HashMap::new();
+    let mut memo = NodeMap::default();
     let mut out = Vec::new();
     for s in Section::ALL {
-        let bdds = |spec: &Spec, memo: &mut HashMap<_, _>| -> Result<Vec<_>, String> {
+        let bdds = |spec: &Spec, memo: &mut NodeMap<_>| -> Result<Vec<_>, String> {
             let mut v = Vec::new();
             for f in spec.formulas(s) {
                 if std::ptr::eq(spec, expected) {
@@ -54,7 +54,7 @@ pub fn differing_sections(actual: &Spec, expected: &Spec) -> Result<Vec<Section>
                     // formula is dropped after its translation, so it gets
                     // a memo of its own.
                     let g = remap(&f.formula, spec, expected)?;
-                    v.push(enc.formula(&g, &mut HashMap::new()).map_err(|e| e.to_string())?);
+                    v.push(enc.formula(&g, &mut NodeMap::default()).map_err(|e| e.to_string())?);
                 }
             }
             Ok(v)

@@ -6,9 +6,9 @@ use crate::repair::context::SkillContext;
 use crate::repair::skills::{add_skills, Addition, CState, Shape};
 use crate::repair::RepairError;
 use mend_bdd::{BddManager, BddOptions};
-use mend_logic::{Formula, Node, Section, Spec, VarId, VarKind};
+use mend_logic::NodeMap;
+use mend_logic::{Formula, Section, Spec, VarId, VarKind};
 use mend_synth::{Encoding, OrderChoice};
-use std::collections::HashMap;
 
 impl<M: BddManager> Game<M> {
     /// Encodes `spec` with `slots_per_type` spare skills per type. `cc` and
@@ -140,7 +140,7 @@ fn with_slots(spec: &Spec, ctx: &SkillContext, slots_per_type: usize) -> Result<
 pub(super) fn conjoin_formulas<'f, M: BddManager>(
     enc: &Encoding<M>,
     fs: impl IntoIterator<Item = &'f Formula>,
-    memo: &mut HashMap<*const Node, M::Bdd>,
+    memo: &mut NodeMap<M::Bdd>,
 ) -> Result<M::Bdd, RepairError> {
     let mut parts = Vec::new();
     for f in fs {
@@ -170,7 +170,7 @@ impl<B> Relations<B> {
         cc: &[Formula],
         nar: &[Formula],
     ) -> Result<Self, RepairError> {
-        let mut memo = HashMap::new();
+        let mut memo = NodeMap::default();
         let lowered_orig = spec.lowered();
         let sys_hard = lines(aug, Section::SysTransHard);
         Ok(Relations {

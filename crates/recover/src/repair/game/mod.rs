@@ -14,7 +14,7 @@ use mend_bdd::BddManager;
 use mend_logic::{Formula, Spec, VarId, VarKind};
 use mend_synth::decide::Iterates;
 use mend_synth::{Encoding, Semantics};
-use std::collections::{BTreeSet, HashMap};
+use std::collections::BTreeSet;
 
 mod build;
 
@@ -144,7 +144,7 @@ impl<M: BddManager> Game<M> {
     }
 
     fn formula_bdd(&self, fs: &[Formula]) -> Result<M::Bdd, RepairError> {
-        conjoin_formulas(&self.enc, fs, &mut HashMap::new())
+        conjoin_formulas(&self.enc, fs, &mut mend_logic::NodeMap::default())
     }
 
     /// The full environment and system transition relations with the

@@ -69,7 +69,7 @@ pub struct ScaleArgs {
 /// One size's figures.
 struct Row {
     regions: usize,
-    inputs: String,
+    inputs: usize,
     compile: Stage,
     synth: Stage,
     peak: u64,
@@ -147,18 +147,16 @@ pub fn run(args: &ScaleArgs) -> miette::Result<()> {
 fn measure(exe: &Path, dir: &Path, args: &ScaleArgs, w: GridWorkspace, limit: Duration) -> miette::Result<Row> {
     let toml = w.to_toml().into_diagnostic()?;
     let scenario = dir.join(format!("{}.toml", w.name()));
+    let inputs = mend_world::parse_scenario(&scenario.display().to_string(), &toml)
+        .into_diagnostic()
+        .wrap_err("the generated scenario does not load")?
+        .propositions()
+        .len();
     let spec = dir.join(format!("{}.structuredslugsplus", w.name()));
     files::write_atomically(&scenario, &toml)?;
     let mut compile = Command::new(exe);
     compile.arg("compile").arg(&scenario).arg("-o").arg(&spec);
     let compiled = child::run(compile, limit)?;
-    // `wrote F: 20 inputs, 2 skills`
-    let inputs = compiled
-        .stdout
-        .lines()
-        .chain(compiled.stderr.lines())
-        .find_map(|l| l.split(": ").nth(1).and_then(|r| r.split(' ').next()).map(String::from))
-        .unwrap_or_else(|| "?".into());
     let mut row = Row {
         regions: w.floor_regions(),
         inputs,

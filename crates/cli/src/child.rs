@@ -37,17 +37,8 @@ pub fn run(mut cmd: Command, limit: Duration) -> miette::Result<Finished> {
     let mut child = cmd.spawn().into_diagnostic().wrap_err_with(|| format!("cannot run {what}"))?;
     // Read both pipes while waiting: a child that writes more than a pipe
     // holds would otherwise block forever.
-    let drain = |pipe: Option<Box<dyn Read + Send>>| {
-        std::thread::spawn(move || {
-            let mut text = String::new();
-            if let Some(mut p) = pipe {
-                let _ = p.read_to_string(&mut text);
-            }
-            text
-        })
-    };
-    let out = drain(child.stdout.take().map(|p| Box::new(p) as Box<dyn Read + Send>));
-    let err = drain(child.stderr.take().map(|p| Box::new(p) as Box<dyn Read + Send>));
+    let out = drain(child.stdout.take());
+    let err = drain(child.stderr.take());
     let status = loop {
         if let Some(status) = child.try_wait().into_diagnostic().wrap_err_with(|| format!("waiting for {what}"))? {
             break Some(status);
@@ -61,4 +52,15 @@ pub fn run(mut cmd: Command, limit: Duration) -> miette::Result<Finished> {
     };
     let seconds = start.elapsed().as_secs_f64();
     Ok(Finished { status, stdout: out.join().unwrap_or_default(), stderr: err.join().unwrap_or_default(), seconds })
+}
+
+/// Reads a pipe to its end on its own thread.
+fn drain<R: Read + Send + 'static>(pipe: Option<R>) -> std::thread::JoinHandle<String> {
+    std::thread::spawn(move || {
+        let mut text = String::new();
+        if let Some(mut p) = pipe {
+            let _ = p.read_to_string(&mut text);
+        }
+        text
+    })
 }

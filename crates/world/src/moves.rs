@@ -67,29 +67,32 @@ mod tests {
         crate::parse_scenario("corridor.toml", &text).expect("the shared corridor parses")
     }
 
-    fn state(true_props: &[&str], all: &[&str]) -> Vec<(String, bool)> {
-        all.iter().map(|p| (p.to_string(), true_props.contains(p))).collect()
+    /// The corridor's propositions.
+    const ALL: [&str; 5] = ["p_base_a", "p_base_b", "p_base_c", "p_cup_shelf", "p_cup_ee"];
+
+    /// A full state in which exactly `true_props` hold.
+    fn state(true_props: &[&str]) -> Vec<(String, bool)> {
+        ALL.iter().map(|p| (p.to_string(), true_props.contains(p))).collect()
+    }
+
+    /// The base in `base`, the cup in `cup`.
+    fn at(base: &str, cup: &str) -> Vec<(String, bool)> {
+        state(&[base, cup])
     }
 
     #[test]
     fn the_base_moves_only_between_touching_regions() {
         let s = scenario();
-        let all = ["p_base_a", "p_base_b", "p_base_c", "p_cup_shelf", "p_cup_ee"];
-        let at = |r: &str, cup: &str| state(&[r, cup], &all);
         assert!(s.step_possible(&at("p_base_a", "p_cup_shelf"), &at("p_base_b", "p_cup_shelf")));
         assert!(!s.step_possible(&at("p_base_a", "p_cup_shelf"), &at("p_base_c", "p_cup_shelf")));
         // Nothing moves, or the base is in two places: not a step.
         assert!(!s.step_possible(&at("p_base_a", "p_cup_shelf"), &at("p_base_a", "p_cup_shelf")));
-        assert!(
-            !s.step_possible(&state(&["p_base_a", "p_base_b", "p_cup_shelf"], &all), &at("p_base_b", "p_cup_shelf"))
-        );
+        assert!(!s.step_possible(&state(&["p_base_a", "p_base_b", "p_cup_shelf"]), &at("p_base_b", "p_cup_shelf")));
     }
 
     #[test]
     fn the_arm_picks_only_from_a_table_reachable_where_the_base_stands() {
         let s = scenario();
-        let all = ["p_base_a", "p_base_b", "p_base_c", "p_cup_shelf", "p_cup_ee"];
-        let at = |r: &str, cup: &str| state(&[r, cup], &all);
         assert!(s.step_possible(&at("p_base_a", "p_cup_shelf"), &at("p_base_a", "p_cup_ee")));
         assert!(!s.step_possible(&at("p_base_c", "p_cup_shelf"), &at("p_base_c", "p_cup_ee")));
     }

@@ -16,7 +16,7 @@ pub mod triplet;
 
 pub use monitor::{Assumption, AssumptionId, Kind, Monitor, MonitorError, Observation, Scope};
 pub use relax::{relax, RelaxError, RelaxOptions, Relaxation};
-pub use track::{StrategyTracker, TrackError};
+pub use track::{Columns, StrategyTracker, TrackError};
 pub use triplet::{Controllable, ControllableSource, Triplet, TripletError};
 pub mod recovery;
 pub use recovery::{Recovered, Recovery, RecoveryConfig, RecoveryError, RecoveryOutcome, RecoveryTimings};

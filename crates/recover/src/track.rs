@@ -48,36 +48,36 @@ pub enum TrackError {
     },
 }
 
-/// A strategy read against a spec's variables. The strategy's JSON lists
-/// the variables in declaration order, as Slugs writes them; the columns
-/// of the inputs and the outputs are looked up by name so that a strategy
-/// from another tool with another order still works.
-#[derive(Clone, Debug)]
-pub struct StrategyTracker<'s> {
-    strategy: &'s Strategy,
-    input_cols: Vec<usize>,
-    output_cols: Vec<usize>,
+/// Where a spec's inputs and outputs are among a strategy's variables,
+/// with every node and edge checked once. The strategy's JSON lists the
+/// variables in declaration order, as Slugs writes them; the columns are
+/// looked up by name so that a strategy from another tool with another
+/// order still works. A run keeps these for as long as it follows one
+/// strategy, so that following it costs nothing per step that grows with
+/// the strategy.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Columns {
+    inputs: Vec<usize>,
+    outputs: Vec<usize>,
 }
 
-impl<'s> StrategyTracker<'s> {
+impl Columns {
     /// Reads `strategy` against the spec's variables `vars`, checking that
     /// every node and edge is well formed.
-    pub fn new(vars: &VarTable, strategy: &'s Strategy) -> Result<Self, TrackError> {
+    pub fn new(vars: &VarTable, strategy: &Strategy) -> Result<Columns, TrackError> {
+        let by_name: std::collections::HashMap<&str, usize> =
+            strategy.variables.iter().enumerate().map(|(i, v)| (v.as_str(), i)).collect();
         let col = |name: &str| {
-            strategy
-                .variables
-                .iter()
-                .position(|v| v == name)
-                .ok_or_else(|| TrackError::Variables(format!("`{name}` is missing")))
+            by_name.get(name).copied().ok_or_else(|| TrackError::Variables(format!("`{name}` is missing")))
         };
         let cols = |kind| vars.of_kind(kind).into_iter().map(|id| col(vars.name(id))).collect::<Result<Vec<_>, _>>();
-        let input_cols = cols(VarKind::Input)?;
-        let output_cols = cols(VarKind::Output)?;
-        if input_cols.len() + output_cols.len() != strategy.variables.len() {
+        let inputs = cols(VarKind::Input)?;
+        let outputs = cols(VarKind::Output)?;
+        if inputs.len() + outputs.len() != strategy.variables.len() {
             return Err(TrackError::Variables(format!(
                 "the strategy has {} variables, the spec {}",
                 strategy.variables.len(),
-                input_cols.len() + output_cols.len()
+                inputs.len() + outputs.len()
             )));
         }
         let width = strategy.variables.len();
@@ -89,7 +89,29 @@ impl<'s> StrategyTracker<'s> {
                 return Err(TrackError::BadEdge { node: i, target: t });
             }
         }
-        Ok(StrategyTracker { strategy, input_cols, output_cols })
+        Ok(Columns { inputs, outputs })
+    }
+}
+
+/// A strategy read against a spec's variables ([`Columns`]).
+#[derive(Clone, Debug)]
+pub struct StrategyTracker<'s> {
+    strategy: &'s Strategy,
+    columns: std::borrow::Cow<'s, Columns>,
+}
+
+impl<'s> StrategyTracker<'s> {
+    /// Reads `strategy` against the spec's variables `vars`, checking that
+    /// every node and edge is well formed.
+    pub fn new(vars: &VarTable, strategy: &'s Strategy) -> Result<Self, TrackError> {
+        let columns = Columns::new(vars, strategy)?;
+        Ok(StrategyTracker { strategy, columns: std::borrow::Cow::Owned(columns) })
+    }
+
+    /// Follows `strategy` with the columns already checked against it
+    /// (`columns` must come from [`Columns::new`] on this strategy).
+    pub fn with_columns(strategy: &'s Strategy, columns: &'s Columns) -> Self {
+        StrategyTracker { strategy, columns: std::borrow::Cow::Borrowed(columns) }
     }
 
     /// The strategy followed.
@@ -104,13 +126,13 @@ impl<'s> StrategyTracker<'s> {
     /// The input state X of a node.
     pub fn inputs(&self, node: usize) -> Result<Vec<bool>, TrackError> {
         let n = self.node(node)?;
-        Ok(self.input_cols.iter().map(|&c| n.state[c]).collect())
+        Ok(self.columns.inputs.iter().map(|&c| n.state[c]).collect())
     }
 
     /// The outputs Y a node sets.
     pub fn outputs(&self, node: usize) -> Result<Vec<bool>, TrackError> {
         let n = self.node(node)?;
-        Ok(self.output_cols.iter().map(|&c| n.state[c]).collect())
+        Ok(self.columns.outputs.iter().map(|&c| n.state[c]).collect())
     }
 
     /// The liveness goal the node pursues (its rank).
@@ -121,13 +143,13 @@ impl<'s> StrategyTracker<'s> {
     /// The node the strategy moves to when X' is observed at `node`, or
     /// `None` when the observation leaves the strategy (δ is undefined).
     pub fn successor(&self, node: usize, x_next: &[bool]) -> Result<Option<usize>, TrackError> {
-        if x_next.len() != self.input_cols.len() {
-            return Err(TrackError::Width { got: x_next.len(), expected: self.input_cols.len() });
+        if x_next.len() != self.columns.inputs.len() {
+            return Err(TrackError::Width { got: x_next.len(), expected: self.columns.inputs.len() });
         }
         let n = self.node(node)?;
         Ok(n.trans.iter().copied().find(|&t| {
             let s = &self.strategy.nodes[t].state;
-            self.input_cols.iter().zip(x_next).all(|(&c, &b)| s[c] == b)
+            self.columns.inputs.iter().zip(x_next).all(|(&c, &b)| s[c] == b)
         }))
     }
 
@@ -138,13 +160,13 @@ impl<'s> StrategyTracker<'s> {
         self.strategy
             .nodes
             .iter()
-            .position(|n| n.rank == 0 && self.input_cols.iter().zip(x).all(|(&c, &b)| n.state[c] == b))
+            .position(|n| n.rank == 0 && self.columns.inputs.iter().zip(x).all(|(&c, &b)| n.state[c] == b))
     }
 
     /// The triplet of the step from `node` to X'.
     pub fn triplet(&self, node: usize, x_next: &[bool]) -> Result<Triplet, TrackError> {
-        if x_next.len() != self.input_cols.len() {
-            return Err(TrackError::Width { got: x_next.len(), expected: self.input_cols.len() });
+        if x_next.len() != self.columns.inputs.len() {
+            return Err(TrackError::Width { got: x_next.len(), expected: self.columns.inputs.len() });
         }
         Ok(Triplet { x: self.inputs(node)?, y: self.outputs(node)?, x_next: x_next.to_vec() })
     }

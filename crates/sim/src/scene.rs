@@ -2,10 +2,10 @@
 //! the end effector holds, the user inputs' values, and the scenario's
 //! geometry in the form the planner and the grounding want it.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, HashMap};
 
 use mend_world::grounding::locate_object;
-use mend_world::{InputState, Placement, RegionType, Scenario, Shape};
+use mend_world::{Aabb, InputState, Placement, RegionType, Scenario, Shape};
 
 use crate::error::SimError;
 use crate::geometry::{PlaneBox, Point};
@@ -16,6 +16,10 @@ use crate::planner::{Prm, PrmConfig, Workspace};
 pub(crate) struct Floor {
     pub name: String,
     pub plane: PlaneBox,
+    /// The region's own box (1 to 3 axes), for poses of any dimension.
+    pub bounds: Aabb,
+    /// Whether the robot base can be in it (one of the robot's locations).
+    pub base: bool,
 }
 
 #[derive(Clone, Debug)]
@@ -23,6 +27,9 @@ pub(crate) struct Scene {
     pub scen: Scenario,
     /// Floor regions with a box, in scenario order, projected to the plane.
     pub floors: Vec<Floor>,
+    /// Index into `floors` by region name: the simulator asks per step, and
+    /// a workspace has hundreds of regions.
+    floor_index: HashMap<String, usize>,
     /// The bounding box of the floor regions.
     pub plane: Option<PlaneBox>,
     /// Index of the robot base in `scen.objects`.
@@ -53,21 +60,26 @@ impl Scene {
             y = (0.0, 1.0);
         }
         let strip = PlaneBox { min: [f64::NEG_INFINITY, y.0], max: [f64::INFINITY, y.1] };
+        let robot = scen.robot().and_then(|r| scen.objects.iter().position(|o| o.name == r.name));
+        let base_locations: std::collections::HashSet<&str> =
+            robot.iter().flat_map(|&r| scen.objects[r].locations.iter().map(String::as_str)).collect();
         for r in flat {
             if let Some(b) = r.aabb() {
                 let plane = PlaneBox::from_bounds(&b.bounds, &strip).map_err(crate::PlanError::from)?;
-                floors.push(Floor { name: r.name.clone(), plane });
+                let base = base_locations.contains(r.name.as_str());
+                floors.push(Floor { name: r.name.clone(), plane, bounds: b.clone(), base });
             }
         }
+        let floor_index = floors.iter().enumerate().map(|(i, f)| (f.name.clone(), i)).collect();
         let plane = floors.iter().map(|f| f.plane).reduce(|a, b| PlaneBox {
             min: [a.min[0].min(b.min[0]), a.min[1].min(b.min[1])],
             max: [a.max[0].max(b.max[0]), a.max[1].max(b.max[1])],
         });
-        let robot = scen.robot().and_then(|r| scen.objects.iter().position(|o| o.name == r.name));
         let ee_region = scen.regions.iter().find(|r| r.is_end_effector()).map(|r| r.name.clone());
         let mut scene = Scene {
             scen: scen.clone(),
             floors,
+            floor_index,
             plane,
             robot,
             ee_region,
@@ -120,7 +132,7 @@ impl Scene {
     }
 
     pub fn floor(&self, name: &str) -> Option<&Floor> {
-        self.floors.iter().find(|f| f.name == name)
+        self.floor_index.get(name).map(|&i| &self.floors[i])
     }
 
     /// The base's position in the plane (a 1-D pose sits on the middle of
@@ -167,13 +179,7 @@ impl Scene {
     /// The floor regions (of the robot's locations) a base at `q` would be
     /// in, with the tolerance grounding uses.
     pub fn base_regions_at(&self, q: Point) -> Vec<&str> {
-        let Some(r) = self.robot else { return Vec::new() };
-        let locations = &self.scen.objects[r].locations;
-        self.floors
-            .iter()
-            .filter(|f| locations.contains(&f.name) && f.plane.contains_eps(q, 1e-9))
-            .map(|f| f.name.as_str())
-            .collect()
+        self.floors.iter().filter(|f| f.base && f.plane.contains_eps(q, 1e-9)).map(|f| f.name.as_str()).collect()
     }
 
     /// A roadmap over the floor regions (none without floor regions).
@@ -215,15 +221,11 @@ impl Scene {
             if o.controllable() || o.kind != RegionType::Mobile || Some(i) == self.robot {
                 continue;
             }
-            for f in &self.floors {
-                if o.locations.contains(&f.name)
-                    && self
-                        .scen
-                        .region(&f.name)
-                        .and_then(|r| r.aabb())
-                        .is_some_and(|b| b.contains(&self.poses[i]) == Some(true))
-                    && !out.contains(&f.plane)
-                {
+            // In scenario order, as the planner has always seen them.
+            let mut mine: Vec<usize> = o.locations.iter().filter_map(|l| self.floor_index.get(l).copied()).collect();
+            mine.sort_unstable();
+            for f in mine.into_iter().map(|k| &self.floors[k]) {
+                if f.bounds.contains(&self.poses[i]) == Some(true) && !out.contains(&f.plane) {
                     out.push(f.plane);
                 }
             }

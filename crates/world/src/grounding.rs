@@ -3,9 +3,9 @@
 //! pose in no location or in two is reported, never resolved by a guess.
 
 use crate::geometry::{distance, Aabb};
-use crate::model::{InputState, Object, Scenario, Shape};
+use crate::model::{InputState, Object, Region, Scenario, Shape};
 use serde::{Deserialize, Serialize};
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, HashMap};
 use std::fmt;
 
 /// A physical state: a pose per object, the end effector's pose (when the
@@ -160,26 +160,58 @@ pub fn grounding<'a>(scen: &'a Scenario, input: &str) -> Option<Grounding<'a>> {
     })
 }
 
-/// Whether an object at `pose` is in `location` (`ee`: near the end effector).
-fn is_at(
-    scen: &Scenario,
-    object: &Object,
-    location: &str,
-    pose: &[f64],
-    ee: Option<&[f64]>,
-) -> Result<bool, GroundingProblem> {
-    let Some(region) = scen.region(location) else {
-        return Ok(false);
-    };
-    match &region.shape {
-        Shape::Box(b) => b.contains(pose).ok_or_else(|| GroundingProblem::TooFewCoordinates {
-            object: object.name.clone(),
-            location: location.to_string(),
-            needed: b.dims(),
-            given: pose.len(),
-        }),
-        Shape::EndEffector => {
-            Ok(ee.is_some_and(|e| e.len() == pose.len() && distance(e, pose) < scen.grounding.ee_epsilon))
+/// The scenario's regions by name, built once per grounding of a whole
+/// state: a state has an input per object and location, and a workspace
+/// hundreds of regions.
+struct RegionIndex<'a>(HashMap<&'a str, &'a Region>);
+
+impl<'a> RegionIndex<'a> {
+    fn new(scen: &'a Scenario) -> Self {
+        RegionIndex(scen.regions.iter().map(|r| (r.name.as_str(), r)).collect())
+    }
+
+    /// Whether an object at `pose` is in `location` (`ee`: near the end effector).
+    fn is_at(
+        &self,
+        scen: &Scenario,
+        object: &Object,
+        location: &str,
+        pose: &[f64],
+        ee: Option<&[f64]>,
+    ) -> Result<bool, GroundingProblem> {
+        let Some(region) = self.0.get(location) else {
+            return Ok(false);
+        };
+        match &region.shape {
+            Shape::Box(b) => b.contains(pose).ok_or_else(|| GroundingProblem::TooFewCoordinates {
+                object: object.name.clone(),
+                location: location.to_string(),
+                needed: b.dims(),
+                given: pose.len(),
+            }),
+            Shape::EndEffector => {
+                Ok(ee.is_some_and(|e| e.len() == pose.len() && distance(e, pose) < scen.grounding.ee_epsilon))
+            }
+        }
+    }
+
+    fn locate_object(
+        &self,
+        scen: &Scenario,
+        object: &Object,
+        pose: &[f64],
+        ee: Option<&[f64]>,
+    ) -> Result<String, GroundingProblem> {
+        let mut hits = Vec::new();
+        for l in &object.locations {
+            if self.is_at(scen, object, l, pose, ee)? {
+                hits.push(l.clone());
+            }
+        }
+        match hits.len() {
+            1 => Ok(hits.remove(0)),
+            0 => Err(GroundingProblem::NoLocation { object: object.name.clone(), pose: pose.to_vec() }),
+            _ => Err(GroundingProblem::Ambiguous { object: object.name.clone(), pose: pose.to_vec(), locations: hits }),
         }
     }
 }
@@ -191,27 +223,18 @@ pub fn locate_object(
     pose: &[f64],
     ee: Option<&[f64]>,
 ) -> Result<String, GroundingProblem> {
-    let mut hits = Vec::new();
-    for l in &object.locations {
-        if is_at(scen, object, l, pose, ee)? {
-            hits.push(l.clone());
-        }
-    }
-    match hits.len() {
-        1 => Ok(hits.remove(0)),
-        0 => Err(GroundingProblem::NoLocation { object: object.name.clone(), pose: pose.to_vec() }),
-        _ => Err(GroundingProblem::Ambiguous { object: object.name.clone(), pose: pose.to_vec(), locations: hits }),
-    }
+    RegionIndex::new(scen).locate_object(scen, object, pose, ee)
 }
 
 /// G^-1: the input state of a physical state.
 pub fn inverse_ground(scen: &Scenario, poses: &Poses) -> Result<InputState, GroundingError> {
     let mut problems = Vec::new();
     let mut state = InputState::new();
+    let index = RegionIndex::new(scen);
     for o in &scen.objects {
         match poses.objects.get(&o.name) {
             None => problems.push(GroundingProblem::MissingPose { object: o.name.clone() }),
-            Some(p) => match locate_object(scen, o, p, poses.ee.as_deref()) {
+            Some(p) => match index.locate_object(scen, o, p, poses.ee.as_deref()) {
                 Ok(l) => state.set(o.prop(&l), true),
                 Err(e) => problems.push(e),
             },
@@ -243,12 +266,13 @@ pub fn inverse_ground(scen: &Scenario, poses: &Poses) -> Result<InputState, Grou
 /// Whether a physical state lies in G(state): every input holds exactly
 /// when its grounding contains the poses.
 pub fn in_grounding(scen: &Scenario, state: &InputState, poses: &Poses) -> bool {
+    let index = RegionIndex::new(scen);
     for o in &scen.objects {
         let Some(p) = poses.objects.get(&o.name) else {
             return false;
         };
         for l in &o.locations {
-            match is_at(scen, o, l, p, poses.ee.as_deref()) {
+            match index.is_at(scen, o, l, p, poses.ee.as_deref()) {
                 Ok(at) if at == state.is_true(&o.prop(l)) => {}
                 _ => return false,
             }

@@ -6,7 +6,7 @@ use super::{RunError, RunOptions};
 use crate::events::EventKind;
 use crate::robot::{Robot, SkillStatus};
 use mend_logic::{Assignment, Entry, Formula, Origin, Section, Spec, SpecFormula, VarKind};
-use mend_recover::{Monitor, RecoveryConfig, StrategyTracker, Triplet};
+use mend_recover::{Columns, Monitor, RecoveryConfig, StrategyTracker, Triplet};
 use mend_synth::Strategy;
 use mend_world::{InputState, Skill};
 use std::collections::{BTreeMap, BTreeSet};
@@ -15,6 +15,9 @@ use std::collections::{BTreeMap, BTreeSet};
 pub(super) struct Control {
     pub(super) spec: Spec,
     pub(super) strategy: Strategy,
+    /// `strategy` read against `spec`, once per strategy: steps then cost
+    /// nothing that grows with the strategy.
+    pub(super) columns: Columns,
     pub(super) monitor: Monitor,
     pub(super) node: usize,
     /// Inputs of the current node.
@@ -34,10 +37,18 @@ pub(super) struct Control {
 
 impl Control {
     /// At `node` of `strategy` with the inputs `x`, nothing started yet.
-    pub(super) fn new(spec: Spec, strategy: Strategy, monitor: Monitor, node: usize, x: Vec<bool>) -> Control {
-        Control {
+    pub(super) fn new(
+        spec: Spec,
+        strategy: Strategy,
+        monitor: Monitor,
+        node: usize,
+        x: Vec<bool>,
+    ) -> Result<Control, RunError> {
+        let columns = Columns::new(&spec.vars, &strategy)?;
+        Ok(Control {
             spec,
             strategy,
+            columns,
             monitor,
             node,
             x,
@@ -47,7 +58,7 @@ impl Control {
             goals_met: BTreeSet::new(),
             goals_holding: BTreeSet::new(),
             cycles: 0,
-        }
+        })
     }
 }
 
@@ -97,7 +108,7 @@ pub(super) fn initial_node(spec: &Spec, strategy: &Strategy, x: &[bool]) -> Resu
 }
 
 pub(super) fn tracker(c: &Control) -> Result<StrategyTracker<'_>, RunError> {
-    Ok(StrategyTracker::new(&c.spec.vars, &c.strategy)?)
+    Ok(StrategyTracker::with_columns(&c.strategy, &c.columns))
 }
 
 pub(super) fn observed(c: &Control, step: u64) -> EventKind {

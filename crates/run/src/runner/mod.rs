@@ -198,7 +198,7 @@ impl<'a, R: Robot> Loop<'a, R> {
         let x = bits(&spec, &first);
         let node = initial_node(&spec, &strategy, &x)?;
         let monitor = Monitor::new(&spec);
-        let mut c = Control::new(spec, strategy, monitor, node, x);
+        let mut c = Control::new(spec, strategy, monitor, node, x)?;
         // Goals that already hold (often vacuously: `empty -> p_cup_t2` while the
         // cup is empty in t2) count only once they have failed and hold again.
         let y0 = tracker(&c)?.outputs(c.node)?;

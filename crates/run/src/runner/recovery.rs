@@ -129,6 +129,7 @@ impl<R: Robot> Loop<'_, R> {
         c.x = triplet.x_next.clone();
         c.node = initial_node(&spec, &strategy, &c.x)?;
         c.monitor = Monitor::new(&spec);
+        c.columns = mend_recover::Columns::new(&spec.vars, &strategy)?;
         c.spec = spec;
         c.strategy = strategy;
         c.started = None;

@@ -30,6 +30,24 @@ fn propositions_follow_objects_then_user_inputs() {
 }
 
 #[test]
+fn locate_agrees_with_spelling_every_proposition() {
+    // Object names that prefix one another, and locations with underscores.
+    let mut s = Scenario::new("t");
+    s.objects.push(obj("box", Category::Uncontrollable, &["2_t1", "a"]));
+    s.objects.push(obj("box_2", Category::Uncontrollable, &["t1", "b_c"]));
+    let spelled = |prop: &str| {
+        s.objects
+            .iter()
+            .find_map(|o| o.locations.iter().find(|l| o.prop(l) == prop).map(|l| (o.name.clone(), l.clone())))
+    };
+    for prop in ["p_box_2_t1", "p_box_a", "p_box_2_b_c", "p_box_2_a", "p_box_", "p_", "box_a", "p_box_2_t2", ""] {
+        let found = s.locate(prop).map(|(o, l)| (o.name.clone(), l.to_string()));
+        assert_eq!(found, spelled(prop), "{prop}");
+    }
+    assert_eq!(s.locate("p_box_2_b_c").map(|(o, l)| (o.name.as_str(), l)), Some(("box_2", "b_c")));
+}
+
+#[test]
 fn place_sets_one_location_and_clears_the_others() {
     let o = obj("robot", Category::Controllable, &["a", "b", "c"]);
     let mut st = State::new();

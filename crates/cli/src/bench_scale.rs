@@ -74,7 +74,65 @@ struct Row {
     synth: Stage,
     peak: u64,
     run: Stage,
-    recoveries: String,
+    /// How the run ended, when it did not complete its cycles in time.
+    run_note: String,
+    recoveries: Vec<RecoveryFigures>,
+}
+
+/// One recovery of a run, as its log tells it.
+#[derive(Default)]
+struct RecoveryFigures {
+    /// Stage wall times, milliseconds, in pipeline order.
+    relax: Option<f64>,
+    realizability: Option<f64>,
+    repair: Option<f64>,
+    resynthesis: Option<f64>,
+    verify: Option<f64>,
+    /// Each new skill as `name: step, step, ...`.
+    new_skills: Vec<String>,
+}
+
+impl RecoveryFigures {
+    fn total_ms(&self) -> f64 {
+        [self.relax, self.realizability, self.repair, self.resynthesis, self.verify].iter().flatten().sum()
+    }
+}
+
+/// The recoveries logged in `log` (none when it cannot be read: the run
+/// failed before writing it, and its row says why).
+fn recoveries_of(log: &Path) -> Vec<RecoveryFigures> {
+    let Ok(contents) = mend_run::read_log(log) else { return Vec::new() };
+    let mut out = Vec::new();
+    let mut skills = Vec::new();
+    for e in contents.events {
+        match e.kind {
+            mend_run::EventKind::Repair { new_skills, .. } => {
+                skills = new_skills.iter().map(|k| format!("{}: {}", k.name, k.path.join(", "))).collect();
+            }
+            mend_run::EventKind::RecoveryTimings {
+                relax_ms,
+                realizability_ms,
+                repair_ms,
+                resynthesis_ms,
+                verify_ms,
+            } => {
+                out.push(RecoveryFigures {
+                    relax: relax_ms,
+                    realizability: realizability_ms,
+                    repair: repair_ms,
+                    resynthesis: resynthesis_ms,
+                    verify: verify_ms,
+                    new_skills: std::mem::take(&mut skills),
+                });
+            }
+            _ => {}
+        }
+    }
+    out
+}
+
+fn ms_cell(v: Option<f64>) -> String {
+    v.map(|v| format!("{v:.1}")).unwrap_or_else(|| "-".into())
 }
 
 /// A stage's wall time, or why it has none.
@@ -118,24 +176,28 @@ pub fn run(args: &ScaleArgs) -> miette::Result<()> {
     std::fs::create_dir_all(&dir).into_diagnostic().wrap_err_with(|| format!("cannot create {}", dir.display()))?;
     let limit = Duration::from_secs_f64(args.timeout.max(0.0));
     println!(
-        "{:>6} {:>8} {:>8} {:>10} {:>10} {:>11} {:>10}  recoveries",
-        "N", "regions", "inputs", "compile s", "synth s", "peak nodes", "run s"
+        "{:>6} {:>8} {:>8} {:>10} {:>10} {:>11} {:>10} {:>11} {:>9}  note",
+        "N", "regions", "inputs", "compile s", "synth s", "peak nodes", "run s", "recoveries", "max ms"
     );
     let mut rows = Vec::new();
     for &n in &args.sizes {
         let row = measure(&exe, &dir, args, args.family.workspace(n), limit)?;
+        let slowest = row.recoveries.iter().map(RecoveryFigures::total_ms).reduce(f64::max);
         println!(
-            "{n:>6} {:>8} {:>8} {:>10} {:>10} {:>11} {:>10}  {}",
+            "{n:>6} {:>8} {:>8} {:>10} {:>10} {:>11} {:>10} {:>11} {:>9}  {}",
             row.regions,
             row.inputs,
             row.compile.cell(),
             row.synth.cell(),
             row.peak,
             row.run.cell(),
-            row.recoveries
+            row.recoveries.len(),
+            ms_cell(slowest),
+            row.run_note
         );
         rows.push(row);
     }
+    print_recoveries(&args.sizes, &rows);
     println!("(scenarios, specs and logs in {})", dir.display());
     if let Some(path) = &args.chart {
         files::write_atomically(path, &chart(args.family, &rows))?;
@@ -164,7 +226,8 @@ fn measure(exe: &Path, dir: &Path, args: &ScaleArgs, w: GridWorkspace, limit: Du
         synth: Stage::Skipped,
         peak: 0,
         run: Stage::Skipped,
-        recoveries: String::new(),
+        run_note: String::new(),
+        recoveries: Vec::new(),
     };
     if row.compile.seconds().is_none() {
         return Ok(row);
@@ -180,20 +243,49 @@ fn measure(exe: &Path, dir: &Path, args: &ScaleArgs, w: GridWorkspace, limit: Du
     if args.cycles == 0 || row.synth.seconds().is_none() {
         return Ok(row);
     }
+    let log = dir.join(format!("{}.jsonl", w.name()));
     let mut run = Command::new(exe);
     run.arg("run").arg(&scenario).arg("--cycles").arg(args.cycles.to_string());
-    run.arg("--log").arg(dir.join(format!("{}.jsonl", w.name())));
+    run.arg("--log").arg(&log);
     let ran = child::run(run, limit)?;
     row.run = Stage::of(&ran);
-    // The summary line: `3 violation(s), 3 recovery(ies) [35 ms, 38 ms, 57 ms], 4 task cycle(s)`.
-    row.recoveries = ran
+    row.recoveries = recoveries_of(&log);
+    // The summary line, e.g. `run finished: ok, 3 cycles completed`.
+    row.run_note = ran
         .stdout
         .lines()
         .chain(ran.stderr.lines())
-        .find(|l| l.contains("recovery(ies)"))
+        .filter(|l| l.contains("run finished"))
         .map(|l| l.trim().to_string())
+        .next_back()
         .unwrap_or_else(|| if ran.status.is_none() { "run killed at the limit".into() } else { String::new() });
     Ok(row)
+}
+
+/// Each recovery's stage times and new skills, size by size.
+fn print_recoveries(sizes: &[usize], rows: &[Row]) {
+    if rows.iter().all(|r| r.recoveries.is_empty()) {
+        return;
+    }
+    println!();
+    println!(
+        "{:>6} {:>3} {:>9} {:>9} {:>9} {:>9} {:>9}  new skills",
+        "N", "#", "relax ms", "check ms", "repair ms", "synth ms", "verify ms"
+    );
+    for (n, row) in sizes.iter().zip(rows) {
+        for (i, r) in row.recoveries.iter().enumerate() {
+            println!(
+                "{n:>6} {:>3} {:>9} {:>9} {:>9} {:>9} {:>9}  {}",
+                i + 1,
+                ms_cell(r.relax),
+                ms_cell(r.realizability),
+                ms_cell(r.repair),
+                ms_cell(r.resynthesis),
+                ms_cell(r.verify),
+                if r.new_skills.is_empty() { "-".to_string() } else { r.new_skills.join("; ") }
+            );
+        }
+    }
 }
 
 /// Log-log chart: compile + synthesis and the whole run against floor
@@ -202,9 +294,23 @@ fn chart(family: Family, rows: &[Row]) -> String {
     let time: Vec<(f64, f64)> =
         rows.iter().filter_map(|r| Some((r.regions as f64, r.compile.seconds()? + r.synth.seconds()?))).collect();
     let run: Vec<(f64, f64)> = rows.iter().filter_map(|r| Some((r.regions as f64, r.run.seconds()?))).collect();
+    let recovery: Vec<(f64, f64)> = rows
+        .iter()
+        .filter_map(|r| {
+            Some((r.regions as f64, r.recoveries.iter().map(RecoveryFigures::total_ms).reduce(f64::max)? / 1000.0))
+        })
+        .collect();
     let nodes: Vec<(f64, f64)> =
         rows.iter().filter(|r| r.peak > 0).map(|r| (r.regions as f64, r.peak as f64)).collect();
-    let left = panel(0.0, "seconds", &[("compile + synthesis", "#1f77b4", &time), ("mend run", "#d62728", &run)]);
+    let left = panel(
+        0.0,
+        "seconds",
+        &[
+            ("compile + synthesis", "#1f77b4", &time),
+            ("mend run", "#d62728", &run),
+            ("slowest recovery", "#9467bd", &recovery),
+        ],
+    );
     let right = panel(480.0, "peak BDD nodes", &[("synthesis", "#2ca02c", &nodes)]);
     format!(
         "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"960\" height=\"400\" font-family=\"sans-serif\" font-size=\"12\">\n\

@@ -516,3 +516,51 @@ fn events_serialize_for_the_event_log() {
     assert!(lines.iter().any(|l| l.contains(r#""event":"disturbance_fired""#) && l.contains(r#""effect":"moved""#)));
     assert!(lines.iter().any(|l| l.contains(r#""reason":{"reason":"blocked""#)), "{lines:?}");
 }
+
+/// A 3 x 2 grid of unit cells with path skills that turn corners.
+fn turning_grid() -> Scenario {
+    let text = r#"
+[scenario]
+name = "turns"
+[regions]
+c0_0 = { type = "floor", box = [[0.0, 1.0], [0.0, 1.0]] }
+c1_0 = { type = "floor", box = [[1.0, 2.0], [0.0, 1.0]] }
+c2_0 = { type = "floor", box = [[2.0, 3.0], [0.0, 1.0]] }
+c0_1 = { type = "floor", box = [[0.0, 1.0], [1.0, 2.0]] }
+c1_1 = { type = "floor", box = [[1.0, 2.0], [1.0, 2.0]] }
+c2_1 = { type = "floor", box = [[2.0, 3.0], [1.0, 2.0]] }
+[objects]
+robot = { category = "controllable", type = "mobile", at = "c0_0" }
+[skills]
+up_and_over = "c0_0 -> c1_0 -> c1_1 -> c2_1"
+down_and_back = "c2_1 -> c2_0 -> c1_0 -> c0_0 -> c0_1"
+[task]
+goals = ["p_robot_c2_1", "p_robot_c0_1"]
+[simulator]
+dt = 0.1
+base_speed = 1.0
+max_time = 60.0
+"#;
+    mend_world::parse_scenario("turns.toml", text).unwrap()
+}
+
+#[test]
+fn a_path_skill_turns_corners_through_the_shared_faces_region_by_region() {
+    // Driving diagonally through the corner shared by four cells would
+    // skip a region of the route: the monitor would see a step the skill
+    // does not allow, a violation without a disturbance.
+    for seed in 0..16 {
+        let scen = turning_grid();
+        let mut sim = Simulator::new(&scen, SimOptions { seed: Some(seed), ..SimOptions::default() }).unwrap();
+        for (skill, route) in [
+            ("up_and_over", &["c0_0", "c1_0", "c1_1", "c2_1"][..]),
+            ("down_and_back", &["c2_1", "c2_0", "c1_0", "c0_0", "c0_1"][..]),
+        ] {
+            let (events, seen) = run_skill(&mut sim, skill);
+            assert!(failure(&events).is_none(), "seed {seed}, {skill}: {events:?}");
+            let visited: Vec<String> = changes(&seen).iter().map(|s| s.to_string()).collect();
+            let expected: Vec<String> = route.iter().map(|r| format!("{{p_robot_{r}}}")).collect();
+            assert_eq!(visited, expected, "seed {seed}, {skill}");
+        }
+    }
+}

@@ -282,7 +282,7 @@ impl<'a> Search<'a> {
         }
         if stage + 1 < self.p.stages.len() {
             let q = self.point(v);
-            let can_switch = self.p.stages[stage].enter_next.is_some_and(|b| b.contains_eps(q, self.p.tol.eps));
+            let can_switch = self.p.stages[stage].enter_next.is_some_and(|b| well_inside(&b).contains(q));
             if can_switch && self.data(stage + 1).node_ok[v] {
                 out.push((stage + 1, v, 0.0));
             }
@@ -336,6 +336,17 @@ impl<'a> Search<'a> {
         out.reverse();
         out
     }
+}
+
+/// Where a route may switch to its next region: a quarter of the region's
+/// smaller side inside it. A switch on the region's edge lets the path
+/// touch the region at a corner and go on into the one after it, so that
+/// the base skips the region between readings (and crosses a cell it
+/// was not routed through): the monitor then sees a step the skill does
+/// not allow.
+fn well_inside(b: &PlaneBox) -> PlaneBox {
+    let m = 0.25 * b.width().min(b.height());
+    PlaneBox { min: [b.min[0] + m, b.min[1] + m], max: [b.max[0] - m, b.max[1] - m] }
 }
 
 /// Solves the query: the points of the path, or `None` when the roadmap has

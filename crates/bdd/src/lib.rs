@@ -16,7 +16,9 @@
 //! order (top to bottom) is the numbering unless [`BddOptions::initial_order`]
 //! says otherwise. Every operation that may allocate returns
 //! `Result<_, BddError>`; running out of the fixed node store is reported as
-//! [`BddError::OutOfMemory`], never as a panic.
+//! [`BddError::OutOfMemory`] (naming the store's size and the limit that
+//! set it), never as a panic. The store is sized from the process's memory
+//! limits ([`mem`]).
 //!
 //! ```
 //! use mend_bdd::{BddManager, BddOptions, OxiddManager};
@@ -38,13 +40,16 @@
 #![deny(unsafe_op_in_unsafe_fn)]
 
 mod biodivine_backend;
-mod mem;
+pub mod mem;
 mod oxidd_backend;
 
 use std::fmt::Debug;
 use std::hash::Hash;
 
 pub use biodivine_backend::{BiodivineBdd, BiodivineManager, BiodivineRenaming, BiodivineVarSet};
+pub use mem::{
+    human_bytes, process_memory_limit, set_process_memory_limit, LimitSource, MemorySize, MemorySizeError, StoreSize,
+};
 pub use num_bigint::BigUint;
 pub use oxidd_backend::{OxiddBdd, OxiddManager, OxiddRenaming, OxiddVarSet};
 
@@ -55,10 +60,14 @@ pub type DefaultManager = OxiddManager;
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum BddError {
     /// The manager's fixed-capacity node store is full, even after a garbage
-    /// collection. Raise [`BddOptions::node_capacity`] (or the memory
-    /// fraction), or improve the variable order.
-    #[error("BDD node store is full (out of memory); raise the node capacity or improve the variable order")]
-    OutOfMemory,
+    /// collection. Give it more memory ([`BddOptions::max_memory`], the
+    /// process's limits) or improve the variable order.
+    #[error("the BDD store reached its limit of {0}")]
+    OutOfMemory(StoreSize),
+    /// Not even the smallest node store (and its worker thread's stack) could
+    /// be reserved under the process's memory limits.
+    #[error("no BDD store could be made: the memory limits leave less than the {} the smallest one needs", human_bytes(*.0))]
+    NoRoomForStore(u64),
     /// A variable number is not below the manager's number of variables.
     #[error("BDD variable {var} out of range (the manager has {num_vars} variables)")]
     VarOutOfRange {
@@ -92,21 +101,29 @@ pub enum BddError {
 
 /// Settings for creating a manager.
 ///
-/// `Default` sizes the oxidd node store from the available memory and uses
-/// an apply cache of 2^22 entries, as the real solver needs. Tests should use
-/// [`BddOptions::small`], which makes a manager in well under a millisecond.
+/// `Default` sizes the oxidd node store from the memory the process may use
+/// ([`mem`]: the smallest of [`Self::max_memory`], the process-wide
+/// `--max-memory`, `ulimit -v`, the cgroup's limit and a share of
+/// `MemAvailable`) and asks for an apply cache of 2^22 entries, as the real
+/// solver needs. Tests should use [`BddOptions::small`], which makes a
+/// manager in well under a millisecond.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BddOptions {
     /// Maximum number of inner BDD nodes (oxidd only). `None`: computed from
-    /// `MemAvailable` in `/proc/meminfo` times [`Self::memory_fraction`]. The
-    /// node store is reserved virtually and touched lazily, so a large value
-    /// costs little until it is used.
+    /// the memory limits. The node store is reserved virtually and touched
+    /// lazily, so a large value costs little resident memory until it is used.
     pub node_capacity: Option<usize>,
-    /// Fraction of the available memory the node store may use when
-    /// `node_capacity` is `None`.
+    /// The most memory the store may take (with its unique tables and apply
+    /// cache, and counting what the process holds already), when
+    /// `node_capacity` is `None`; the tighter of this and
+    /// [`set_process_memory_limit`] applies.
+    pub max_memory: Option<MemorySize>,
+    /// Fraction of the memory available on the machine (and in the cgroup)
+    /// the node store may use when `node_capacity` is `None`.
     pub memory_fraction: f64,
-    /// Number of apply-cache entries (oxidd only; rounded up to a power of
-    /// two). The cache is allocated and initialised up front.
+    /// Number of apply-cache entries asked for (oxidd only; rounded up to a
+    /// power of two, and halved while it would take more than an eighth of
+    /// the store's budget). The cache is allocated and initialised up front.
     pub apply_cache_capacity: usize,
     /// Initial variable order, top level first: a permutation of
     /// `0..num_vars`. `None`: the numbering.
@@ -115,7 +132,13 @@ pub struct BddOptions {
 
 impl Default for BddOptions {
     fn default() -> Self {
-        BddOptions { node_capacity: None, memory_fraction: 0.5, apply_cache_capacity: 1 << 22, initial_order: None }
+        BddOptions {
+            node_capacity: None,
+            max_memory: None,
+            memory_fraction: 0.5,
+            apply_cache_capacity: 1 << 22,
+            initial_order: None,
+        }
     }
 }
 
@@ -123,17 +146,18 @@ impl BddOptions {
     /// Small, cheap-to-create managers for tests and tiny problems: 2^20
     /// nodes (reserved lazily), 2^12 cache entries.
     pub fn small() -> Self {
-        BddOptions {
-            node_capacity: Some(1 << 20),
-            memory_fraction: 0.5,
-            apply_cache_capacity: 1 << 12,
-            initial_order: None,
-        }
+        BddOptions { node_capacity: Some(1 << 20), apply_cache_capacity: 1 << 12, ..BddOptions::default() }
     }
 
     /// Set the node capacity.
     pub fn with_node_capacity(mut self, nodes: usize) -> Self {
         self.node_capacity = Some(nodes);
+        self
+    }
+
+    /// Set the memory limit of the store.
+    pub fn with_max_memory(mut self, limit: MemorySize) -> Self {
+        self.max_memory = Some(limit);
         self
     }
 
@@ -149,13 +173,21 @@ impl BddOptions {
         self
     }
 
-    /// The node capacity the oxidd backend will use: `node_capacity`, or a
-    /// share of the available memory, clamped to `[2^16, 2^31]`.
+    /// The store the oxidd backend would make now: its node capacity, apply
+    /// cache and the limit that decided them. Reads the system's limits.
+    pub fn store_size(&self) -> Result<StoreSize, BddError> {
+        let req = mem::Request {
+            node_capacity: self.node_capacity,
+            max_memory: self.max_memory,
+            memory_fraction: self.memory_fraction,
+            cache_entries: self.apply_cache_capacity,
+        };
+        mem::store_size(&req).ok_or(BddError::NoRoomForStore(mem::smallest_store_bytes()))
+    }
+
+    /// The node capacity the oxidd backend would use now ([`Self::store_size`]).
     pub fn effective_node_capacity(&self) -> usize {
-        match self.node_capacity {
-            Some(n) => n.max(1),
-            None => mem::node_capacity_from_memory(self.memory_fraction, self.apply_cache_capacity),
-        }
+        self.store_size().map_or(0, |s| s.nodes)
     }
 }
 

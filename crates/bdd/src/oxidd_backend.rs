@@ -4,16 +4,22 @@
 //! oxidd facts this module relies on (oxidd 0.13):
 //! * A manager is created by `oxidd::bdd::new_manager(nodes, cache, threads)`
 //!   and returns a reference-counted `BDDManagerRef`. The node store is a fixed
-//!   array of `nodes` slots (reserved virtually, touched lazily); the apply
-//!   cache is allocated and initialised at once. Each manager spawns a
-//!   worker pool (1 thread here) and a garbage-collection thread, which
-//!   collects automatically when the store is 95% full.
+//!   array of `nodes` slots that cannot grow (reserved virtually, touched
+//!   lazily: address space up front, resident memory only as nodes are
+//!   made); the per-level unique tables grow as nodes are added; the apply
+//!   cache is allocated and initialised at once. A failed allocation of any
+//!   of them aborts the process, so [`crate::mem`] sizes the store to fit
+//!   the process's limits. Each manager spawns a worker pool (1 thread here,
+//!   with a 1 GiB stack unless `OXIDD_STACK_SIZE` says otherwise) and a
+//!   garbage-collection thread, which collects automatically when the
+//!   store is 95% full.
 //! * Functions (`BDDFunction`) are handles holding a reference count and the
 //!   manager; every operation locks the manager for shared access
 //!   internally. Reordering needs exclusive access
 //!   (`with_manager_exclusive`), then `Manager::reorder`.
-//! * Every allocating operation returns `AllocResult`. We map `Err` to
-//!   [`BddError::OutOfMemory`], after one garbage collection and retry.
+//! * Every allocating operation returns `AllocResult`, `Err` when the node
+//!   store is full. We map it to [`BddError::OutOfMemory`] (with the store's
+//!   size), after one garbage collection and retry.
 //! * `oxidd_reorder::level_down` (an adjacent level swap) is `unsafe` and
 //!   *aborts the process* if the node store fills up during the swap; the
 //!   [`reorder`] module wraps it, checking the headroom before every swap.
@@ -32,14 +38,11 @@ use oxidd::{
     ManagerRef, Node, Subst,
 };
 
-use crate::{check_permutation, check_renaming, BddError, BddManager, BddOptions, SiftReport};
+use crate::{check_permutation, check_renaming, BddError, BddManager, BddOptions, SiftReport, StoreSize};
 
 mod reorder;
 
 type FxBuild = BuildHasherDefault<FxHasher>;
-
-/// oxidd's index manager cannot address more slots than this.
-const MAX_CAPACITY: usize = (1 << 32) - 16;
 
 /// A Boolean function in an [`OxiddManager`].
 #[derive(Clone, PartialEq, Eq, Hash)]
@@ -91,6 +94,7 @@ pub struct OxiddManager {
     mref: BDDManagerRef,
     num_vars: u32,
     capacity: usize,
+    size: StoreSize,
     /// `vars[v]` is the function `v`
     vars: Vec<BDDFunction>,
     tt: BDDFunction,
@@ -108,6 +112,15 @@ impl OxiddManager {
     /// The node capacity this manager was created with.
     pub fn node_capacity(&self) -> usize {
         self.capacity
+    }
+
+    /// The store's size and the limit that decided it.
+    pub fn store_size(&self) -> StoreSize {
+        self.size
+    }
+
+    fn full(&self) -> BddError {
+        BddError::OutOfMemory(self.size)
     }
 
     /// The underlying oxidd manager reference.
@@ -139,7 +152,7 @@ impl OxiddManager {
             Err(_) => {
                 self.sample_peak();
                 self.gc();
-                op().map_err(|_| BddError::OutOfMemory)?
+                op().map_err(|_| self.full())?
             }
         };
         self.sample_peak();
@@ -250,15 +263,15 @@ impl BddManager for OxiddManager {
     const BACKEND: &'static str = "oxidd";
 
     fn new(num_vars: u32, opts: &BddOptions) -> Result<Self, BddError> {
-        if num_vars as usize >= MAX_CAPACITY {
+        if u64::from(num_vars) >= crate::mem::MAX_CAPACITY {
             return Err(BddError::TooManyVars(num_vars));
         }
         if let Some(order) = &opts.initial_order {
             check_permutation(order, num_vars)?;
         }
-        let capacity = opts.effective_node_capacity().min(MAX_CAPACITY);
-        let cache = opts.apply_cache_capacity.max(2);
-        let mref = oxidd::bdd::new_manager(capacity, cache, 1);
+        let size = opts.store_size()?;
+        let capacity = size.nodes;
+        let mref = oxidd::bdd::new_manager(capacity, size.cache_entries, 1);
         mref.with_manager_exclusive(|m| {
             m.add_vars(num_vars);
             if let Some(order) = &opts.initial_order {
@@ -270,8 +283,8 @@ impl BddManager for OxiddManager {
             let vars: AllocResult<Vec<BDDFunction>> = (0..num_vars).map(|v| BDDFunction::var(m, v)).collect();
             (BDDFunction::t(m), BDDFunction::f(m), vars)
         });
-        let vars = vars.map_err(|_| BddError::OutOfMemory)?;
-        Ok(OxiddManager { mref, num_vars, capacity, vars, tt, ff, peak: Cell::new(num_vars as usize) })
+        let vars = vars.map_err(|_| BddError::OutOfMemory(size))?;
+        Ok(OxiddManager { mref, num_vars, capacity, size, vars, tt, ff, peak: Cell::new(num_vars as usize) })
     }
 
     fn num_vars(&self) -> u32 {
@@ -467,10 +480,11 @@ impl BddManager for OxiddManager {
     fn set_order(&mut self, order: &[u32]) -> Result<(), BddError> {
         check_permutation(order, self.num_vars)?;
         let capacity = self.capacity;
+        let full = self.full();
         let res = self
             .mref
             .with_manager_exclusive(|m| reorder::set_order(m, capacity, order))
-            .map_err(|reorder::NoHeadroom| BddError::OutOfMemory);
+            .map_err(|reorder::NoHeadroom| full);
         self.sample_peak();
         res
     }

@@ -18,7 +18,7 @@ fn comparator_blow_up_is_out_of_memory() {
     let xs: Vec<u32> = (0..k).collect();
     let ys: Vec<u32> = (k..2 * k).collect();
     let m = tiny(2 * k, 3000);
-    assert_eq!(equal_vectors(&m, &xs, &ys).err(), Some(BddError::OutOfMemory));
+    assert_eq!(equal_vectors(&m, &xs, &ys).err(), Some(BddError::OutOfMemory(m.store_size())));
     // the manager still works for small things
     m.gc();
     let f = equal_vectors(&m, &xs[..3], &ys[..3]).unwrap();
@@ -29,7 +29,7 @@ fn comparator_blow_up_is_out_of_memory() {
 #[test]
 fn multiplier_is_out_of_memory_not_a_panic() {
     let m = tiny(32, 20_000);
-    assert_eq!(multiplier(&m, 16).map(|bits| bits[15].clone()).err(), Some(BddError::OutOfMemory));
+    assert_eq!(multiplier(&m, 16).map(|bits| bits[15].clone()).err(), Some(BddError::OutOfMemory(m.store_size())));
     // a small multiplier still fits and agrees with arithmetic
     m.gc();
     let f = multiplier(&m, 4).unwrap()[3].clone();
@@ -56,11 +56,11 @@ fn every_kind_of_operation_reports_out_of_memory() {
     let m = tiny(3 * k, 5000);
     let f = equal_vectors(&m, &xs, &ys).unwrap();
     let g = equal_vectors(&m, &ys, &zs);
-    assert_eq!(g.err(), Some(BddError::OutOfMemory));
+    assert_eq!(g.err(), Some(BddError::OutOfMemory(m.store_size())));
     // renaming y -> z in f keeps its size, but needs a second copy
     let pairs: Vec<(u32, u32)> = ys.iter().copied().zip(zs.iter().copied()).collect();
     let r = m.renaming(&pairs).unwrap();
-    assert_eq!(m.rename(&f, &r).err(), Some(BddError::OutOfMemory));
+    assert_eq!(m.rename(&f, &r).err(), Some(BddError::OutOfMemory(m.store_size())));
     // x == z via and_exists over y: also needs a big result
     let yz: Vec<(u32, u32)> = xs.iter().copied().zip(zs.iter().copied()).collect();
     let x_to_z = m.renaming(&yz).unwrap();

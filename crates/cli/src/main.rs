@@ -7,6 +7,7 @@ mod bench_scale;
 mod child;
 mod diag;
 mod files;
+mod memory;
 mod monitor_cmd;
 mod recover_cmd;
 mod relax_cmd;
@@ -30,6 +31,11 @@ use std::path::PathBuf;
     about = "Keep a robot's GR(1) controller correct when the world breaks its assumptions"
 )]
 struct Cli {
+    /// The most memory a BDD store may take, e.g. `2G` or `512M` (powers of
+    /// 1024); the tightest of this, `ulimit -v`, the cgroup's limit and half
+    /// the available memory applies.
+    #[arg(long = "max-memory", global = true, value_name = "SIZE")]
+    max_memory: Option<mend_bdd::MemorySize>,
     #[command(subcommand)]
     command: Command,
 }
@@ -103,7 +109,9 @@ fn main() -> miette::Result<()> {
     // Unwrapped messages keep `file:line:column: message` on one line for
     // editors and scripts.
     miette::set_hook(Box::new(|_| Box::new(miette::MietteHandlerOpts::new().wrap_lines(false).build())))?;
-    dispatch(Cli::parse()).map_err(diag::without_repeated_causes)
+    let cli = Cli::parse();
+    mend_bdd::set_process_memory_limit(cli.max_memory);
+    dispatch(cli).map_err(diag::without_repeated_causes)
 }
 
 fn dispatch(cli: Cli) -> miette::Result<()> {

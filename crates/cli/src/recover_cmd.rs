@@ -50,7 +50,9 @@ pub fn run(args: RecoverArgs) -> miette::Result<()> {
     let mut bar = Bar::new();
     let result = recovery.recover(&spec, &triplet, args.rank.rank, None, feasible.as_mut(), &mut bar);
     bar.finish();
-    let out = result.into_diagnostic().wrap_err_with(|| args.spec.display().to_string())?;
+    let out = result
+        .map_err(|e| crate::memory::library_error(e, "recovering"))
+        .wrap_err_with(|| args.spec.display().to_string())?;
     print_summary(&out, args.timings);
     let (Some(next), Some(strategy)) = (&out.spec, &out.strategy) else {
         std::process::exit(2);

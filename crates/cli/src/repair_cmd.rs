@@ -120,7 +120,9 @@ pub fn run(args: RepairArgs) -> miette::Result<()> {
     let mut bar = Bar::new();
     let outcome = repair(&spec, &opts, feasible.as_mut(), &mut bar);
     bar.finish();
-    let outcome = outcome.into_diagnostic().wrap_err_with(|| args.spec.display().to_string())?;
+    let outcome = outcome
+        .map_err(|e| crate::memory::library_error(e, "repairing"))
+        .wrap_err_with(|| args.spec.display().to_string())?;
     match outcome {
         RepairOutcome::Repaired { skills, spec: repaired, stats } => {
             if args.json {

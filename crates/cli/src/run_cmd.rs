@@ -87,7 +87,7 @@ pub fn run(args: RunArgs) -> miette::Result<i32> {
         mend_run::write_atomically(path, &html).into_diagnostic()?;
         eprintln!("report written to {}", path.display());
     }
-    let summary = result.into_diagnostic()?;
+    let summary = result.map_err(|e| crate::memory::library_error(e, "running"))?;
     print_summary(&summary);
     Ok(match summary.status {
         RunStatus::Done | RunStatus::TimeLimit => 0,

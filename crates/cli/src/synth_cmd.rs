@@ -1,7 +1,7 @@
 //! `mend synth`: Slugs' command line, so scripts written for Slugs can call
 //! mend unchanged.
 
-use crate::{diag, files};
+use crate::{diag, files, memory};
 use mend_bdd::{BddManager, OxiddManager};
 use mend_logic::Spec;
 use mend_synth::{solve, OrderChoice, Semantics, Solved, SynthError, SynthOptions};
@@ -136,7 +136,7 @@ fn dump_order(path: &Path, spec: &Spec, order: &OrderChoice) -> miette::Result<(
 /// An order error names the `--order` file it came from.
 fn solve_error(e: SynthError, order_file: Option<&Path>) -> miette::Report {
     let is_order = matches!(e, SynthError::Order(_));
-    let report = miette::Report::from_err(e);
+    let report = crate::memory::library_error(e, "synthesizing");
     match order_file {
         Some(p) if is_order => report.wrap_err(p.display().to_string()),
         _ => report,
@@ -148,17 +148,19 @@ fn solve_error(e: SynthError, order_file: Option<&Path>) -> miette::Report {
 fn strategy_output(args: &SynthArgs, spec: &Spec, solved: &mut Solved<OxiddManager>) -> miette::Result<String> {
     let mut output = String::new();
     if !solved.realizable && args.counter_strategy {
-        if let Some(cs) = solved.counterstrategy().into_diagnostic()? {
+        let cs = solved.counterstrategy().map_err(|e| memory::library_error(e, "computing the counterstrategy"))?;
+        if let Some(cs) = cs {
             output = cs.to_text();
         }
     }
     if !solved.realizable && args.explain {
-        if let Some(why) = solved.enc.explain(spec, semantics(args)).into_diagnostic()? {
+        let why = solved.enc.explain(spec, semantics(args)).map_err(|e| memory::library_error(e, "explaining"))?;
+        if let Some(why) = why {
             eprintln!("{why}");
         }
     }
     if solved.realizable && args.explicit_strategy {
-        let strategy = solved.strategy().into_diagnostic()?;
+        let strategy = solved.strategy().map_err(|e| memory::library_error(e, "extracting the strategy"))?;
         output = if args.json_output { strategy.to_json() } else { strategy.to_text() };
     }
     Ok(output)

@@ -24,7 +24,7 @@ pub use fixpoint::Solution;
 pub use order::{slugs_order, OrderChoice, OrderError};
 pub use strategy::{ExtractOptions, Strategy, StrategyNode};
 
-use mend_bdd::{BddError, BddManager, BddOptions};
+use mend_bdd::{BddError, BddManager, BddOptions, StoreSize};
 use mend_logic::Spec;
 use std::time::{Duration, Instant};
 
@@ -34,6 +34,17 @@ pub enum SynthError {
     /// A BDD operation failed (most often: the node store is full).
     #[error(transparent)]
     Bdd(#[from] BddError),
+    /// The BDD node store filled up during a stage of synthesis
+    /// ([`SynthError::during`] names the stage).
+    #[error("out of memory while {stage} ({spec_vars} spec variables): the BDD store reached its limit of {store}")]
+    OutOfMemory {
+        /// what was being done, e.g. "encoding the spec"
+        stage: &'static str,
+        /// the spec's Boolean variables (integers count their bits)
+        spec_vars: usize,
+        /// the store that filled up, and the limit that sized it
+        store: StoreSize,
+    },
     /// The variable order asked for is not one of the spec's variables.
     #[error(transparent)]
     Order(#[from] OrderError),
@@ -43,6 +54,26 @@ pub enum SynthError {
     /// A broken invariant of the solver (a bug, not the spec's fault).
     #[error("internal error: {0}")]
     Internal(String),
+}
+
+impl SynthError {
+    /// A full node store becomes [`SynthError::OutOfMemory`] naming `stage`
+    /// and the spec's number of Boolean variables; any other error is
+    /// returned as it is.
+    pub fn during(self, stage: &'static str, spec_vars: usize) -> SynthError {
+        match self {
+            SynthError::Bdd(BddError::OutOfMemory(store)) => SynthError::OutOfMemory { stage, spec_vars, store },
+            e => e,
+        }
+    }
+
+    /// The store that filled up, if that is what went wrong.
+    pub fn exhausted_store(&self) -> Option<&StoreSize> {
+        match self {
+            SynthError::OutOfMemory { store, .. } | SynthError::Bdd(BddError::OutOfMemory(store)) => Some(store),
+            _ => None,
+        }
+    }
 }
 
 /// How initial states are judged.
@@ -138,22 +169,29 @@ const MAX_SIFTS: u32 = 6;
 /// Encodes and solves a spec.
 pub fn solve<M: BddManager>(spec: &Spec, options: SynthOptions, bdd: &BddOptions) -> Result<Solved<M>, SynthError> {
     let mut timings = Timings::default();
-    let mut enc: Encoding<M> = timings.record("encode", || Encoding::new(spec, bdd, &options.order))?;
+    let mut enc: Encoding<M> = timings
+        .record("encode", || Encoding::new(spec, bdd, &options.order))
+        .map_err(|e| e.during("encoding the spec", spec.vars.len()))?;
     enc.deadline = options.deadline;
     if options.within_reachable {
-        enc.care = timings.record("reachable", || enc.reachable(REACHABLE_MAX_NODES))?;
+        enc.care = timings
+            .record("reachable", || enc.reachable(REACHABLE_MAX_NODES))
+            .map_err(|e| e.during("computing the reachable states", spec.vars.len()))?;
     }
     if options.reorder && enc.mgr.supports_reordering() {
         enc.mgr.gc();
         enc.arm_reordering(MAX_SIFTS);
     }
     let start = Instant::now();
-    let (solution, sift_time) = enc.solve_resuming(options.cooperative)?;
+    let (solution, sift_time) =
+        enc.solve_resuming(options.cooperative).map_err(|e| e.during("computing the winning region", spec.vars.len()))?;
     timings.phases.push(("fixpoint", start.elapsed() - sift_time));
     if !sift_time.is_zero() {
         timings.phases.push(("sift", sift_time));
     }
-    let realizable = timings.record("initial check", || enc.check_initial(&solution.winning, options.semantics))?;
+    let realizable = timings
+        .record("initial check", || enc.check_initial(&solution.winning, options.semantics))
+        .map_err(|e| e.during("checking the initial states", spec.vars.len()))?;
     Ok(Solved { enc, solution, realizable, options, timings })
 }
 
@@ -162,7 +200,10 @@ impl<M: BddManager> Solved<M> {
     pub fn strategy(&mut self) -> Result<Strategy, SynthError> {
         let opts = ExtractOptions { simple_recovery: self.options.simple_recovery };
         let start = Instant::now();
-        let s = self.enc.extract_strategy(&self.solution, opts);
+        let s = self
+            .enc
+            .extract_strategy(&self.solution, opts)
+            .map_err(|e| e.during("extracting the strategy", self.enc.num_vars()));
         self.timings.phases.push(("strategy", start.elapsed()));
         s
     }

@@ -20,16 +20,21 @@ struct OutOfMemory {
 /// A library error as a report; a full BDD store gets its own diagnostic,
 /// saying it happened while `stage` unless the error names its stage.
 pub fn library_error<E: Error + Send + Sync + 'static>(e: E, stage: &str) -> miette::Report {
-    let Some(store) = exhausted_store(&e) else {
-        return Err::<(), E>(e).into_diagnostic().err().unwrap_or_else(|| miette::miette!("unknown error"));
+    let help = match exhausted_store(&e) {
+        Some(Some(store)) => advice(&store),
+        Some(None) => "raise the address-space limit (ulimit -v): every BDD manager maps a 1 GiB stack for its \
+                       worker thread, which the environment variable OXIDD_STACK_SIZE (bytes) makes smaller"
+            .to_string(),
+        None => return Err::<(), E>(e).into_diagnostic().err().unwrap_or_else(|| miette::miette!("unknown error")),
     };
     let text = e.to_string();
     let message = if text.starts_with("out of memory") { text } else { format!("out of memory while {stage}: {text}") };
-    miette::Report::new(OutOfMemory { message, help: advice(&store) })
+    miette::Report::new(OutOfMemory { message, help })
 }
 
-/// The store that filled up, anywhere in `e`'s chain.
-fn exhausted_store(e: &(dyn Error + 'static)) -> Option<StoreSize> {
+/// The store that filled up, anywhere in `e`'s chain (`Some(None)`: no
+/// store could be made at all).
+fn exhausted_store(e: &(dyn Error + 'static)) -> Option<Option<StoreSize>> {
     let mut cur = Some(e);
     while let Some(e) = cur {
         if let Some(store) = typed_store(e) {
@@ -40,12 +45,12 @@ fn exhausted_store(e: &(dyn Error + 'static)) -> Option<StoreSize> {
     None
 }
 
-fn typed_store(e: &(dyn Error + 'static)) -> Option<StoreSize> {
-    if let Some(BddError::OutOfMemory(store)) = e.downcast_ref::<BddError>() {
-        return Some(*store);
+fn typed_store(e: &(dyn Error + 'static)) -> Option<Option<StoreSize>> {
+    if let Some(e) = e.downcast_ref::<BddError>() {
+        return bdd_store(e);
     }
     if let Some(e) = e.downcast_ref::<SynthError>() {
-        return e.exhausted_store().copied();
+        return synth_store(e);
     }
     if let Some(e) = e.downcast_ref::<RepairError>() {
         return repair_store(e);
@@ -54,24 +59,39 @@ fn typed_store(e: &(dyn Error + 'static)) -> Option<StoreSize> {
         return recovery_store(e);
     }
     match e.downcast_ref::<RunError>()? {
-        RunError::Synth(e) => e.exhausted_store().copied(),
+        RunError::Synth(e) => synth_store(e),
         RunError::Recovery(e) => recovery_store(e),
         _ => None,
     }
 }
 
-fn repair_store(e: &RepairError) -> Option<StoreSize> {
+fn bdd_store(e: &BddError) -> Option<Option<StoreSize>> {
     match e {
-        RepairError::Bdd(BddError::OutOfMemory(store)) => Some(*store),
-        RepairError::Synth(e) => e.exhausted_store().copied(),
+        BddError::OutOfMemory(store) => Some(Some(*store)),
+        BddError::NoRoomForStore(_) => Some(None),
         _ => None,
     }
 }
 
-fn recovery_store(e: &RecoveryError) -> Option<StoreSize> {
+fn synth_store(e: &SynthError) -> Option<Option<StoreSize>> {
+    match e {
+        SynthError::Bdd(e) => bdd_store(e),
+        e => e.exhausted_store().map(|s| Some(*s)),
+    }
+}
+
+fn repair_store(e: &RepairError) -> Option<Option<StoreSize>> {
+    match e {
+        RepairError::Bdd(e) => bdd_store(e),
+        RepairError::Synth(e) => synth_store(e),
+        _ => None,
+    }
+}
+
+fn recovery_store(e: &RecoveryError) -> Option<Option<StoreSize>> {
     match e {
         RecoveryError::Repair(e) => repair_store(e),
-        RecoveryError::Synth(e) => e.exhausted_store().copied(),
+        RecoveryError::Synth(e) => synth_store(e),
         _ => None,
     }
 }
@@ -107,10 +127,11 @@ mod tests {
         let s = store(LimitSource::MaxMemory("2G".parse::<MemorySize>().unwrap()));
         let bdd = BddError::OutOfMemory(s);
         let recovery = RecoveryError::Repair(RepairError::Bdd(bdd.clone()));
-        assert_eq!(exhausted_store(&recovery), Some(s));
+        assert_eq!(exhausted_store(&recovery), Some(Some(s)));
         let run = RunError::Synth(SynthError::Bdd(bdd).during("encoding the spec", 12));
-        assert_eq!(exhausted_store(&run), Some(s));
+        assert_eq!(exhausted_store(&run), Some(Some(s)));
         assert_eq!(exhausted_store(&RepairError::Timeout), None);
+        assert_eq!(exhausted_store(&SynthError::Bdd(BddError::NoRoomForStore(1 << 30))), Some(None));
     }
 
     #[test]
@@ -118,7 +139,12 @@ mod tests {
         let s = store(LimitSource::AddressSpace(1 << 32));
         let report = library_error(RepairError::Bdd(BddError::OutOfMemory(s)), "searching for new skills");
         let message = report.to_string();
-        assert!(message.starts_with("out of memory while searching for new skills: the BDD store reached its limit of 1 234 nodes"), "{message}");
+        assert!(
+            message.starts_with(
+                "out of memory while searching for new skills: the BDD store reached its limit of 1 234 nodes"
+            ),
+            "{message}"
+        );
         assert!(message.contains("ulimit -v"), "{message}");
         let help = report.help().map(|h| h.to_string()).unwrap_or_default();
         assert!(help.starts_with("raise the address-space limit (ulimit -v)"), "{help}");

@@ -183,8 +183,9 @@ pub fn solve<M: BddManager>(spec: &Spec, options: SynthOptions, bdd: &BddOptions
         enc.arm_reordering(MAX_SIFTS);
     }
     let start = Instant::now();
-    let (solution, sift_time) =
-        enc.solve_resuming(options.cooperative).map_err(|e| e.during("computing the winning region", spec.vars.len()))?;
+    let (solution, sift_time) = enc
+        .solve_resuming(options.cooperative)
+        .map_err(|e| e.during("computing the winning region", spec.vars.len()))?;
     timings.phases.push(("fixpoint", start.elapsed() - sift_time));
     if !sift_time.is_zero() {
         timings.phases.push(("sift", sift_time));

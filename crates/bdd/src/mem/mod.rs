@@ -47,12 +47,25 @@ const CACHE_SHARE: u64 = 8;
 /// The smallest apply cache.
 const MIN_CACHE_ENTRIES: u64 = 1 << 10;
 
-/// Address space each oxidd manager maps besides its store: the stack of its
-/// worker thread (`OXIDD_STACK_SIZE`, 1 GiB by default), the malloc arenas
-/// of its two threads (64 MiB each) and their small stacks.
+/// The stack oxidd gives its worker thread (`OXIDD_STACK_SIZE`, 1 GiB by
+/// default): mapped when the manager is made, and making the manager
+/// panics if it cannot be.
+fn worker_stack() -> u64 {
+    std::env::var("OXIDD_STACK_SIZE").ok().and_then(|s| s.trim().parse::<u64>().ok()).unwrap_or(1 << 30)
+}
+
+/// Address space each oxidd manager maps besides its store: the worker's
+/// stack, and the malloc arenas of its two threads (64 MiB each, which
+/// malloc does without when it cannot map them) with the garbage
+/// collector's stack.
 fn manager_address_space() -> u64 {
-    let stack = std::env::var("OXIDD_STACK_SIZE").ok().and_then(|s| s.trim().parse::<u64>().ok()).unwrap_or(1 << 30);
-    stack + (160 << 20)
+    worker_stack() + (160 << 20)
+}
+
+/// Address space that must be free to make a manager at all: the worker's
+/// stack and the collector's.
+fn manager_must_map() -> u64 {
+    worker_stack() + (8 << 20)
 }
 
 /// Memory kept back for the rest of the process (spec, formulas, strategy,
@@ -200,7 +213,7 @@ pub(crate) fn size_for(req: &Request, probe: &Probe) -> StoreSize {
 
 /// Address space the smallest store needs, with its manager's threads.
 pub(crate) fn smallest_store_bytes() -> u64 {
-    MIN_NODES * BYTES_PER_SLOT + MIN_CACHE_ENTRIES * BYTES_PER_CACHE_ENTRY + manager_address_space()
+    MIN_NODES * BYTES_PER_SLOT + MIN_CACHE_ENTRIES * BYTES_PER_CACHE_ENTRY + manager_must_map()
 }
 
 /// Whether the system would reserve `bytes` of address space now (an
@@ -221,7 +234,7 @@ pub(crate) fn store_size(req: &Request) -> Option<StoreSize> {
     };
     let mut size = size_for(&Request { max_memory, ..*req }, &Probe::read());
     let mut halved = false;
-    while !can_reserve(size.reserved_bytes() + manager_address_space()) {
+    while !can_reserve(size.reserved_bytes() + manager_must_map()) {
         if size.nodes as u64 <= MIN_NODES && size.cache_entries as u64 <= MIN_CACHE_ENTRIES {
             return None;
         }

@@ -69,7 +69,7 @@ fn address_space_limit() -> Option<u64> {
     if rc != 0 || lim.rlim_cur == libc::RLIM_INFINITY {
         return None;
     }
-    Some(lim.rlim_cur as u64)
+    Some(lim.rlim_cur)
 }
 
 /// A cgroup limit file: a byte count, or `max` (v2) / a value near

@@ -17,16 +17,17 @@ pub struct SourceError {
     span: SourceSpan,
 }
 
-/// A parse error shown with the offending line underlined; the message
-/// also carries `file:line:column` for editors and scripts.
+/// A parse error shown with the offending line underlined, cut to a
+/// readable width (blank lines before it keep miette's line number right);
+/// the message also carries `file:line:column` for editors and scripts.
 pub fn parse_error(e: &mend_logic::ParseError, bytes: &[u8]) -> miette::Report {
-    let text = String::from_utf8_lossy(bytes).into_owned();
-    let offset = e.offset.min(text.len());
-    let len = e.len.min(text.len().saturating_sub(offset));
+    let text = String::from_utf8_lossy(bytes);
+    let quote = e.excerpt(&text);
+    let before = e.line.saturating_sub(1);
     miette::Report::new(SourceError {
         message: format!("{}:{}:{}: {}", e.file, e.line, e.column, e.message),
-        src: NamedSource::new(e.file.clone(), text),
-        span: (offset, len).into(),
+        src: NamedSource::new(e.file.clone(), format!("{}{}", "\n".repeat(before), quote.text)),
+        span: (before + quote.at, quote.len).into(),
     })
 }
 

@@ -76,3 +76,47 @@ pub fn decode_utf8(file: &str, bytes: &[u8]) -> Result<String, ParseError> {
         }
     }
 }
+
+/// Most characters of a line an error quotes: a generated spec can have
+/// lines of megabytes, and a quote is for reading.
+pub const QUOTE_WIDTH: usize = 120;
+
+/// A piece of one line quoted in an error: at most [`QUOTE_WIDTH`]
+/// characters around the offending part, with `…` where the line was cut.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Excerpt {
+    /// The quoted text.
+    pub text: String,
+    /// Byte offset of the offending part in `text`.
+    pub at: usize,
+    /// Its length in bytes (at least 1 when `text` is not empty).
+    pub len: usize,
+}
+
+/// The line of `text` holding byte `offset`, cut around the `len` bytes
+/// from there (see [`Excerpt`]).
+pub fn excerpt(text: &str, offset: usize, len: usize) -> Excerpt {
+    let offset = floor_char_boundary(text, offset.min(text.len()));
+    let start = text[..offset].rfind('\n').map_or(0, |i| i + 1);
+    let end = text[offset..].find('\n').map_or(text.len(), |i| offset + i);
+    let line = &text[start..end];
+    let at = offset - start;
+    let len = len.min(line.len() - at);
+    if line.chars().count() <= QUOTE_WIDTH {
+        return Excerpt { text: line.to_string(), at, len };
+    }
+    // The offending part, shortened if need be, with context on both sides.
+    let shown = floor_char_boundary(&line[at..], len.min(QUOTE_WIDTH / 2));
+    let context = (QUOTE_WIDTH - line[at..at + shown].chars().count()) / 2;
+    let from = line[..at].char_indices().rev().nth(context.saturating_sub(1)).map_or(0, |(i, _)| i);
+    let to = line[at + shown..].char_indices().nth(context).map_or(line.len(), |(i, _)| at + shown + i);
+    let (lead, trail) = (if from > 0 { "…" } else { "" }, if to < line.len() { "…" } else { "" });
+    Excerpt { text: format!("{lead}{}{trail}", &line[from..to]), at: lead.len() + at - from, len: shown }
+}
+
+impl ParseError {
+    /// The offending piece of `text` (the text this error is about).
+    pub fn excerpt(&self, text: &str) -> Excerpt {
+        excerpt(text, self.offset, self.len)
+    }
+}

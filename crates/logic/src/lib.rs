@@ -16,7 +16,7 @@ pub mod spec;
 pub mod structured;
 pub mod vars;
 
-pub use error::{ParseError, ReadError};
+pub use error::{excerpt, Excerpt, ParseError, ReadError};
 pub use eval::{Assignment, Compiled};
 pub use formula::{BinOp, CmpOp, Formula, IntExpr, Lit, Node, NodeMap, NodeSet};
 pub use print::PrintError;
@@ -55,7 +55,6 @@ pub fn read_spec(path: &Path, format: Format) -> Result<Spec, ReadError> {
 pub fn print(spec: &Spec, format: Format) -> Result<String, PrintError> {
     match format {
         Format::Slugsin => Ok(slugsin::print(spec)),
-        Format::StructuredSlugs => print::print_structured(spec, false),
-        Format::StructuredSlugsPlus => print::print_structured(spec, true),
+        Format::StructuredSlugs | Format::StructuredSlugsPlus => print::print_structured(spec),
     }
 }

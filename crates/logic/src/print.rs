@@ -1,6 +1,7 @@
 //! Writers for structuredslugs and structuredslugsplus, with the fewest
 //! parentheses that parse back to the same tree under Slugs' precedence.
 
+use crate::formula::MAX_LEFT_CHAIN;
 use crate::formula::{BinOp, Formula, IntExpr, Lit, Node};
 use crate::spec::{Entry, Origin, Section, Spec, SpecFormula};
 use crate::vars::{Symbol, VarKind, VarTable};
@@ -10,9 +11,6 @@ use std::fmt::Write;
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 /// Why a spec cannot be written in a structured format.
 pub enum PrintError {
-    #[error("structuredslugsplus has Boolean variables only, but `{0}` is an integer: convert to structuredslugs or slugsin instead")]
-    /// An integer variable, which structuredslugsplus cannot declare.
-    IntegerInPlus(String),
     #[error("variable `{0}` cannot be written in structured syntax (it is a keyword there, or has a character such as `@` that names may not have): convert to slugsin instead")]
     /// A variable name the structured syntax cannot carry.
     BadName(String),
@@ -25,10 +23,11 @@ pub enum PrintError {
 /// than written out exponentially.
 const MAX_TREE: u128 = 2_000_000;
 
-/// Writes a spec as structuredslugs (`plus` false) or structuredslugsplus
-/// (`plus` true): declarations in their order, every section with its
+/// Writes a spec as structuredslugs or structuredslugsplus, which are
+/// written alike (both declare integers as `x:MIN...MAX` and carry the
+/// repair sections): declarations in their order, every section with its
 /// comments, integer range constraints left out (reading adds them again).
-pub fn print_structured(spec: &Spec, plus: bool) -> Result<String, PrintError> {
+pub fn print_structured(spec: &Spec) -> Result<String, PrintError> {
     let vars = &spec.vars;
     let mut out = String::new();
     // Declarations keep their order (it fixes the BDD and strategy
@@ -47,9 +46,6 @@ pub fn print_structured(spec: &Spec, plus: bool) -> Result<String, PrintError> {
             }
             Symbol::Int(int) => {
                 let iv = vars.int_var(int);
-                if plus {
-                    return Err(PrintError::IntegerInPlus(iv.name.clone()));
-                }
                 (iv.kind, format!("{}:{}...{}", iv.name, iv.min, iv.max))
             }
         };
@@ -184,6 +180,55 @@ pub fn formula_to_structured(f: &Formula, vars: &VarTable) -> String {
 }
 
 fn write_infix(f: &Formula, vars: &VarTable, out: &mut String) {
+    write_node(f, vars, false, out)
+}
+
+/// Writes `f`; `short` says that `f` is inside a chain of its operator
+/// already known to be short, so that the chain is measured once, not at
+/// every link.
+fn write_node(f: &Formula, vars: &VarTable, short: bool, out: &mut String) {
+    match f.node() {
+        Node::Bin(op @ (BinOp::And | BinOp::Or), a, b) => {
+            if !short {
+                let operands = f.chain_operands(*op, MAX_LEFT_CHAIN);
+                if operands.len() > MAX_LEFT_CHAIN {
+                    return write_flat(*op, &f.chain_operands(*op, usize::MAX), vars, out);
+                }
+            }
+            write_bin(*op, a, b, vars, out);
+        }
+        Node::Bin(op, a, b) => write_bin(*op, a, b, vars, out),
+        _ => write_leaf(f, vars, out),
+    }
+}
+
+/// A long chain (more than [`MAX_LEFT_CHAIN`] operands) as one flat list,
+/// `a & b & c & ...`: the parsers build such a chain balanced, so it reads
+/// back as the tree it was printed from, however it was grouped.
+fn write_flat(op: BinOp, operands: &[Formula], vars: &VarTable, out: &mut String) {
+    let p = prec(op);
+    for (i, x) in operands.iter().enumerate() {
+        if i > 0 {
+            let _ = write!(out, " {} ", op_str(op));
+        }
+        wrap(x, vars, level(x) < p, out);
+    }
+}
+
+fn write_bin(op: BinOp, a: &Formula, b: &Formula, vars: &VarTable, out: &mut String) {
+    let p = prec(op);
+    // Every level is left-associative: a right operand of equal
+    // precedence needs parentheses, a left one does not.
+    let paren_a = level(a) < p;
+    let paren_b = level(b) <= p;
+    // Within a short chain every sub-chain of the same operator is short.
+    let short = |x: &Formula| matches!(x.node(), Node::Bin(o, ..) if *o == op);
+    wrap_short(a, vars, paren_a, short(a), out);
+    let _ = write!(out, " {} ", op_str(op));
+    wrap_short(b, vars, paren_b, short(b), out);
+}
+
+fn write_leaf(f: &Formula, vars: &VarTable, out: &mut String) {
     match f.node() {
         Node::Const(true) => out.push_str("TRUE"),
         Node::Const(false) => out.push_str("FALSE"),
@@ -198,16 +243,7 @@ fn write_infix(f: &Formula, vars: &VarTable, out: &mut String) {
                 write_infix(a, vars, out);
             }
         }
-        Node::Bin(op, a, b) => {
-            let p = prec(*op);
-            // Every level is left-associative: a right operand of equal
-            // precedence needs parentheses, a left one does not.
-            let paren_a = level(a) < p;
-            let paren_b = level(b) <= p;
-            wrap(a, vars, paren_a, out);
-            let _ = write!(out, " {} ", op_str(*op));
-            wrap(b, vars, paren_b, out);
-        }
+        Node::Bin(op, a, b) => write_bin(*op, a, b, vars, out),
         Node::Cmp(op, a, b) => {
             write_int(a, vars, out);
             let _ = write!(out, " {} ", op.symbol());
@@ -217,10 +253,16 @@ fn write_infix(f: &Formula, vars: &VarTable, out: &mut String) {
 }
 
 fn wrap(f: &Formula, vars: &VarTable, paren: bool, out: &mut String) {
+    wrap_short(f, vars, paren, false, out)
+}
+
+/// `f`, in parentheses when `paren`; `short` as in [`write_node`], passed
+/// on only to an operand of the same operator.
+fn wrap_short(f: &Formula, vars: &VarTable, paren: bool, short: bool, out: &mut String) {
     if paren {
         out.push('(');
     }
-    write_infix(f, vars, out);
+    write_node(f, vars, short, out);
     if paren {
         out.push(')');
     }

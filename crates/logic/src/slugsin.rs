@@ -3,13 +3,17 @@
 
 use crate::error::ParseError;
 use crate::formula::{BinOp, Formula, Lit, Node};
-use crate::lines::{check_var_name, header, read_sections, Errors, Header, Line, SectionReader, MAX_DEPTH};
+use crate::lines::{check_var_name, header, read_sections, Errors, Header, Line, SectionReader};
 use crate::print::{write_primed, write_section};
 use crate::spec::{Format, Origin, Section, Spec};
 use crate::vars::{Symbol, VarId, VarKind, VarTable};
 use crate::NodeMap;
 use std::convert::Infallible;
 use std::fmt::Write;
+
+mod prefix;
+
+pub(crate) use prefix::parse_formula;
 
 /// Reads slugsin. `file` only names the source in errors.
 pub fn parse(file: &str, text: &str) -> Result<Spec, ParseError> {
@@ -130,200 +134,6 @@ fn group_int_bits(vars: &mut VarTable) {
     for (base, min, max, bits) in groups {
         let _ = vars.group_as_int(&base, min, max, bits);
     }
-}
-
-/// An operator of a prefix formula still waiting for operands.
-enum Frame {
-    Not,
-    /// A binary operator and, once read, its left operand with its depth.
-    Bin(BinOp, Option<(Formula, usize)>),
-    /// A `$ want` memory buffer and the elements stored so far.
-    Buffer {
-        want: usize,
-        items: Vec<(Formula, usize)>,
-    },
-}
-
-/// One prefix formula being read: the operators still open and, once the
-/// outermost one is complete, the formula.
-struct PrefixParser<'a> {
-    err: &'a Errors<'a>,
-    stack: Vec<Frame>,
-    done: Option<Formula>,
-}
-
-/// Parses one line holding a prefix-notation formula. Iterative, so deep
-/// nesting cannot overflow the stack.
-pub(crate) fn parse_formula(
-    err: &Errors,
-    vars: &VarTable,
-    section: Section,
-    line: &Line,
-) -> Result<Formula, ParseError> {
-    let mut p = PrefixParser { err, stack: Vec::new(), done: None };
-    let mut toks = tokens(line.text, line.offset);
-    while let Some((tok, at)) = toks.next() {
-        if p.done.is_some() {
-            return Err(err.at(at, tok.len(), format!("stray text `{tok}` after a complete formula")));
-        }
-        if p.stack.len() > MAX_DEPTH {
-            return Err(too_deep(err, at, tok.len()));
-        }
-        let operator = match tok {
-            "!" => Some(Frame::Not),
-            "&" => Some(Frame::Bin(BinOp::And, None)),
-            "|" => Some(Frame::Bin(BinOp::Or, None)),
-            "^" => Some(Frame::Bin(BinOp::Xor, None)),
-            "$" => Some(Frame::Buffer { want: buffer_size(err, &mut toks, at)?, items: Vec::new() }),
-            _ => None,
-        };
-        if let Some(frame) = operator {
-            p.stack.push(frame);
-            continue;
-        }
-        let operand = match tok {
-            "?" => p.recall(&mut toks, at)?,
-            "0" => (Formula::ff(), 1),
-            "1" => (Formula::tt(), 1),
-            name => (variable(err, vars, section, name, at)?, 1),
-        };
-        p.feed(operand, at, tok.len())?;
-    }
-    p.finish(line)
-}
-
-fn too_deep(err: &Errors, at: usize, len: usize) -> ParseError {
-    err.at(at, len, format!("formula nested more than {MAX_DEPTH} levels deep"))
-}
-
-/// The element count after a `$` at `at`: a positive number.
-fn buffer_size<'t>(
-    err: &Errors,
-    toks: &mut impl Iterator<Item = (&'t str, usize)>,
-    at: usize,
-) -> Result<usize, ParseError> {
-    let Some((n, nat)) = toks.next() else {
-        return Err(err.at(at + 1, 1, "premature end of line: expected the element count after `$`"));
-    };
-    n.parse()
-        .ok()
-        .filter(|n| *n > 0)
-        .ok_or_else(|| err.at(nat, n.len(), format!("expected a positive element count after `$`, found `{n}`")))
-}
-
-impl PrefixParser<'_> {
-    /// `? i` at `at`: element `i` of the innermost open `$` buffer.
-    fn recall<'t>(
-        &self,
-        toks: &mut impl Iterator<Item = (&'t str, usize)>,
-        at: usize,
-    ) -> Result<(Formula, usize), ParseError> {
-        let err = self.err;
-        let Some((n, nat)) = toks.next() else {
-            return Err(err.at(at + 1, 1, "premature end of line: expected an element index after `?`"));
-        };
-        let idx: usize =
-            n.parse().map_err(|_| err.at(nat, n.len(), format!("expected an element index after `?`, found `{n}`")))?;
-        let buffer = self.stack.iter().rev().find_map(|f| match f {
-            Frame::Buffer { items, .. } => Some(items),
-            _ => None,
-        });
-        let Some(items) = buffer else {
-            return Err(err.at(
-                at,
-                nat + n.len() - at,
-                "`?` outside a `$` memory buffer: nothing has been stored to recall",
-            ));
-        };
-        items.get(idx).cloned().ok_or_else(|| {
-            err.at(
-                at,
-                nat + n.len() - at,
-                format!("`? {idx}` recalls an element that has not been stored yet ({} stored so far)", items.len()),
-            )
-        })
-    }
-
-    /// Hands a finished operand (the token at `at`, `len` long, or what it
-    /// completed) to the open operators, closing every one it completes.
-    fn feed(&mut self, (mut value, mut depth): (Formula, usize), at: usize, len: usize) -> Result<(), ParseError> {
-        loop {
-            if depth > MAX_DEPTH {
-                return Err(too_deep(self.err, at, len));
-            }
-            match self.stack.pop() {
-                None => {
-                    self.done = Some(value);
-                    return Ok(());
-                }
-                Some(Frame::Not) => {
-                    value = Formula::not(value);
-                    depth += 1;
-                }
-                Some(Frame::Bin(op, None)) => {
-                    self.stack.push(Frame::Bin(op, Some((value, depth))));
-                    return Ok(());
-                }
-                Some(Frame::Bin(op, Some((left, ld)))) => {
-                    value = Formula::bin(op, left, value);
-                    depth = depth.max(ld) + 1;
-                }
-                Some(Frame::Buffer { want, mut items }) => {
-                    items.push((value, depth));
-                    if items.len() < want {
-                        self.stack.push(Frame::Buffer { want, items });
-                        return Ok(());
-                    }
-                    // A complete buffer stands for its last element.
-                    (value, depth) = items.pop().unwrap_or((Formula::tt(), 1));
-                }
-            }
-        }
-    }
-
-    /// The formula at the end of the line, or what is missing.
-    fn finish(self, line: &Line) -> Result<Formula, ParseError> {
-        match self.done {
-            Some(f) if self.stack.is_empty() => Ok(f),
-            _ if self.stack.is_empty() => Err(self.err.at(line.offset, 1, "empty formula")),
-            _ => {
-                let missing: usize = self
-                    .stack
-                    .iter()
-                    .map(|f| match f {
-                        Frame::Not => 1,
-                        Frame::Bin(_, None) => 2,
-                        Frame::Bin(_, Some(_)) => 1,
-                        Frame::Buffer { want, items } => want - items.len(),
-                    })
-                    .sum();
-                let at = line.offset + line.text.len();
-                Err(self.err.at(at, 1, format!("premature end of line: expected {missing} more operand(s)")))
-            }
-        }
-    }
-}
-
-fn tokens(line: &str, offset: usize) -> impl Iterator<Item = (&str, usize)> {
-    let base = line.as_ptr() as usize;
-    line.split_whitespace().map(move |t| (t, offset + (t.as_ptr() as usize - base)))
-}
-
-fn variable(err: &Errors, vars: &VarTable, section: Section, tok: &str, at: usize) -> Result<Formula, ParseError> {
-    let base = tok.trim_end_matches('\'');
-    let primes = tok.len() - base.len();
-    let id = match vars.lookup(base) {
-        Some(Symbol::Bool(id)) => id,
-        _ => {
-            return Err(err.at(
-                at,
-                tok.len(),
-                format!("unknown variable `{base}`: expected an operator (! & | ^ $ ?), 0, 1 or a variable declared in [INPUT] or [OUTPUT] above this line"),
-            ))
-        }
-    };
-    check_section_rule(err, section, vars.kind(id), primes, tok, at)?;
-    Ok(Formula::lit(id, primes as u8))
 }
 
 /// Whether a variable of `kind` with `primes` primes may appear in

@@ -76,7 +76,7 @@ const CASES: &[(&str, Format, &str, usize, usize, &str)] = &[
     ("bad integer range", S, "[INPUT]\nx:0..3\n", 2, 3, "expected MIN...MAX"),
     ("bad integer range", S, "[INPUT]\nx: -1...3\n", 2, 3, "negative bound"),
     ("bad integer range", S, "[INPUT]\nx:0...y\n", 2, 3, "not a non-negative integer"),
-    ("bad integer range", P, "[INPUT]\nx:0...3\n", 2, 1, "Boolean variables only"),
+    ("bad integer range", P, "[INPUT]\nx:0..3\n", 2, 3, "expected MIN...MAX"),
     ("text before first section", S, "hello\n[INPUT]\na", 1, 1, "before the first section"),
     ("duplicate variable", S, "[INPUT]\na\n[OUTPUT]\na", 4, 1, "declared twice"),
     ("duplicate variable", IN, "[INPUT]\na\na", 3, 1, "declared twice"),

@@ -41,7 +41,10 @@ pub fn compile_at(scenario: &Scenario, init: &InputState) -> Result<CompiledSpec
             ),
             None => WorldError::new(
                 ErrorKind::Invalid,
-                format!("internal error: the generated spec does not parse: {e} (line: {})", nth_line(&text, e.line)),
+                format!(
+                    "internal error: the generated spec does not parse: {e} (line: {})",
+                    mend_logic::excerpt(&text, e.offset, e.len).text
+                ),
             ),
         }),
     }
@@ -49,10 +52,6 @@ pub fn compile_at(scenario: &Scenario, init: &InputState) -> Result<CompiledSpec
 
 fn spec_file_name(s: &Scenario) -> String {
     format!("{}.structuredslugsplus", s.name)
-}
-
-fn nth_line(text: &str, line: usize) -> &str {
-    text.lines().nth(line.saturating_sub(1)).unwrap_or("")
 }
 
 /// Per output line (index = 1-based line number), the user formula it came from.
@@ -64,10 +63,21 @@ enum Line {
     User(String, Option<SourceRef>),
 }
 
+/// Objects with at least this many places have their locations spelled
+/// compactly (see [`Gen::state`] and [`exclusion_lines`]), so that the
+/// spec grows near-linearly with the regions instead of with their square.
+/// Smaller groups keep env_repair's own spelling, so that the paper's
+/// factory (at most 7 places per object) and the env_repair fixtures
+/// compile to exactly the specs env_repair writes.
+const COMPACT_GROUP: usize = 8;
+
 struct Gen<'a> {
     scen: &'a Scenario,
     props: Vec<Prop>,
     index: HashMap<String, usize>,
+    /// The object (index into the scenario's objects) of each location
+    /// proposition whose object is spelled compactly, and its group size.
+    compact: HashMap<String, (usize, usize)>,
 }
 
 /// The spec as structuredslugsplus text, and which lines hold user formulas.
@@ -82,7 +92,7 @@ pub fn spec_text(scenario: &Scenario, init: &InputState) -> Result<(String, Orig
             ));
         }
     }
-    let g = Gen { scen: scenario, props, index };
+    let g = Gen { scen: scenario, compact: compact_groups(scenario, &props), props, index };
     let sections: Vec<(&str, Vec<Line>)> = vec![
         ("[INPUT]", g.props.iter().map(|p| Line::Formula(p.name.clone())).collect()),
         ("[OUTPUT]", scenario.skills.iter().map(|s| Line::Formula(s.name.clone())).collect()),
@@ -143,6 +153,19 @@ fn user_lines(fs: &[UserFormula]) -> Vec<Line> {
     out
 }
 
+/// For every location proposition of an object with at least
+/// [`COMPACT_GROUP`] places: the object's index and its number of places.
+fn compact_groups(scen: &Scenario, props: &[Prop]) -> HashMap<String, (usize, usize)> {
+    let mut out = HashMap::new();
+    for (i, o) in scen.objects.iter().enumerate() {
+        let own: Vec<&Prop> = props.iter().filter(|p| p.at.as_ref().is_some_and(|(n, _)| *n == o.name)).collect();
+        if own.len() >= COMPACT_GROUP {
+            out.extend(own.iter().map(|p| (p.name.clone(), (i, own.len()))));
+        }
+    }
+    out
+}
+
 fn primed(p: &str, next: bool) -> String {
     if next {
         format!("{p}'")
@@ -161,6 +184,43 @@ fn stay(props: &[String]) -> String {
 fn changed(props: &[String]) -> String {
     let parts: Vec<String> = props.iter().map(|p| format!("({p} <-> !{p}')")).collect();
     format!("({})", parts.join(" | "))
+}
+
+/// At most one of `ps` holds, in `n - 1` lines of `n log n` literals in
+/// all: `!((a | b) & (c | d | e))`, the first half against the second,
+/// then each half alike. The lines the solver's group detection reads
+/// (mend-synth `one_hot.rs`) have exactly this form.
+///
+/// Why the compact spelling means what env_repair's does: two places of
+/// one object hold together exactly when some line here has one of them
+/// on each side, so these lines and the pairwise `!(a & b)` lines allow
+/// the same valuations; with the at-least-one line, every valuation they
+/// allow puts the object in exactly one place, and there a location state
+/// `p_i` equals `p_i & !p_j & ...` ([`Gen::state`]). The lines stand in
+/// `[ENV_TRANS_HARD]` unprimed and primed, so in the game every
+/// transition the environment may take satisfies them at both ends
+/// (`[ENV_INIT]` is one-hot too), and every other formula has the same
+/// meaning there in either spelling; `[CHANGE_CONS]` repeats them for
+/// repair. The monitor judges a reading line by line: a reading with an
+/// object in two places (or none) violates one of these lines (or the
+/// at-least-one line) in either spelling, so it is reported as a
+/// violated assumption either way.
+fn exclusion_lines(ps: &[String], out: &mut Vec<Line>) {
+    if ps.len() < 2 {
+        return;
+    }
+    let (left, right) = ps.split_at(ps.len() / 2);
+    out.push(Line::Formula(format!("!({} & {})", any_of(left), any_of(right))));
+    exclusion_lines(left, out);
+    exclusion_lines(right, out);
+}
+
+/// `a`, or `(a | b | ...)`.
+fn any_of(ps: &[String]) -> String {
+    match ps {
+        [one] => one.clone(),
+        _ => format!("({})", ps.join(" | ")),
+    }
 }
 
 /// Exactly one of the names, or none (`(a & !b) | (!a & b) | (!a & !b)`).
@@ -194,10 +254,25 @@ impl Gen<'_> {
         self.select(|p| p.at.as_ref().is_some_and(|(o, _)| o == object))
     }
 
-    /// A state as a conjunction, literals in input order.
+    /// A state as a conjunction, literals in input order. An object with
+    /// a compact group that the state puts in exactly one place, every
+    /// place spelled, is written as that one positive literal: under the
+    /// exactly-one constraints `p_i` means `p_i & !p_j & ...` (see
+    /// [`exclusion_lines`] for why the game and the monitor agree).
     fn state(&self, s: &State, next: bool) -> String {
+        let mut places: HashMap<usize, (usize, usize)> = HashMap::new();
+        for (p, v) in &s.0 {
+            if let Some(&(object, _)) = self.compact.get(p) {
+                let e = places.entry(object).or_default();
+                e.0 += 1;
+                e.1 += usize::from(*v);
+            }
+        }
+        let implied =
+            |p: &str| self.compact.get(p).is_some_and(|&(object, size)| places.get(&object) == Some(&(size, 1)));
         let mut lits: Vec<(usize, String)> =
             s.0.iter()
+                .filter(|(p, v)| **v || !implied(p))
                 .map(|(p, v)| {
                     let pos = self.index.get(p).copied().unwrap_or(usize::MAX);
                     (pos, if *v { primed(p, next) } else { format!("!{}", primed(p, next)) })
@@ -249,6 +324,11 @@ impl Gen<'_> {
         for o in &self.scen.objects {
             let ps = self.object_props(&o.name);
             for next in [false, true] {
+                if ps.len() >= COMPACT_GROUP {
+                    let ps: Vec<String> = ps.iter().map(|p| primed(p, next)).collect();
+                    exclusion_lines(&ps, out);
+                    continue;
+                }
                 for i in 0..ps.len() {
                     for j in i + 1..ps.len() {
                         out.push(Line::Formula(format!("!({} & {})", primed(&ps[i], next), primed(&ps[j], next))));

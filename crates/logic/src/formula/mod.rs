@@ -110,6 +110,13 @@ pub enum Node {
     Cmp(CmpOp, IntExpr, IntExpr),
 }
 
+/// Longest chain of one operator (`a & b & ...`) kept left-nested, as
+/// written; longer chains are balanced ([`Formula::chain`]). Above every
+/// chain in Slugs' examples and the paper's specs, so those keep their
+/// exact trees (and their printed and slugsin forms), and below the
+/// parsers' depth limit, so a left-nested chain alone never reaches it.
+pub const MAX_LEFT_CHAIN: usize = 256;
+
 /// A map keyed by the address of a formula node: the memo of every walk
 /// over a DAG-shared formula. Addresses need no keyed hashing (they come
 /// from our own allocator, not from input), and a generated robot spec has
@@ -213,14 +220,71 @@ impl Formula {
         Self::bin(BinOp::Xor, a, b)
     }
 
-    /// Left-nested conjunction, TRUE when empty (how Slugs joins lines).
+    /// Conjunction, TRUE when empty: left-nested (how Slugs joins lines)
+    /// up to [`MAX_LEFT_CHAIN`] operands, balanced beyond; see [`Formula::chain`].
     pub fn and_all<I: IntoIterator<Item = Formula>>(items: I) -> Self {
-        items.into_iter().reduce(Formula::and).unwrap_or_else(Formula::tt)
+        Self::chain(BinOp::And, items.into_iter().collect())
     }
 
-    /// Left-nested disjunction, FALSE when empty.
+    /// Disjunction, FALSE when empty, shaped as [`Formula::and_all`].
     pub fn or_all<I: IntoIterator<Item = Formula>>(items: I) -> Self {
-        items.into_iter().reduce(Formula::or).unwrap_or_else(Formula::ff)
+        Self::chain(BinOp::Or, items.into_iter().collect())
+    }
+
+    /// The operands joined by `op`, left to right: left-nested, as the
+    /// parsers read `a & b & c`, when there are at most [`MAX_LEFT_CHAIN`]
+    /// of them; else balanced (first half against second half), so that a
+    /// conjunction of any length is a tree of logarithmic depth and no
+    /// recursive walk over it (here or in the solver) can overflow the
+    /// stack. Every parser and printer uses this one rule, which is what
+    /// lets a printed long chain parse back to the same tree. The empty
+    /// chain is `op`'s unit (TRUE for `&`, FALSE otherwise).
+    pub fn chain(op: BinOp, items: Vec<Formula>) -> Self {
+        if items.len() <= MAX_LEFT_CHAIN {
+            return items.into_iter().reduce(|a, b| Formula::bin(op, a, b)).unwrap_or_else(|| Self::unit(op));
+        }
+        Self::balanced(op, &items)
+    }
+
+    fn unit(op: BinOp) -> Self {
+        Self::constant(op == BinOp::And)
+    }
+
+    fn balanced(op: BinOp, items: &[Formula]) -> Self {
+        match items {
+            [] => Self::unit(op),
+            [one] => one.clone(),
+            _ => {
+                let (l, r) = items.split_at(items.len() / 2);
+                Formula::bin(op, Self::balanced(op, l), Self::balanced(op, r))
+            }
+        }
+    }
+
+    /// The operands of the chain of `op` at the top of the formula, left to
+    /// right, through any grouping (`(a & b) & (c & d)` gives `a b c d`);
+    /// the formula itself when its top operator is another one. `limit`
+    /// stops the walk once more operands than that are found (the result
+    /// then holds `limit + 1`), for callers that only need to know whether
+    /// a chain is long. Iterative: chains may be arbitrarily deep.
+    pub fn chain_operands(&self, op: BinOp, limit: usize) -> Vec<Formula> {
+        let mut out = Vec::new();
+        let mut stack = vec![self];
+        while let Some(f) = stack.pop() {
+            match f.node() {
+                Node::Bin(o, a, b) if *o == op => {
+                    stack.push(b);
+                    stack.push(a);
+                }
+                _ => {
+                    out.push(f.clone());
+                    if out.len() > limit {
+                        break;
+                    }
+                }
+            }
+        }
+        out
     }
 
     /// The comparison `a op b`.

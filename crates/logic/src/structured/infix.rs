@@ -4,7 +4,7 @@
 //! comparisons and `next(...)`.
 
 use crate::error::ParseError;
-use crate::formula::{BinOp, CmpOp, Formula, IntExpr};
+use crate::formula::{BinOp, CmpOp, Formula, IntExpr, MAX_LEFT_CHAIN};
 use crate::lines::{Errors, Line, MAX_DEPTH, MAX_NESTING};
 use crate::slugsin::check_section_rule;
 use crate::spec::Section;
@@ -162,8 +162,17 @@ impl Parser<'_> {
         Ok(())
     }
 
+    /// One precedence level, left-associative. A long chain of `&` or `|`
+    /// is built balanced ([`Formula::chain`]) and adds only logarithmic
+    /// depth, so a conjunction of any length is accepted; every other
+    /// chain is left-nested and adds a level per operand.
     fn binary_level(&mut self, ops: &[&str], op: BinOp, next: fn(&mut Self) -> PResult<Fd>) -> PResult<Fd> {
-        let (mut left, mut ld) = next(self)?;
+        let (first, mut deepest) = next(self)?;
+        let mut items = vec![first];
+        // Depth of the left-nested tree so far, and where it first passed
+        // the limit (an error only if the chain stays short).
+        let mut left_depth = deepest;
+        let mut too_deep: Option<(usize, usize)> = None;
         while let Some(o) = self.peek_op() {
             if !ops.contains(&o) {
                 break;
@@ -173,13 +182,37 @@ impl Parser<'_> {
             let right = next(self);
             self.depth -= 1;
             let (right, rd) = right?;
-            left = Formula::bin(op, left, right);
-            ld = ld.max(rd) + 1;
-            if ld > MAX_DEPTH {
-                return self.fail(format!("formula nested more than {MAX_DEPTH} levels deep"));
+            items.push(right);
+            deepest = deepest.max(rd);
+            left_depth = left_depth.max(rd) + 1;
+            if left_depth > MAX_DEPTH && too_deep.is_none() {
+                too_deep = Some(self.here());
             }
         }
-        Ok((left, ld))
+        let n = items.len();
+        // `->` is not associative, so only `&` and `|` may be regrouped.
+        let balanced = matches!(op, BinOp::And | BinOp::Or) && n > MAX_LEFT_CHAIN;
+        let depth = if !balanced {
+            if let Some((at, len)) = too_deep {
+                return Err(self.err.at(at, len, format!("formula nested more than {MAX_DEPTH} levels deep")));
+            }
+            left_depth
+        } else {
+            deepest + n.next_power_of_two().trailing_zeros() as usize
+        };
+        if depth > MAX_DEPTH {
+            return self.fail(format!("formula nested more than {MAX_DEPTH} levels deep"));
+        }
+        let f = if balanced {
+            // Through any grouping, as slugsin's reader and the printer
+            // see a long chain, so that it prints and reads back the same.
+            Formula::chain(op, items.iter().flat_map(|x| x.chain_operands(op, usize::MAX)).collect())
+        } else {
+            let mut it = items.into_iter();
+            let first = it.next().unwrap_or_else(Formula::tt);
+            it.fold(first, |a, b| Formula::bin(op, a, b))
+        };
+        Ok((f, depth))
     }
 
     fn iff(&mut self) -> PResult<Fd> {

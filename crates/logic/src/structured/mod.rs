@@ -1,6 +1,7 @@
 //! structuredslugs and structuredslugsplus readers: infix formulas with
-//! Slugs' precedence, integer variables (structuredslugs), double primes and
-//! the repair sections (structuredslugsplus).
+//! Slugs' precedence, integer variables (in both formats, as env_repair's
+//! own structuredslugsplus files use them), double primes and the repair
+//! sections.
 
 use crate::error::ParseError;
 use crate::formula::{CmpOp, Formula, IntExpr};
@@ -44,7 +45,7 @@ impl SectionReader for StructuredReader {
     }
 
     fn declaration(&mut self, err: &Errors, kind: VarKind, line: &Line) -> Result<(), ParseError> {
-        declare(err, &mut self.spec.vars, kind, line, self.plus)
+        declare(err, &mut self.spec.vars, kind, line)
     }
 
     fn formula(&mut self, err: &Errors, section: Section, line: &Line) -> Result<(), ParseError> {
@@ -80,16 +81,14 @@ pub fn add_range_constraints(spec: &mut Spec) {
     }
 }
 
-/// One declaration line: `name`, or `name:MIN...MAX` in structuredslugs.
-fn declare(err: &Errors, vars: &mut VarTable, kind: VarKind, line: &Line, plus: bool) -> Result<(), ParseError> {
+/// One declaration line: `name`, or `name:MIN...MAX` (both structured
+/// formats: env_repair's own structuredslugsplus files declare integers).
+fn declare(err: &Errors, vars: &mut VarTable, kind: VarKind, line: &Line) -> Result<(), ParseError> {
     let (text, offset) = (line.text, line.offset);
     let dup =
         |d: crate::vars::DuplicateName| err.at(offset, text.len(), format!("variable `{}` is declared twice", d.0));
     if let Some((name, range)) = text.split_once(':') {
         let name = name.trim();
-        if plus {
-            return Err(err.at(offset, text.len(), format!("integer variable `{text}`: structuredslugsplus has Boolean variables only (use structuredslugs for integers)")));
-        }
         check_decl_name(err, name, offset)?;
         let range_at = offset + text.find(':').map_or(0, |i| i + 1);
         let bad = |m: String| err.at(range_at, text.len() + offset - range_at, m);

@@ -509,7 +509,13 @@ impl Scenario {
 
     /// Which object and location a proposition names.
     pub fn locate(&self, prop: &str) -> Option<(&Object, &str)> {
-        self.objects.iter().find_map(|o| o.locations.iter().find(|l| o.prop(l) == prop).map(|l| (o, l.as_str())))
+        // Matched piecewise, without spelling every object's propositions:
+        // a generated warehouse looks up thousands of them.
+        let rest = prop.strip_prefix("p_")?;
+        self.objects.iter().find_map(|o| {
+            let location = rest.strip_prefix(o.name.as_str())?.strip_prefix('_')?;
+            o.locations.iter().find(|l| *l == location).map(|l| (o, l.as_str()))
+        })
     }
 
     /// A disturbance condition (a formula over the current inputs) parsed

@@ -36,9 +36,12 @@ impl Family {
         match self {
             Family::Corridor => GridWorkspace::grid(n, 1),
             Family::Strip => GridWorkspace { obstacles: 1, blockages: 1, ..GridWorkspace::grid(n, 2) },
-            Family::Warehouse => {
-                GridWorkspace { width: n, height: n, obstacles: 3, carried: 1, blockages: 3.min(n.saturating_sub(2)) }
-            }
+            Family::Warehouse => GridWorkspace {
+                obstacles: 3,
+                carried: 1,
+                blockages: 3.min(n.saturating_sub(2)),
+                ..GridWorkspace::grid(n, n)
+            },
         }
     }
 }

@@ -44,18 +44,31 @@ pub struct GenArgs {
     /// Disturbances that move an obstacle onto the route in use (at most one per obstacle).
     #[arg(long, default_value_t = 0)]
     pub blockages: usize,
+    /// A table inside the grid covering cells X..X+W by Y..Y+H (off row 0),
+    /// which the robot drives around: `--table-hole 1,1,2,2`.
+    #[arg(long, value_name = "X,Y,W,H", value_delimiter = ',', num_args = 4)]
+    pub table_hole: Option<Vec<usize>>,
+    /// In a corridor, a side room above corridor cells FROM..=TO, open to
+    /// the corridor: a detour around a blockage between them.
+    #[arg(long, value_name = "FROM,TO", value_delimiter = ',', num_args = 2)]
+    pub side_room: Option<Vec<usize>>,
     /// Output file (default: standard output).
     #[arg(short, long)]
     pub output: Option<PathBuf>,
 }
 
 pub fn generate(args: GenArgs) -> miette::Result<()> {
-    let w = mend_world::generate::GridWorkspace {
+    use mend_world::generate::{GridWorkspace, Hole, SideRoom};
+    let table_hole = args.table_hole.as_deref().map(|v| Hole { x: v[0], y: v[1], width: v[2], height: v[3] });
+    let side_room = args.side_room.as_deref().map(|v| SideRoom { from: v[0], to: v[1] });
+    let w = GridWorkspace {
         width: args.width,
         height: args.height,
         obstacles: args.obstacles,
         carried: args.carried,
         blockages: args.blockages,
+        table_hole,
+        side_room,
     };
     let text = w.to_toml().map_err(world_error)?;
     match args.output {

@@ -2,7 +2,7 @@
 
 mod common;
 
-use common::{mend, stderr, stdout, temp_dir};
+use common::{mend, stderr, stdout, temp_dir, tmp};
 use mend_test_support::data;
 
 const FIXTURE: &str = "fixtures/env_repair/three_violations/spec.structuredslugsplus";
@@ -71,9 +71,13 @@ fn format_override() {
 }
 
 #[test]
-fn plus_cannot_hold_integers() {
+fn plus_holds_integers() {
     let src = data("benchmarks/slugs-examples/water_reservoir.structuredslugs");
     let o = mend(&["convert", src.to_str().unwrap(), "--to", "structuredslugsplus"]);
-    assert_eq!(o.status.code(), Some(1));
-    assert!(stderr(&o).contains("Boolean variables only"), "{}", stderr(&o));
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = tmp("water_reservoir.structuredslugsplus");
+    std::fs::write(&out, &o.stdout).unwrap();
+    let o = mend(&["check", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    std::fs::remove_file(&out).ok();
 }

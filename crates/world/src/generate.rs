@@ -26,22 +26,93 @@ pub struct GridWorkspace {
     /// Disturbances, each moving the next obstacle onto the route while the
     /// robot sets off along it (at most one per obstacle).
     pub blockages: usize,
+    /// A table standing inside the grid: the cells it covers are no floor,
+    /// so the robot drives around it (a hole in the open grid). Off row 0,
+    /// the route, and off the top row when obstacles park there.
+    pub table_hole: Option<Hole>,
+    /// A corridor's side room: a second row of cells above corridor cells
+    /// `from..=to`, open to the corridor along its whole length, so that a
+    /// blockage between `from` and `to` has a detour through it.
+    pub side_room: Option<SideRoom>,
+}
+
+/// Cells `x..x + width` by `y..y + height` of a grid, covered by a table
+/// (`tmid`) that the robot reaches from the floor cells around it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Hole {
+    /// First covered column.
+    pub x: usize,
+    /// First covered row.
+    pub y: usize,
+    /// Covered columns.
+    pub width: usize,
+    /// Covered rows.
+    pub height: usize,
+}
+
+impl Hole {
+    fn covers(&self, x: usize, y: usize) -> bool {
+        (self.x..self.x + self.width).contains(&x) && (self.y..self.y + self.height).contains(&y)
+    }
+}
+
+/// Side-room cells `s<x>` above corridor cells `from..=to`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct SideRoom {
+    /// The first corridor cell the room runs along.
+    pub from: usize,
+    /// The last one.
+    pub to: usize,
 }
 
 impl GridWorkspace {
     /// A `width` x `height` grid with nothing but the robot.
     pub fn grid(width: usize, height: usize) -> Self {
-        GridWorkspace { width, height, obstacles: 0, carried: 0, blockages: 0 }
+        GridWorkspace { width, height, obstacles: 0, carried: 0, blockages: 0, table_hole: None, side_room: None }
     }
 
-    /// Floor regions: the cells and, in a corridor, the obstacles' bays.
+    /// A `width` x `height` grid (at least 3 x 3) with a table covering its
+    /// middle cells: every cell but those of row 0 and the outer ring, so a
+    /// 4 x 4 grid has a 2 x 2 table with twelve floor cells around it. One
+    /// obstacle and one blockage of the route: the detour goes around the
+    /// table.
+    pub fn with_table_in_middle(width: usize, height: usize) -> Self {
+        let hole = Hole { x: 1, y: 1, width: width.saturating_sub(2), height: height.saturating_sub(2) };
+        GridWorkspace { obstacles: 1, blockages: 1, table_hole: Some(hole), ..Self::grid(width, height) }
+    }
+
+    /// A corridor of `width` cells with a side room above its inside cells
+    /// (`1..=width - 2`), one obstacle in a bay and one blockage of the
+    /// corridor: the detour runs through the side room.
+    pub fn corridor_with_side_room(width: usize) -> Self {
+        let room = SideRoom { from: 1, to: width.saturating_sub(2) };
+        GridWorkspace { obstacles: 1, blockages: 1, side_room: Some(room), ..Self::grid(width, 1) }
+    }
+
+    /// Floor regions: the cells (less the table's), the side room's and,
+    /// in a corridor, the obstacles' bays.
     pub fn floor_regions(&self) -> usize {
-        self.width * self.height + if self.height == 1 { self.obstacles } else { 0 }
+        let hole = self.table_hole.map_or(0, |h| h.width * h.height);
+        let room = self.side_room.map_or(0, |r| r.to + 1 - r.from);
+        self.width * self.height - hole + room + if self.height == 1 { self.obstacles } else { 0 }
     }
 
-    /// The scenario's name, e.g. `grid10x10_o3_c1_b3`.
+    /// The scenario's name, e.g. `grid10x10_o3_c1_b3` (with `_t<x>_<y>_<w>x<h>`
+    /// for a table in the grid, `_s<from>_<to>` for a side room).
     pub fn name(&self) -> String {
-        format!("grid{}x{}_o{}_c{}_b{}", self.width, self.height, self.obstacles, self.carried, self.blockages)
+        let mut name =
+            format!("grid{}x{}_o{}_c{}_b{}", self.width, self.height, self.obstacles, self.carried, self.blockages);
+        if let Some(h) = self.table_hole {
+            let _ = write!(name, "_t{}_{}_{}x{}", h.x, h.y, h.width, h.height);
+        }
+        if let Some(r) = self.side_room {
+            let _ = write!(name, "_s{}_{}", r.from, r.to);
+        }
+        name
+    }
+
+    fn is_floor(&self, x: usize, y: usize) -> bool {
+        !self.table_hole.is_some_and(|h| h.covers(x, y))
     }
 
     fn check(&self) -> Result<(), WorldError> {
@@ -62,6 +133,29 @@ impl GridWorkspace {
         }
         if self.height == 1 && self.obstacles > self.width.saturating_sub(2 * self.carried) {
             return fail(format!("{} obstacle bays do not fit between the corridor's tables", self.obstacles));
+        }
+        if let Some(h) = self.table_hole {
+            let top = if self.obstacles > 0 { self.height - 1 } else { self.height };
+            if h.width == 0 || h.height == 0 || h.y == 0 || h.x + h.width > self.width || h.y + h.height > top {
+                return fail(format!(
+                    "a table over cells {}..{} x {}..{} does not fit a {} x {} grid off row 0 (the route){}",
+                    h.x,
+                    h.x + h.width,
+                    h.y,
+                    h.y + h.height,
+                    self.width,
+                    self.height,
+                    if self.obstacles > 0 { " and the top row (the obstacles')" } else { "" }
+                ));
+            }
+        }
+        if let Some(r) = self.side_room {
+            if self.height != 1 || r.from >= r.to || r.to >= self.width {
+                return fail(format!(
+                    "a side room along cells {}..={} needs a corridor (height 1) longer than {} cells, from < to",
+                    r.from, r.to, r.to
+                ));
+            }
         }
         Ok(())
     }
@@ -125,8 +219,16 @@ impl GridWorkspace {
 
     fn write_regions(&self, t: &mut String) {
         for y in 0..self.height {
-            for x in 0..self.width {
+            for x in (0..self.width).filter(|&x| self.is_floor(x, y)) {
                 let _ = writeln!(t, "c{x}_{y} = {{ type = \"floor\", box = {} }}", cell_box(x as f64, y as f64));
+            }
+        }
+        if let Some(h) = self.table_hole {
+            self.write_hole(t, h);
+        }
+        if let Some(r) = self.side_room {
+            for x in r.from..=r.to {
+                let _ = writeln!(t, "s{x} = {{ type = \"floor\", box = {} }}", cell_box(x as f64, 1.0));
             }
         }
         if self.height == 1 {
@@ -146,6 +248,28 @@ impl GridWorkspace {
                 );
             }
         }
+    }
+
+    /// The table over the hole, reached from every floor cell beside it.
+    fn write_hole(&self, t: &mut String, h: Hole) {
+        let mut reach = Vec::new();
+        for y in h.y.saturating_sub(1)..(h.y + h.height + 1).min(self.height) {
+            for x in h.x.saturating_sub(1)..(h.x + h.width + 1).min(self.width) {
+                let beside = (h.x..h.x + h.width).contains(&x) != (h.y..h.y + h.height).contains(&y);
+                if beside && self.is_floor(x, y) {
+                    reach.push(format!("\"c{x}_{y}\""));
+                }
+            }
+        }
+        let _ = writeln!(
+            t,
+            "tmid = {{ type = \"table\", box = [[{}.0, {}.0], [{}.0, {}.0], [0.7, 0.9]], reach = [{}] }}",
+            h.x,
+            h.x + h.width,
+            h.y,
+            h.y + h.height,
+            reach.join(", ")
+        );
     }
 
     fn write_objects(&self, t: &mut String) {
@@ -247,7 +371,7 @@ mod tests {
 
     #[test]
     fn obstacles_carried_objects_and_blockages_are_all_there() {
-        let w = GridWorkspace { width: 10, height: 10, obstacles: 3, carried: 1, blockages: 3 };
+        let w = GridWorkspace { obstacles: 3, carried: 1, blockages: 3, ..GridWorkspace::grid(10, 10) };
         let s = parses(&w);
         assert_eq!(s.objects.len(), 1 + 3 + 1);
         assert_eq!(s.disturbances.len(), 3);
@@ -257,17 +381,49 @@ mod tests {
 
     #[test]
     fn a_corridor_parks_its_obstacles_in_side_rooms() {
-        let w = GridWorkspace { width: 6, height: 1, obstacles: 2, carried: 0, blockages: 1 };
+        let w = GridWorkspace { obstacles: 2, carried: 0, blockages: 1, ..GridWorkspace::grid(6, 1) };
         let s = parses(&w);
         assert!(s.region("bay0").is_some() && s.region("bay1").is_some());
         assert_eq!(w.floor_regions(), 8);
     }
 
     #[test]
+    fn a_table_in_the_middle_is_a_hole_the_robot_drives_around() {
+        let w = GridWorkspace::with_table_in_middle(4, 4);
+        let s = parses(&w);
+        assert_eq!(w.floor_regions(), 12);
+        assert!(s.region("c1_1").is_none() && s.region("c2_2").is_none() && s.region("c0_3").is_some());
+        let table = s.region("tmid").expect("the table");
+        assert_eq!(table.reach.len(), 8, "{:?}", table.reach);
+        assert_eq!(w.name(), "grid4x4_o1_c0_b1_t1_1_2x2");
+        // The blockage lands on row 0 and the cone parks in the top row.
+        assert_eq!(s.disturbances.len(), 1);
+    }
+
+    #[test]
+    fn a_corridor_side_room_runs_along_the_corridor() {
+        let w = GridWorkspace::corridor_with_side_room(6);
+        let s = parses(&w);
+        assert!((1..=4).all(|x| s.region(&format!("s{x}")).is_some()));
+        assert_eq!(w.floor_regions(), 6 + 4 + 1);
+        assert_eq!(w.name(), "grid6x1_o1_c0_b1_s1_4");
+    }
+
+    #[test]
     fn impossible_shapes_are_refused_with_the_reason() {
-        let e = GridWorkspace { width: 1, height: 1, obstacles: 0, carried: 0, blockages: 0 }.to_toml().unwrap_err();
+        let on_route = Hole { x: 1, y: 0, width: 1, height: 1 };
+        let e = GridWorkspace { table_hole: Some(on_route), ..GridWorkspace::grid(4, 4) }.to_toml().unwrap_err();
+        assert!(e.to_string().contains("off row 0"), "{e}");
+        let room = SideRoom { from: 1, to: 3 };
+        let e = GridWorkspace { side_room: Some(room), ..GridWorkspace::grid(4, 2) }.to_toml().unwrap_err();
+        assert!(e.to_string().contains("needs a corridor"), "{e}");
+        let e = GridWorkspace { obstacles: 0, carried: 0, blockages: 0, ..GridWorkspace::grid(1, 1) }
+            .to_toml()
+            .unwrap_err();
         assert!(e.to_string().contains("at least 2 x 1"), "{e}");
-        let e = GridWorkspace { width: 5, height: 2, obstacles: 1, carried: 0, blockages: 2 }.to_toml().unwrap_err();
+        let e = GridWorkspace { obstacles: 1, carried: 0, blockages: 2, ..GridWorkspace::grid(5, 2) }
+            .to_toml()
+            .unwrap_err();
         assert!(e.to_string().contains("blockages"), "{e}");
     }
 }

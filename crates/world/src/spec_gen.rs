@@ -82,6 +82,16 @@ struct Gen<'a> {
 
 /// The spec as structuredslugsplus text, and which lines hold user formulas.
 pub fn spec_text(scenario: &Scenario, init: &InputState) -> Result<(String, Origins), WorldError> {
+    spec_text_with(scenario, init, COMPACT_GROUP)
+}
+
+/// [`spec_text`], spelling compactly the objects with at least
+/// `compact_from` places (tests compare both spellings).
+fn spec_text_with(
+    scenario: &Scenario,
+    init: &InputState,
+    compact_from: usize,
+) -> Result<(String, Origins), WorldError> {
     let props = scenario.propositions();
     let index = props.iter().enumerate().map(|(i, p)| (p.name.clone(), i)).collect::<HashMap<_, _>>();
     for name in &init.true_inputs {
@@ -92,7 +102,7 @@ pub fn spec_text(scenario: &Scenario, init: &InputState) -> Result<(String, Orig
             ));
         }
     }
-    let g = Gen { scen: scenario, compact: compact_groups(scenario, &props), props, index };
+    let g = Gen { scen: scenario, compact: compact_groups(scenario, &props, compact_from), props, index };
     let sections: Vec<(&str, Vec<Line>)> = vec![
         ("[INPUT]", g.props.iter().map(|p| Line::Formula(p.name.clone())).collect()),
         ("[OUTPUT]", scenario.skills.iter().map(|s| Line::Formula(s.name.clone())).collect()),
@@ -154,12 +164,12 @@ fn user_lines(fs: &[UserFormula]) -> Vec<Line> {
 }
 
 /// For every location proposition of an object with at least
-/// [`COMPACT_GROUP`] places: the object's index and its number of places.
-fn compact_groups(scen: &Scenario, props: &[Prop]) -> HashMap<String, (usize, usize)> {
+/// `compact_from` places: the object's index and its number of places.
+fn compact_groups(scen: &Scenario, props: &[Prop], compact_from: usize) -> HashMap<String, (usize, usize)> {
     let mut out = HashMap::new();
     for (i, o) in scen.objects.iter().enumerate() {
         let own: Vec<&Prop> = props.iter().filter(|p| p.at.as_ref().is_some_and(|(n, _)| *n == o.name)).collect();
-        if own.len() >= COMPACT_GROUP {
+        if own.len() >= compact_from {
             out.extend(own.iter().map(|p| (p.name.clone(), (i, own.len()))));
         }
     }
@@ -324,7 +334,7 @@ impl Gen<'_> {
         for o in &self.scen.objects {
             let ps = self.object_props(&o.name);
             for next in [false, true] {
-                if ps.len() >= COMPACT_GROUP {
+                if ps.first().is_some_and(|p| self.compact.contains_key(p)) {
                     let ps: Vec<String> = ps.iter().map(|p| primed(p, next)).collect();
                     exclusion_lines(&ps, out);
                     continue;
@@ -545,20 +555,4 @@ impl Gen<'_> {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn at_most_one_lists_each_one_hot_and_none() {
-        let n = vec!["a".to_string(), "b".to_string()];
-        assert_eq!(at_most_one(&n, false), "(a & !b) | (!a & b) | (!a & !b)");
-        assert_eq!(at_most_one(&n, true), "(a' & !b') | (!a' & b') | (!a' & !b')");
-    }
-
-    #[test]
-    fn stay_and_changed_are_dual() {
-        let n = vec!["a".to_string()];
-        assert_eq!(stay(&n), "((a <-> a'))");
-        assert_eq!(changed(&n), "((a <-> !a'))");
-    }
-}
+mod tests;

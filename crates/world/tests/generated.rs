@@ -20,8 +20,10 @@ fn verdict_and_count(w: &GridWorkspace, order: OrderChoice) -> (bool, f64) {
 fn generated_grids_are_realizable_whatever_the_order() {
     let shapes = [
         GridWorkspace { obstacles: 1, blockages: 1, ..GridWorkspace::grid(5, 2) },
-        GridWorkspace { width: 4, height: 4, obstacles: 2, carried: 1, blockages: 2 },
-        GridWorkspace { width: 6, height: 1, obstacles: 1, carried: 0, blockages: 1 },
+        GridWorkspace { obstacles: 2, carried: 1, blockages: 2, ..GridWorkspace::grid(4, 4) },
+        GridWorkspace { obstacles: 1, carried: 0, blockages: 1, ..GridWorkspace::grid(6, 1) },
+        GridWorkspace::with_table_in_middle(4, 4),
+        GridWorkspace::corridor_with_side_room(6),
     ];
     for w in shapes {
         let heuristic = verdict_and_count(&w, OrderChoice::Heuristic);

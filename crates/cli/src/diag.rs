@@ -21,14 +21,30 @@ pub struct SourceError {
 /// readable width (blank lines before it keep miette's line number right);
 /// the message also carries `file:line:column` for editors and scripts.
 pub fn parse_error(e: &mend_logic::ParseError, bytes: &[u8]) -> miette::Report {
-    let text = String::from_utf8_lossy(bytes);
-    let quote = e.excerpt(&text);
-    let before = e.line.saturating_sub(1);
+    let text = String::from_utf8_lossy(bytes).into_owned();
+    let (src, span) = quoted(&e.file, text, e.line, e.offset, e.len);
     miette::Report::new(SourceError {
         message: format!("{}:{}:{}: {}", e.file, e.line, e.column, e.message),
-        src: NamedSource::new(e.file.clone(), format!("{}{}", "\n".repeat(before), quote.text)),
-        span: (before + quote.at, quote.len).into(),
+        src,
+        span,
     })
+}
+
+/// The source miette shows for `len` bytes at `offset` (on 1-based `line`)
+/// of `text`: the whole text when that line is of a readable width, else
+/// only the line cut around the span, after blank lines that keep its
+/// number.
+fn quoted(file: &str, text: String, line: usize, offset: usize, len: usize) -> (NamedSource<String>, SourceSpan) {
+    let offset = offset.min(text.len());
+    let len = len.min(text.len() - offset);
+    let quote = mend_logic::excerpt(&text, offset, len);
+    let line_start = text[..offset].rfind('\n').map_or(0, |i| i + 1);
+    let line_end = text[offset..].find('\n').map_or(text.len(), |i| offset + i);
+    if quote.text.len() == line_end - line_start {
+        return (NamedSource::new(file, text), (offset, len).into());
+    }
+    let before = line.saturating_sub(1);
+    (NamedSource::new(file, format!("{}{}", "\n".repeat(before), quote.text)), (before + quote.at, quote.len).into())
 }
 
 pub fn format_for(path: &Path, explicit: Option<mend_logic::Format>) -> miette::Result<mend_logic::Format> {
@@ -71,11 +87,15 @@ pub fn world_error(e: WorldError) -> miette::Report {
         return miette::Report::from_err(e);
     };
     let start: usize = text.split_inclusive('\n').take(line.saturating_sub(1)).map(str::len).sum();
-    let len = text[start.min(text.len())..].lines().next().map_or(0, str::len);
+    let start = start.min(text.len());
+    let len = text[start..].lines().next().map_or(0, str::len);
+    // Cut to a readable width, as parse errors are (a generated scenario's
+    // path skill can be a line of kilobytes).
+    let (src, span) = quoted(file, text, line, start, len);
     miette::Report::new(ScenarioDiagnostic {
         message: e.to_string(),
-        src: NamedSource::new(file.clone(), text.clone()),
-        span: (start.min(text.len()), len).into(),
+        src,
+        span,
         label: e.entry.clone().unwrap_or_else(|| "here".into()),
     })
 }

@@ -46,11 +46,11 @@ pub struct GenArgs {
     pub blockages: usize,
     /// A table inside the grid covering cells X..X+W by Y..Y+H (off row 0),
     /// which the robot drives around: `--table-hole 1,1,2,2`.
-    #[arg(long, value_name = "X,Y,W,H", value_delimiter = ',', num_args = 4)]
+    #[arg(long, value_name = "X,Y,W,H", value_delimiter = ',')]
     pub table_hole: Option<Vec<usize>>,
     /// In a corridor, a side room above corridor cells FROM..=TO, open to
     /// the corridor: a detour around a blockage between them.
-    #[arg(long, value_name = "FROM,TO", value_delimiter = ',', num_args = 2)]
+    #[arg(long, value_name = "FROM,TO", value_delimiter = ',')]
     pub side_room: Option<Vec<usize>>,
     /// Output file (default: standard output).
     #[arg(short, long)]
@@ -59,8 +59,16 @@ pub struct GenArgs {
 
 pub fn generate(args: GenArgs) -> miette::Result<()> {
     use mend_world::generate::{GridWorkspace, Hole, SideRoom};
-    let table_hole = args.table_hole.as_deref().map(|v| Hole { x: v[0], y: v[1], width: v[2], height: v[3] });
-    let side_room = args.side_room.as_deref().map(|v| SideRoom { from: v[0], to: v[1] });
+    let table_hole = match args.table_hole.as_deref() {
+        None => None,
+        Some(&[x, y, width, height]) => Some(Hole { x, y, width, height }),
+        Some(v) => return Err(miette::miette!("--table-hole takes X,Y,W,H (four numbers), not {} of them", v.len())),
+    };
+    let side_room = match args.side_room.as_deref() {
+        None => None,
+        Some(&[from, to]) => Some(SideRoom { from, to }),
+        Some(v) => return Err(miette::miette!("--side-room takes FROM,TO (two numbers), not {} of them", v.len())),
+    };
     let w = GridWorkspace {
         width: args.width,
         height: args.height,

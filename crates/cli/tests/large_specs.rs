@@ -68,3 +68,27 @@ fn a_parse_error_on_a_huge_line_quotes_a_readable_piece_of_it() {
     assert!(widest < 400, "a line of {widest} characters in the message");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn gen_makes_a_table_hole_and_a_side_room_that_compile_and_synthesize() {
+    let dir = temp_dir("gen_shapes");
+    let shapes: [&[&str]; 2] = [
+        &["--width", "4", "--height", "4", "--obstacles", "1", "--blockages", "1", "--table-hole", "1,1,2,2"],
+        &["--width", "6", "--height", "1", "--obstacles", "1", "--blockages", "1", "--side-room", "1,4"],
+    ];
+    for (i, shape) in shapes.iter().enumerate() {
+        let (toml, spec) = (dir.join(format!("{i}.toml")), dir.join(format!("{i}.structuredslugsplus")));
+        let o = mend(&[&["gen"][..], shape, &["-o", arg(&toml)]].concat());
+        assert!(o.status.success(), "{}", stderr(&o));
+        let text = std::fs::read_to_string(&toml).unwrap();
+        assert!(if i == 0 { text.contains("tmid = ") && !text.contains("c1_1 =") } else { text.contains("s4 = ") });
+        let o = mend(&["compile", arg(&toml), "-o", arg(&spec)]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let o = mend(&["synth", arg(&spec), "--cooperativeGR1Strategy"]);
+        assert!(stderr(&o).contains("realizable") && !stderr(&o).contains("unrealizable"), "{}", stderr(&o));
+    }
+    let o = mend(&["gen", "--width", "4", "--height", "4", "--table-hole", "1,0,2,2"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("off row 0"), "{}", stderr(&o));
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -1,7 +1,7 @@
 //! `mend recover SPEC --triplet T.json`: one whole recovery of an observed
 //! violation (relax, repair if needed, resynthesize).
 
-use crate::repair_cmd::{feasibility, Bar};
+use crate::repair_cmd::{Bar, Mode, MoveArgs};
 use crate::step_args::{GoalRank, ObservedStep};
 use crate::{diag, files};
 use mend_logic::Format;
@@ -18,9 +18,8 @@ pub struct RecoverArgs {
     pub step: ObservedStep,
     #[command(flatten)]
     pub rank: GoalRank,
-    /// Physically feasible moves for new skills (as for `mend repair`).
-    #[arg(long = "feasible-transitions", value_name = "FILE")]
-    pub feasible_transitions: Option<PathBuf>,
+    #[command(flatten)]
+    pub moves: MoveArgs,
     /// Write the recovered spec here (structuredslugsplus).
     #[arg(short, long)]
     pub output: Option<PathBuf>,
@@ -45,8 +44,13 @@ pub fn run(args: RecoverArgs) -> miette::Result<()> {
     let spec = diag::load_spec(&args.spec, args.format.map(Into::into))?;
     let triplet = args.step.triplet(&spec)?;
     let controllable = args.step.given_controllable(&spec)?;
-    let recovery = Recovery::new(RecoveryConfig { controllable, ..Default::default() });
-    let mut feasible = feasibility(args.feasible_transitions.as_deref())?;
+    let (mut feasible, moves) = args.moves.load()?;
+    let mut config = RecoveryConfig { controllable, ..Default::default() };
+    let cooperative = args.moves.mode == Mode::Cooperative;
+    config.repair.moves = moves;
+    config.repair.cooperative = cooperative;
+    config.synth.cooperative = cooperative;
+    let recovery = Recovery::new(config);
     let mut bar = Bar::new();
     let result = recovery.recover(&spec, &triplet, args.rank.rank, None, feasible.as_mut(), &mut bar);
     bar.finish();

@@ -2,21 +2,19 @@
 
 use crate::{diag, files};
 use mend_recover::repair::{
-    repair, AcceptAll, Feasibility, NewSkill, Progress, ProgressEvent, RepairOptions, RepairOutcome, Step,
+    repair, AllowedMoves, Feasibility, NewSkill, Progress, ProgressEvent, RepairOptions, RepairOutcome, Step,
 };
+use mend_run::feasible::{geometrically_possible, scenario_moves};
 use miette::{IntoDiagnostic, WrapErr};
 use std::collections::BTreeSet;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 #[derive(clap::Args)]
 pub struct RepairArgs {
     pub spec: PathBuf,
-    /// Physically feasible moves, one per line as `object: from -> to`
-    /// (e.g. `base: x2 -> x4`); a new skill step using any other move is
-    /// rejected and repair runs again without it.
-    #[arg(long = "feasible-transitions", value_name = "FILE")]
-    pub feasible_transitions: Option<PathBuf>,
+    #[command(flatten)]
+    pub moves: MoveArgs,
     /// Write the spec with the new skills added here (structuredslugsplus).
     #[arg(short, long)]
     pub output: Option<PathBuf>,
@@ -37,6 +35,62 @@ pub struct RepairArgs {
     pub format: Option<crate::FormatArg>,
 }
 
+/// What realizable means for a repair.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Mode {
+    /// Cooperatively realizable (Slugs' `--cooperativeGR1Strategy`), as a
+    /// run resynthesizes.
+    Cooperative,
+    /// Realizable in the standard GR(1) sense.
+    Standard,
+}
+
+/// Where new skills may go, shared by `mend repair` and `mend recover`.
+#[derive(clap::Args)]
+pub struct MoveArgs {
+    /// Physically feasible moves, one per line as `object: from -> to`
+    /// (e.g. `base: x2 -> x4`): new skills are searched over these moves,
+    /// and a step using any other move is rejected.
+    #[arg(long = "feasible-transitions", value_name = "FILE")]
+    pub feasible_transitions: Option<PathBuf>,
+    /// The scenario the spec was compiled from: new skills move the base
+    /// only between touching regions and pick and place only at tables
+    /// reachable from where the base stands.
+    #[arg(long, value_name = "FILE.toml")]
+    pub scenario: Option<PathBuf>,
+    /// Realizability the repaired spec must have.
+    #[arg(long, value_enum, default_value = "cooperative")]
+    pub mode: Mode,
+}
+
+impl MoveArgs {
+    /// The feasibility hook and the allowed moves these arguments give
+    /// (with neither file: every move, no explicit moves).
+    pub(crate) fn load(&self) -> miette::Result<(Box<dyn Feasibility>, Option<AllowedMoves>)> {
+        let listed = match &self.feasible_transitions {
+            Some(path) => {
+                let text = files::read(path)?;
+                let moves = AllowedMoves::parse(&text).map_err(|e| miette::miette!("{}: {e}", path.display()))?;
+                Some((Listed(parse_moves(&text)), moves))
+            }
+            None => None,
+        };
+        let scenario = match &self.scenario {
+            Some(path) => Some(diag::load_scenario(path, None)?),
+            None => None,
+        };
+        let mut moves: Option<AllowedMoves> = None;
+        if let Some((_, m)) = &listed {
+            moves.get_or_insert_with(AllowedMoves::default).moves.extend(m.moves.iter().cloned());
+        }
+        if let Some(s) = &scenario {
+            moves.get_or_insert_with(AllowedMoves::default).moves.extend(scenario_moves(s).moves);
+        }
+        let hook = Hook { listed: listed.map(|(l, _)| l), scenario };
+        Ok((Box::new(hook), moves))
+    }
+}
+
 /// Accepts a step when each of its moves is listed.
 struct Listed(BTreeSet<String>);
 
@@ -46,13 +100,17 @@ impl Feasibility for Listed {
     }
 }
 
-/// What `--feasible-transitions FILE` allows: the moves the file lists, or
-/// every move without one.
-pub(crate) fn feasibility(file: Option<&Path>) -> miette::Result<Box<dyn Feasibility>> {
-    Ok(match file {
-        Some(path) => Box::new(Listed(parse_moves(&files::read(path)?))),
-        None => Box::new(AcceptAll),
-    })
+/// Accepts a step the list (if any) has and the scenario (if any) allows.
+struct Hook {
+    listed: Option<Listed>,
+    scenario: Option<mend_world::Scenario>,
+}
+
+impl Feasibility for Hook {
+    fn feasible(&mut self, skill: &NewSkill, step: &Step) -> bool {
+        let listed = self.listed.as_mut().is_none_or(|l| l.feasible(skill, step));
+        listed && self.scenario.as_ref().is_none_or(|s| geometrically_possible(s, step))
+    }
 }
 
 /// A feasible-transitions file: one move per line, `#` comments.
@@ -102,6 +160,7 @@ impl Progress for Bar {
                 format!("round {round}: {rejected} infeasible transition(s)")
             }
             ProgressEvent::ShortestPaths { max_len } => format!("trying one-skill paths of up to {max_len} steps"),
+            ProgressEvent::Detours => "searching detours over the allowed moves".to_string(),
             ProgressEvent::Verifying => "resynthesizing the repaired spec".to_string(),
         };
         b.set_message(msg);
@@ -110,13 +169,15 @@ impl Progress for Bar {
 
 pub fn run(args: RepairArgs) -> miette::Result<()> {
     let spec = diag::load_spec(&args.spec, args.format.map(Into::into))?;
+    let (mut feasible, moves) = args.moves.load()?;
     let opts = RepairOptions {
         seed: args.seed,
         attempts: args.attempts,
         prefer_type: args.prefer_type.clone(),
+        moves,
+        cooperative: args.moves.mode == Mode::Cooperative,
         ..Default::default()
     };
-    let mut feasible = feasibility(args.feasible_transitions.as_deref())?;
     let mut bar = Bar::new();
     let outcome = repair(&spec, &opts, feasible.as_mut(), &mut bar);
     bar.finish();

@@ -263,6 +263,8 @@ impl Recovery {
         // would make (cooperative, standard semantics), on the manager it
         // then repairs with: one encoding instead of two.
         let synth = &self.config.synth;
+        // The repaired spec is resynthesized in the same mode.
+        opts.cooperative = synth.cooperative;
         let ask_repair = synth.cooperative && synth.semantics == mend_synth::Semantics::Standard;
         let t = Instant::now();
         let realizable = if ask_repair { None } else { Some(self.solve(relaxed)?.realizable) };

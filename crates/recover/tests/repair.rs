@@ -127,9 +127,9 @@ impl mend_recover::repair::Feasibility for Avoid {
 #[test]
 fn infeasible_transitions_become_repair_constraints() {
     let spec = load("benchmarks/robot-repair/nine_squares/nine_squares_a.structuredslugs");
-    // The edit attempts alone: the breadth-first paths ask the hook before
-    // proposing a step, so they never need a second round.
-    let opts = RepairOptions { shortest_path_len: 0, ..Default::default() };
+    // The edit attempts alone: the breadth-first paths and the detours ask
+    // the hook before proposing a step, so they never need a second round.
+    let opts = RepairOptions { shortest_path_len: 0, detour_candidates: 0, ..Default::default() };
     let plain = repaired(&spec, &opts).0;
     // Forbid entering the second waypoint of the first answer (its first
     // step is skill0's own, which repair copies and never re-checks).

@@ -128,7 +128,7 @@ fn first_path<M: BddManager>(
 }
 
 /// States of `path` that no skill in `base` passes through.
-fn novelty(base: &Drafts, path: &[CState]) -> usize {
+pub(crate) fn novelty(base: &Drafts, path: &[CState]) -> usize {
     let used: BTreeSet<&CState> =
         base.iter().flatten().flat_map(|d| d.shape.transitions().flat_map(|(p, q)| [p, q])).collect();
     path.iter().filter(|s| !used.contains(s)).count()
@@ -138,7 +138,7 @@ fn novelty(base: &Drafts, path: &[CState]) -> usize {
 /// already does from the same states, stopping where it stops: adding it
 /// gives the robot nothing new (a `place` the robot already has, started
 /// from one of its preconditions).
-fn is_restriction<M: BddManager>(game: &Game<M>, base: &Drafts, shape: &Shape) -> bool {
+pub(crate) fn is_restriction<M: BddManager>(game: &Game<M>, base: &Drafts, shape: &Shape) -> bool {
     let existing = game.original_shapes.iter().chain(base.iter().flatten().map(|d| &d.shape));
     existing.into_iter().any(|s| {
         shape.init.iter().all(|i| s.init.contains(i))
@@ -192,7 +192,7 @@ pub(crate) fn shortest_paths<M: BddManager>(
 }
 
 /// How many system goals the initial states can force a visit to.
-fn goals_forced<M: BddManager>(game: &Game<M>, drafts: &Drafts) -> Result<usize, RepairError> {
+pub(crate) fn goals_forced<M: BddManager>(game: &Game<M>, drafts: &Drafts) -> Result<usize, RepairError> {
     let m = game.m();
     let mut n = 0;
     for reach in game.goal_attractors(drafts)? {
@@ -204,7 +204,7 @@ fn goals_forced<M: BddManager>(game: &Game<M>, drafts: &Drafts) -> Result<usize,
 }
 
 /// `path` followed by `q`, as a skill starting at the path's first state.
-fn path_shape(path: &[CState], q: &CState) -> Shape {
+pub(crate) fn path_shape(path: &[CState], q: &CState) -> Shape {
     let mut shape = Shape::default();
     let mut states: Vec<&CState> = path.iter().collect();
     states.push(q);
@@ -220,9 +220,11 @@ fn path_shape(path: &[CState], q: &CState) -> Shape {
 /// Where new skills may start: controllable states the robot can be in
 /// with the skills it has (and `drafts`), breadth first from the initial
 /// states, and the input states (over x) it can be in at all.
-struct Starts<B> {
-    states: Vec<CState>,
-    inputs: B,
+pub(crate) struct Starts<B> {
+    pub states: Vec<CState>,
+    pub inputs: B,
+    /// Every state (over x and y) reachable so.
+    pub seen: B,
 }
 
 /// A new skill is selected only where the controllable inputs already are
@@ -230,7 +232,11 @@ struct Starts<B> {
 /// never used and cannot change the verdict. Reachability is symbolic,
 /// under the whole game, so a skill blocked by a hard constraint (a route
 /// through the cone's new region) does not count.
-fn reachable_states<M: BddManager>(game: &Game<M>, drafts: &Drafts, cap: usize) -> Result<Starts<M::Bdd>, RepairError> {
+pub(crate) fn reachable_states<M: BddManager>(
+    game: &Game<M>,
+    drafts: &Drafts,
+    cap: usize,
+) -> Result<Starts<M::Bdd>, RepairError> {
     let parts = game.transitions_parts(drafts)?;
     let trans = game.m().and(&parts.env, &parts.step)?;
     let mut listed: BTreeSet<Vec<bool>> = BTreeSet::new();
@@ -246,13 +252,13 @@ fn reachable_states<M: BddManager>(game: &Game<M>, drafts: &Drafts, cap: usize) 
     })?;
     let seen = seen.ok_or_else(|| RepairError::Internal("unbounded reachability gave up".into()))?;
     let inputs = game.project(&seen, &game.inputs(0))?;
-    Ok(Starts { states, inputs })
+    Ok(Starts { states, inputs, seen })
 }
 
 /// (x, x') over all inputs: a step a new skill in `slot` may take under
 /// the hard assumptions and constraints and the repair constraints, moving
 /// at least one controllable input.
-fn step_relation<M: BddManager>(game: &Game<M>, slot: usize) -> Result<M::Bdd, RepairError> {
+pub(crate) fn step_relation<M: BddManager>(game: &Game<M>, slot: usize) -> Result<M::Bdd, RepairError> {
     let m = game.m();
     let var = game.slots[slot].var;
     let mut f = m.and(&game.env_hard, &game.only(var, 0)?)?;
@@ -265,7 +271,7 @@ fn step_relation<M: BddManager>(game: &Game<M>, slot: usize) -> Result<M::Bdd, R
 
 /// The controllable states one step from the input states `from` (over x),
 /// each with the input states (over x) the step can end in.
-fn successors<M: BddManager>(
+pub(crate) fn successors<M: BddManager>(
     game: &Game<M>,
     rel: &M::Bdd,
     from: &M::Bdd,
@@ -289,7 +295,7 @@ fn successors<M: BddManager>(
 /// The existing skill of type `t` whose steps change the same symbols the
 /// same way as `p -> q` (so the new skill reads as a variant of it: a new
 /// place, a new move); the type's first skill if none does.
-fn template_for<M: BddManager>(game: &Game<M>, t: usize, p: &CState, q: &CState) -> VarId {
+pub(crate) fn template_for<M: BddManager>(game: &Game<M>, t: usize, p: &CState, q: &CState) -> VarId {
     let changes = |a: &CState, b: &CState| -> BTreeSet<(usize, bool)> {
         a.0.iter().zip(&b.0).enumerate().filter(|(_, (x, y))| x != y).map(|(i, (_, y))| (i, *y)).collect()
     };

@@ -57,6 +57,8 @@ pub enum ProgressEvent {
         /// The longest path tried.
         max_len: usize,
     },
+    /// Searching detours of any length over the allowed moves.
+    Detours,
     /// The answer is being written out (and checked, if asked).
     Verifying,
 }

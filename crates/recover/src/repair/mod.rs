@@ -27,10 +27,12 @@
 mod bridge;
 pub mod context;
 mod describe;
+mod detour;
 mod game;
 mod hooks;
 mod minimize;
 mod modify;
+mod moves;
 mod options;
 mod outcome;
 mod search;
@@ -38,6 +40,7 @@ pub mod skills;
 
 pub use context::{SkillContext, SkillType};
 pub use hooks::{AcceptAll, Feasibility, NoProgress, Progress, ProgressEvent};
+pub use moves::{AllowedMoves, Move};
 pub use options::{game_bdd_options, RepairOptions};
 pub use outcome::{NewSkill, RepairError, RepairOutcome, RepairStats, State, Step, Unrecoverable};
 pub use skills::{CState, Shape};

@@ -1,6 +1,7 @@
 //! How a repair is configured.
 
 use super::context::SkillContext;
+use super::moves::AllowedMoves;
 use mend_bdd::BddOptions;
 use mend_logic::Spec;
 use std::time::Instant;
@@ -45,6 +46,19 @@ pub struct RepairOptions {
     /// Start each check's least fixpoints from those of the game it adds
     /// skills to (sound, and several times faster; off only to compare).
     pub warm_start: bool,
+    /// The steps a new skill may take (the workspace's adjacency and where
+    /// each pick and place can be done from); `None`: every step the hard
+    /// constraints allow. Given, repair searches detours of any length
+    /// over them and makes no Modify rounds (their edits need not be moves).
+    pub moves: Option<AllowedMoves>,
+    /// Paths of the detour search tried per goal and skill type (0: no
+    /// detour search; see `detour`).
+    pub detour_candidates: usize,
+    /// Realizable means cooperatively realizable (Slugs'
+    /// `--cooperativeGR1Strategy`, what the recovery pipeline runs); false:
+    /// realizable in the standard GR(1) sense, as the original repair
+    /// tool's repaired specs are.
+    pub cooperative: bool,
     /// Stop starting attempts after this instant (the best found so far is
     /// returned; with none, [`RepairError::Timeout`](super::RepairError::Timeout)).
     pub deadline: Option<Instant>,
@@ -69,6 +83,9 @@ impl Default for RepairOptions {
             bdd: None,
             verify: true,
             deadline: None,
+            moves: None,
+            detour_candidates: 64,
+            cooperative: true,
         }
     }
 }

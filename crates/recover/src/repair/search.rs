@@ -10,7 +10,7 @@ use super::hooks::{Feasibility, Progress, ProgressEvent};
 use super::modify::{Kind, Sets};
 use super::options::{game_bdd_options, RepairOptions};
 use super::outcome::{NewSkill, RepairError, RepairStats, Unrecoverable};
-use super::{bridge, minimize};
+use super::{bridge, detour, minimize, moves};
 use mend_bdd::BddManager;
 use mend_logic::{Formula, Section, Spec, VarId};
 use rand::SeedableRng;
@@ -80,13 +80,20 @@ pub(super) fn search<M: BddManager>(
         return Ok(answer);
     }
     let types = r.repair_types()?;
-    let mut best = if opts.shortest_path_len > 0 { r.shortest_paths(&types, feasibility)? } else { None };
+    // With the workspace's moves, detours over them are the answer: the
+    // bridge's few-step paths are among them, and Modify's edits need
+    // not be moves at all.
+    let explicit = opts.moves.is_some();
+    let mut best = if opts.shortest_path_len > 0 && !explicit { r.shortest_paths(&types, feasibility)? } else { None };
+    if best.is_none() && opts.detour_candidates > 0 {
+        best = r.detours(&types, feasibility)?;
+    }
     // A one-skill path is as small as the edit search gets (it only finds
     // one-skill answers with at least as many transitions). Several paths
     // are chosen greedily, one goal at a time, and in practice the edit
     // attempts did not beat them (Violation 3 of the paper), so the
     // attempts run only when the paths found nothing.
-    let attempts = if best.is_some() { 0 } else { opts.attempts.max(1) };
+    let attempts = if best.is_some() || explicit { 0 } else { opts.attempts.max(1) };
     r.edit_attempts(&types, attempts, &mut best)?;
     match best {
         Some(best) => r.write_out(&best),
@@ -99,7 +106,9 @@ fn encode<M: BddManager>(spec: &Spec, ctx: &SkillContext, opts: &RepairOptions) 
     let cc = constraints(spec, ctx, Section::ChangeCons)?;
     let nar = constraints(spec, ctx, Section::NotAllowedRepair)?;
     let bdd = opts.bdd.clone().unwrap_or_else(|| game_bdd_options(spec));
-    Game::new(spec, ctx, opts.max_new_skills.max(1), &cc, &nar, &bdd)
+    let mut game = Game::new(spec, ctx, opts.max_new_skills.max(1), &cc, &nar, &bdd)?;
+    game.cooperative = opts.cooperative;
+    Ok(game)
 }
 
 /// The repair constraints of the spec, minus the lines that say which
@@ -225,6 +234,39 @@ impl<M: BddManager> Round<'_, M> {
         Ok(Some(Solution::new(drafts)))
     }
 
+    /// The detour search over the allowed moves, minimized.
+    fn detours(&mut self, types: &[usize], feasibility: &mut dyn Feasibility) -> Result<Option<Solution>, RepairError> {
+        let opts = self.opts;
+        self.progress.event(&ProgressEvent::Detours);
+        let moves = match &opts.moves {
+            Some(mv) => Some(moves::relation(&self.game, mv)?),
+            None => None,
+        };
+        let (spec, ctx) = (self.spec, self.ctx);
+        let mut check = bridge::hook_check(feasibility, |template, shape| {
+            let d = Draft { template, shape: shape.clone() };
+            describe_skill(spec, ctx, "candidate", &d)
+        });
+        let checks = &mut self.stats.realizability_checks;
+        let mut search = detour::Detours {
+            types,
+            limits: detour::Limits {
+                max_candidates: opts.detour_candidates,
+                max_checks: opts.shortest_path_checks,
+                max_starts: opts.candidate_cap,
+            },
+            warm_start: opts.warm_start,
+            max_skills: opts.max_new_skills,
+            // With explicit moves the hook confirms the answer afterwards.
+            feasible: if moves.is_some() { None } else { Some(&mut check) },
+            checks,
+        };
+        let Some(found) = search.search(&mut self.game, moves.as_ref())? else { return Ok(None) };
+        let drafts = minimize::minimize(&mut self.game, found, &mut self.stats.realizability_checks)?;
+        self.stats.successful_attempts += 1;
+        Ok(Some(Solution::new(drafts)))
+    }
+
     /// `attempts` seeded edit attempts, each minimized; `best` keeps the
     /// smallest answer.
     fn edit_attempts(
@@ -323,7 +365,7 @@ impl<M: BddManager> Round<'_, M> {
         self.stats.realizability_checks += 1;
         let solved = mend_synth::solve::<M>(
             &repaired,
-            mend_synth::SynthOptions { cooperative: true, ..Default::default() },
+            mend_synth::SynthOptions { cooperative: self.opts.cooperative, ..Default::default() },
             &mend_synth::bdd_options_for(&repaired),
         )?;
         if !solved.realizable {

@@ -5,7 +5,7 @@
 use super::control::{initial_node, names};
 use super::{Loop, RunError};
 use crate::events::{EventKind, NewSkillRecord, SkillDefinition, ViolatedAssumption};
-use crate::feasible::{world_state, RobotFeasibility};
+use crate::feasible::{scenario_moves, world_state, RobotFeasibility};
 use crate::robot::Robot;
 use mend_logic::{Spec, VarKind};
 use mend_recover::repair::{NewSkill, NoProgress};
@@ -34,7 +34,12 @@ impl<R: Robot> Loop<'_, R> {
         let violation = self.violation(triplet, violated, interrupted);
         (self.emit)(now, violation);
         let start = std::time::Instant::now();
-        let recovery = Recovery::new(self.options.recovery.clone());
+        let mut config = self.options.recovery.clone();
+        // New skills move only as the workspace allows.
+        if config.repair.moves.is_none() {
+            config.repair.moves = Some(scenario_moves(self.scenario));
+        }
+        let recovery = Recovery::new(config);
         let mut hook = RobotFeasibility { scenario: self.scenario, robot: &mut *self.robot, judged: Vec::new() };
         let r = recovery.recover(&self.c.spec, triplet, Some(rank), Some(violated), &mut hook, &mut NoProgress)?;
         let seconds = start.elapsed().as_secs_f64();

@@ -58,6 +58,7 @@ impl<M: BddManager> Game<M> {
             original_shapes: Vec::new(),
             last_failed_goal: None,
             floor: None,
+            cooperative: true,
             enc,
         };
         g.enc.care = g.reachable_somehow(mend_synth::REACHABLE_MAX_NODES)?;

@@ -86,6 +86,9 @@ pub(crate) struct Game<M: BddManager> {
     last_failed_goal: Option<usize>,
     /// The iterates of the spec without new skills (see [`Game::decide_floor`]).
     floor: Option<Iterates<M::Bdd>>,
+    /// Realizability is cooperative (else standard GR(1); see
+    /// `RepairOptions::cooperative`).
+    pub cooperative: bool,
 }
 
 impl<M: BddManager> Game<M> {
@@ -341,7 +344,15 @@ impl<M: BddManager> Game<M> {
         let env = std::mem::replace(&mut self.enc.safety_env, tenv.clone());
         let sys_now = std::mem::replace(&mut self.enc.sys_now, now.clone());
         let sys_step = std::mem::replace(&mut self.enc.sys_step, step.clone());
-        let d = self.enc.decide_cooperative_above(Semantics::Standard, self.last_failed_goal, below, record);
+        let d = if self.cooperative {
+            self.enc.decide_cooperative_above(Semantics::Standard, self.last_failed_goal, below, record)
+        } else {
+            // The standard game keeps no iterates to warm-start from.
+            self.enc.solve_standard().and_then(|sol| {
+                let realizable = self.enc.check_initial(&sol.winning, Semantics::Standard)?;
+                Ok(mend_synth::decide::Decision { realizable, failed_goal: None })
+            })
+        };
         self.enc.safety_env = env;
         self.enc.sys_now = sys_now;
         self.enc.sys_step = sys_step;

@@ -1,0 +1,161 @@
+//! The single steps a new skill may take: an explicit relation over the
+//! controllable inputs, given by whoever knows the workspace (the
+//! scenario's adjacency and where each pick and place can be done from,
+//! or a user's list of feasible transitions). Without one, a step is any
+//! change the spec's hard constraints allow, which in a one-hot location
+//! encoding lets a new skill jump between regions that do not touch.
+
+use super::game::Game;
+use super::RepairError;
+use mend_bdd::BddManager;
+use mend_logic::{Symbol, VarId};
+use std::collections::BTreeSet;
+
+/// One kind of step, as literals over input names: the step is allowed
+/// from a state where `guard` and `from` hold to one where `to` holds, and
+/// every controllable input that neither `from` nor `to` mentions keeps
+/// its value (one base move, one pick, one place).
+#[derive(Clone, Debug, Default, PartialEq, Eq, PartialOrd, Ord)]
+pub struct Move {
+    /// What holds before the step and is not changed by it (the region the
+    /// base stands in for a pick); any input.
+    pub guard: Vec<(String, bool)>,
+    /// The controllable inputs the step changes, before it.
+    pub from: Vec<(String, bool)>,
+    /// The same inputs (or some of them), after it.
+    pub to: Vec<(String, bool)>,
+}
+
+impl Move {
+    /// `object` from `from` to `to` in env_repair's one-hot encoding
+    /// (`p_<object>_<location>`), under `guard`.
+    pub fn one_hot(object: &str, from: &str, to: &str, guard: Vec<(String, bool)>) -> Move {
+        let (a, b) = (format!("p_{object}_{from}"), format!("p_{object}_{to}"));
+        Move { guard, from: vec![(a.clone(), true), (b.clone(), false)], to: vec![(a, false), (b, true)] }
+    }
+
+    /// Symbols that are true before and after, as a plain (not one-hot)
+    /// step: `x0 & y1 -> x1 & y1` sets `x0` false and `x1` true.
+    fn plain(before: &[&str], after: &[&str]) -> Move {
+        let (b, a): (BTreeSet<&str>, BTreeSet<&str>) =
+            (before.iter().copied().collect(), after.iter().copied().collect());
+        let changed: Vec<&str> = b.symmetric_difference(&a).copied().collect();
+        Move {
+            guard: b.intersection(&a).map(|n| (n.to_string(), true)).collect(),
+            from: changed.iter().map(|n| (n.to_string(), b.contains(n))).collect(),
+            to: changed.iter().map(|n| (n.to_string(), a.contains(n))).collect(),
+        }
+    }
+}
+
+/// The steps a new skill may take (see the module comment).
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct AllowedMoves {
+    /// Every allowed kind of step.
+    pub moves: Vec<Move>,
+}
+
+impl AllowedMoves {
+    /// The moves of a feasible-transitions list: one step per line as
+    /// repair describes steps (`base: x2 -> x4`, several objects joined
+    /// with `, `; `x0&y1 -> x1&y1` for inputs not named after objects, `-`
+    /// for none), `#` comments. A line that is neither is an error.
+    pub fn parse(text: &str) -> Result<AllowedMoves, String> {
+        let mut moves = Vec::new();
+        for (i, line) in text.lines().enumerate() {
+            let line = line.trim();
+            if line.is_empty() || line.starts_with('#') {
+                continue;
+            }
+            let mut m = Move::default();
+            for part in line.split(", ") {
+                let bad = || format!("line {}: `{line}` is not `object: from -> to`", i + 1);
+                let (obj, change) = match part.split_once(':') {
+                    Some((o, c)) => (Some(o.trim()), c),
+                    None => (None, part),
+                };
+                let (a, b) = change.split_once("->").ok_or_else(bad)?;
+                let names = |s: &str| -> Vec<String> {
+                    s.split('&').map(str::trim).filter(|n| !n.is_empty() && *n != "-").map(String::from).collect()
+                };
+                let (a, b) = (names(a), names(b));
+                let one = match obj {
+                    Some(o) if a.len() == 1 && b.len() == 1 => Move::one_hot(o, &a[0], &b[0], Vec::new()),
+                    Some(_) => return Err(bad()),
+                    None => Move::plain(
+                        &a.iter().map(String::as_str).collect::<Vec<_>>(),
+                        &b.iter().map(String::as_str).collect::<Vec<_>>(),
+                    ),
+                };
+                m.guard.extend(one.guard);
+                m.from.extend(one.from);
+                m.to.extend(one.to);
+            }
+            moves.push(m);
+        }
+        Ok(AllowedMoves { moves })
+    }
+}
+
+/// A move with its names resolved to the spec's variables.
+struct Resolved {
+    guard: Vec<(VarId, bool)>,
+    from: Vec<(VarId, bool)>,
+    to: Vec<(VarId, bool)>,
+}
+
+/// `moves` as a relation over the inputs (x) and the controllable inputs'
+/// next values (x'). A move naming a variable the spec does not have, or
+/// changing one that is not controllable, can never be made and is left
+/// out.
+pub(crate) fn relation<M: BddManager>(game: &Game<M>, moves: &AllowedMoves) -> Result<M::Bdd, RepairError> {
+    let m = game.m();
+    let ctl = &game.ctx.controllable;
+    let id = |n: &str| match game.spec.vars.lookup(n) {
+        Some(Symbol::Bool(v)) => Some(v),
+        _ => None,
+    };
+    let resolve = |lits: &[(String, bool)], controllable: bool| -> Option<Vec<(VarId, bool)>> {
+        lits.iter().map(|(n, b)| id(n).filter(|v| !controllable || ctl.contains(v)).map(|v| (v, *b))).collect()
+    };
+    let mut acc = m.ff();
+    for mv in &moves.moves {
+        let (Some(guard), Some(from), Some(to)) =
+            (resolve(&mv.guard, false), resolve(&mv.from, true), resolve(&mv.to, true))
+        else {
+            continue;
+        };
+        let r = Resolved { guard, from, to };
+        let changed: BTreeSet<VarId> = r.from.iter().chain(&r.to).map(|(v, _)| *v).collect();
+        let mut lits: Vec<(u32, bool)> = r.guard.iter().chain(&r.from).map(|(v, b)| (game.var(*v, 0), *b)).collect();
+        lits.extend(r.to.iter().map(|(v, b)| (game.var(*v, 1), *b)));
+        let Ok(mut step) = m.cube(&lits) else { continue };
+        for (i, v) in ctl.iter().enumerate() {
+            if !changed.contains(v) {
+                step = m.and(&step, &m.iff(&m.var(game.c[0][i])?, &m.var(game.c[1][i])?)?)?;
+            }
+        }
+        acc = m.or(&acc, &step)?;
+    }
+    Ok(acc)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn feasible_transition_lines_become_moves() {
+        let moves =
+            AllowedMoves::parse("# base moves\nbase: x2 -> x4\nbase: x1 -> x2, cup: shelf -> ee\nx0&y1 -> x1&y1\n")
+                .expect("parses");
+        assert_eq!(moves.moves.len(), 3);
+        assert_eq!(moves.moves[0], Move::one_hot("base", "x2", "x4", Vec::new()));
+        assert_eq!(moves.moves[1].from.len(), 4);
+        let plain = &moves.moves[2];
+        assert_eq!(plain.guard, vec![("y1".to_string(), true)]);
+        assert_eq!(plain.from, vec![("x0".to_string(), true), ("x1".to_string(), false)]);
+        assert_eq!(plain.to, vec![("x0".to_string(), false), ("x1".to_string(), true)]);
+        assert!(AllowedMoves::parse("base x2 x4").is_err());
+    }
+}

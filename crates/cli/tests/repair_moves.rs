@@ -159,9 +159,9 @@ fn run_on_the_strip_recovers_and_completes_its_cycles() {
     let path = scenario_file("strip", &dir);
     let log = dir.join("run.log");
     let r = mend(&["run", arg(&path), "--cycles", "3", "--log", arg(&log)]);
-    let out = stdout(&r);
-    assert!(r.status.success(), "{out}{}", stderr(&r));
-    assert!(out.contains("3 task cycle(s)"), "{out}");
+    let out = format!("{}{}", stdout(&r), stderr(&r));
+    assert!(r.status.success(), "{out}");
+    assert!(out.contains("run finished: ok, 3 cycles completed"), "{out}");
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -22,7 +22,7 @@ fn scenario_file(name: &str, dir: &Path) -> PathBuf {
         assert!(out.status.success(), "{}", stderr(&out));
         return path;
     }
-    data(&format!("repair/moves/{name}.toml"))
+    data(format!("repair/moves/{name}.toml"))
 }
 
 /// The violation the scenario's disturbance causes: the robot at its
@@ -184,7 +184,7 @@ fn repair_of_a_realizable_spec_needs_no_skill() {
 fn repairs_bits(file: &str, mode: &str) {
     let dir = temp_dir(&format!("bits-{file}-{mode}"));
     let out = dir.join("r.structuredslugsplus");
-    let spec = data(&format!("repair/bits/{file}.structuredslugs"));
+    let spec = data(format!("repair/bits/{file}.structuredslugs"));
     let r = mend(&["repair", arg(&spec), "--mode", mode, "-o", arg(&out)]);
     assert!(r.status.success(), "{}{}", stdout(&r), stderr(&r));
     assert!(stderr(&r).contains("repaired with 1 new skill(s)"), "{}", stderr(&r));

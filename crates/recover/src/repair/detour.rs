@@ -110,16 +110,7 @@ impl Detours<'_, '_> {
             }
             let forced_before = m.and(&starts.seen, a)?;
             let targets = game.project(a, &game.c[0])?;
-            let stuck_c = game.project(&stuck, &game.c[0])?;
-            let sources: Vec<(CState, M::Bdd)> = starts
-                .states
-                .iter()
-                .filter(|s| game.cstate(s, 0).and_then(|c| Ok(!m.is_false(&m.and(&c, &stuck_c)?))).unwrap_or(false))
-                .map(|s| {
-                    let c = game.cstate(s, 0)?;
-                    Ok((s.clone(), game.project(&m.and(&stuck, &c)?, &game.inputs(0))?))
-                })
-                .collect::<Result<_, RepairError>>()?;
+            let sources = stuck_sources(game, &starts.states, &stuck)?;
             for &t in self.types {
                 let free = game.slots.iter().zip(base).position(|(s, d)| s.type_idx == t && d.is_none());
                 let Some(slot) = free else { continue };
@@ -230,4 +221,22 @@ impl Detours<'_, '_> {
         }
         Ok(out)
     }
+}
+
+/// The listed reachable states in `stuck` (over x and y), each with the
+/// input states (over x) the robot can be stuck in there.
+fn stuck_sources<M: BddManager>(
+    game: &Game<M>,
+    states: &[CState],
+    stuck: &M::Bdd,
+) -> Result<Vec<(CState, M::Bdd)>, RepairError> {
+    let m = game.m();
+    let mut out = Vec::new();
+    for s in states {
+        let here = m.and(stuck, &game.cstate(s, 0)?)?;
+        if !m.is_false(&here) {
+            out.push((s.clone(), game.project(&here, &game.inputs(0))?));
+        }
+    }
+    Ok(out)
 }

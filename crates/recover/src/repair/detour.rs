@@ -101,8 +101,10 @@ impl Detours<'_, '_> {
         } else {
             None
         };
-        let attractors = game.goal_attractors(base)?;
-        for (j, a) in attractors.iter().enumerate() {
+        // Goal by goal, so that the first goal a detour helps is the only
+        // one whose attractor is computed (each is a fixpoint of the game).
+        for j in 0..game.goals.len() {
+            let a = &game.goal_attractor(base, j)?;
             let m = game.m();
             let stuck = m.and(&starts.seen, &m.not(a)?)?;
             if m.is_false(&stuck) {
@@ -139,7 +141,7 @@ impl Detours<'_, '_> {
                         return Ok(Found::Realizable(drafts));
                     }
                     if better.is_none() {
-                        let a_new = &game.goal_attractors(&drafts)?[j];
+                        let a_new = &game.goal_attractor(&drafts, j)?;
                         let m = game.m();
                         let forced = m.and(&starts.seen, a_new)?;
                         if forced != forced_before && m.is_false(&m.and(&forced_before, &m.not(&forced)?)?) {

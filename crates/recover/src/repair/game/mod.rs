@@ -271,6 +271,13 @@ impl<M: BddManager> Game<M> {
         self.goals.iter().map(|goal| self.attractor(&parts.env, &parts.step, goal)).collect()
     }
 
+    /// The attractor of system goal `j` alone (see [`Game::goal_attractors`]).
+    pub fn goal_attractor(&self, drafts: &Drafts, j: usize) -> Result<M::Bdd, RepairError> {
+        let parts = self.transitions_parts(drafts)?;
+        let goal = self.goals.get(j).ok_or_else(|| RepairError::Internal(format!("no system goal #{j}")))?;
+        self.attractor(&parts.env, &parts.step, goal)
+    }
+
     /// Whether every admissible initial input has a winning start in `z`.
     pub fn covers_init(&self, z: &M::Bdd) -> Result<bool, RepairError> {
         Ok(self.enc.check_initial(z, Semantics::Standard)?)

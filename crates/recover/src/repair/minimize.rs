@@ -12,7 +12,9 @@ pub(crate) fn realizable<M: BddManager>(game: &mut Game<M>, drafts: &Drafts) -> 
     game.realizable(drafts)
 }
 
-pub(crate) fn minimize<M: BddManager>(
+/// Drops each new skill the spec stays realizable without (the paper's
+/// minimization).
+pub(crate) fn drop_unneeded<M: BddManager>(
     game: &mut Game<M>,
     mut drafts: Drafts,
     checks: &mut usize,
@@ -27,6 +29,15 @@ pub(crate) fn minimize<M: BddManager>(
             drafts[i] = kept;
         }
     }
+    Ok(drafts)
+}
+
+pub(crate) fn minimize<M: BddManager>(
+    game: &mut Game<M>,
+    drafts: Drafts,
+    checks: &mut usize,
+) -> Result<Drafts, RepairError> {
+    let mut drafts = drop_unneeded(game, drafts, checks)?;
     loop {
         let mut improved = false;
         'slots: for i in 0..drafts.len() {

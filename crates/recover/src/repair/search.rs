@@ -262,7 +262,11 @@ impl<M: BddManager> Round<'_, M> {
             checks,
         };
         let Some(found) = search.search(&mut self.game, moves.as_ref())? else { return Ok(None) };
-        let drafts = minimize::minimize(&mut self.game, found, &mut self.stats.realizability_checks)?;
+        // Each detour is a shortest path already (a shorter one from any
+        // stuck state was tried before it), so only whole skills are
+        // dropped: shortening an end costs a check per step of a path of
+        // tens of steps and finds nothing.
+        let drafts = minimize::drop_unneeded(&mut self.game, found, &mut self.stats.realizability_checks)?;
         self.stats.successful_attempts += 1;
         Ok(Some(Solution::new(drafts)))
     }

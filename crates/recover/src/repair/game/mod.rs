@@ -86,6 +86,9 @@ pub(crate) struct Game<M: BddManager> {
     last_failed_goal: Option<usize>,
     /// The iterates of the spec without new skills (see [`Game::decide_floor`]).
     floor: Option<Iterates<M::Bdd>>,
+    /// Realizability is cooperative (else standard GR(1); see
+    /// `RepairOptions::cooperative`).
+    pub cooperative: bool,
 }
 
 impl<M: BddManager> Game<M> {
@@ -268,6 +271,13 @@ impl<M: BddManager> Game<M> {
         self.goals.iter().map(|goal| self.attractor(&parts.env, &parts.step, goal)).collect()
     }
 
+    /// The attractor of system goal `j` alone (see [`Game::goal_attractors`]).
+    pub fn goal_attractor(&self, drafts: &Drafts, j: usize) -> Result<M::Bdd, RepairError> {
+        let parts = self.transitions_parts(drafts)?;
+        let goal = self.goals.get(j).ok_or_else(|| RepairError::Internal(format!("no system goal #{j}")))?;
+        self.attractor(&parts.env, &parts.step, goal)
+    }
+
     /// Whether every admissible initial input has a winning start in `z`.
     pub fn covers_init(&self, z: &M::Bdd) -> Result<bool, RepairError> {
         Ok(self.enc.check_initial(z, Semantics::Standard)?)
@@ -341,7 +351,15 @@ impl<M: BddManager> Game<M> {
         let env = std::mem::replace(&mut self.enc.safety_env, tenv.clone());
         let sys_now = std::mem::replace(&mut self.enc.sys_now, now.clone());
         let sys_step = std::mem::replace(&mut self.enc.sys_step, step.clone());
-        let d = self.enc.decide_cooperative_above(Semantics::Standard, self.last_failed_goal, below, record);
+        let d = if self.cooperative {
+            self.enc.decide_cooperative_above(Semantics::Standard, self.last_failed_goal, below, record)
+        } else {
+            // The standard game keeps no iterates to warm-start from.
+            self.enc.solve_standard().and_then(|sol| {
+                let realizable = self.enc.check_initial(&sol.winning, Semantics::Standard)?;
+                Ok(mend_synth::decide::Decision { realizable, failed_goal: None })
+            })
+        };
         self.enc.safety_env = env;
         self.enc.sys_now = sys_now;
         self.enc.sys_step = sys_step;

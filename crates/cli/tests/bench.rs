@@ -92,6 +92,12 @@ fn gen_writes_a_scenario_that_compiles_and_refuses_impossible_shapes() {
     assert!(o.status.success(), "{}", stderr(&o));
     let o = mend(&["compile", arg(&toml), "-o", arg(&dir.join("w.structuredslugsplus"))]);
     assert!(o.status.success(), "{}", stderr(&o));
+    // The carried object rides in the gripper and is set down on the far
+    // table: every reading grounds (it once had no height in the gripper).
+    let o = mend(&["run", arg(&toml), "--cycles", "2"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = format!("{}{}", stdout(&o), stderr(&o));
+    assert!(out.contains("2 task cycle(s)") && !out.contains("reading skipped"), "{out}");
     let o = mend(&["gen", "--width", "5", "--obstacles", "1", "--blockages", "3"]);
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("3 blockages need as many obstacles"), "{}", stderr(&o));

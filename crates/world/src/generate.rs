@@ -176,6 +176,12 @@ impl GridWorkspace {
             "\n[simulator]\ndt = 0.1\nbase_speed = 1.0\narm_duration = 1.0\nmax_time = {}.0",
             self.max_time()
         );
+        if self.carried > 0 {
+            // The gripper at table height: a held object's pose is the base's
+            // plus this offset, and the tables' boxes have a height axis, so
+            // without it a carried object would have no height to ground by.
+            let _ = writeln!(t, "ee_offset = [0.0, 0.0, 0.8]");
+        }
         self.write_disturbances(&mut t);
         Ok(t)
     }

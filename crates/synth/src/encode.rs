@@ -2,6 +2,7 @@
 //! translation, and the prepared variable sets and renamings every fixpoint
 //! needs.
 
+use crate::codec::{Codec, Place};
 use crate::order::{slugs_order, variable_order, OrderChoice};
 use crate::SynthError;
 use mend_bdd::{BddManager, BddOptions};
@@ -19,13 +20,21 @@ pub struct Encoding<M: BddManager> {
     pub mgr: M,
     /// Spec variables in Slugs' declaration order (slugsin: file order;
     /// structured formats: inputs, then outputs, as Slugs' compiler writes
-    /// them). Position `k` owns BDD variables `3k`, `3k+1`, `3k+2`.
+    /// them): the spec positions. In a plain encoding ([`Encoding::new`])
+    /// position `k` is slot `k`; slot `s` owns BDD variables `3s`, `3s+1`,
+    /// `3s+2`. [`Encoding::compact`] gives large location groups binary
+    /// codes over a few slots instead (`crate::codec`).
     pub order: Vec<VarId>,
     /// Spec variable names, by position.
     pub names: Vec<String>,
     /// Input or output, by position.
     pub kinds: Vec<VarKind>,
     position: HashMap<VarId, u32>,
+    pub(crate) codec: Codec,
+    /// The states whose binary group codes are all some member's (TRUE in
+    /// a plain encoding): sets of states are cut to it before their states
+    /// are listed.
+    pub valid: M::Bdd,
     /// Every x (current state).
     pub pre: M::VarSet,
     /// The current inputs.
@@ -40,9 +49,9 @@ pub struct Encoding<M: BddManager> {
     pub post_out: M::VarSet,
     /// Swaps x <-> x' for every variable.
     pub swap: M::Renaming,
-    /// The BDD variables of x, by position.
+    /// The BDD variables of x, by slot.
     pub pre_vars: Vec<u32>,
-    /// The BDD variables of x', by position.
+    /// The BDD variables of x', by slot.
     pub post_vars: Vec<u32>,
     /// theta_e, `[ENV_INIT]`.
     pub init_env: M::Bdd,
@@ -83,21 +92,45 @@ pub struct Encoding<M: BddManager> {
 const SMALL_NOW_NODES: usize = 16;
 
 impl<M: BddManager> Encoding<M> {
-    /// Encodes a spec; `levels` chooses the BDD variable order (x, x', x''
+    /// Encodes a spec, every variable a BDD variable of its own (with its
+    /// primed copies); `levels` chooses the BDD variable order (x, x', x''
     /// of a variable always stay adjacent).
     pub fn new(spec: &Spec, opts: &BddOptions, levels: &OrderChoice) -> Result<Self, SynthError> {
+        Self::with_groups(spec, opts, levels, &[])
+    }
+
+    /// Encodes a spec as [`Encoding::new`] does, except that the large
+    /// exactly-one location groups the spec's constraints allow it for are
+    /// binary codes (`crate::codec`): the same game over the states that
+    /// keep exactly one location per object, with far smaller BDDs.
+    /// Valuations leave the encoding as the spec's own propositions
+    /// (strategies, counterstrategies, explanations), but
+    /// [`Encoding::bdd_var`] answers only for propositions outside the
+    /// groups: see [`Encoding::is_plain`].
+    pub fn compact(spec: &Spec, opts: &BddOptions, levels: &OrderChoice) -> Result<Self, SynthError> {
+        Self::with_groups(spec, opts, levels, &crate::one_hot::binary_groups(spec))
+    }
+
+    fn with_groups(
+        spec: &Spec,
+        opts: &BddOptions,
+        levels: &OrderChoice,
+        groups: &[Vec<VarId>],
+    ) -> Result<Self, SynthError> {
         let order = slugs_order(spec);
-        let n = order.len() as u32;
         let position: HashMap<VarId, u32> = order.iter().enumerate().map(|(i, v)| (*v, i as u32)).collect();
+        let kinds: Vec<VarKind> = order.iter().map(|v| spec.vars.kind(*v)).collect();
+        let codec = Codec::binary(spec, &order, &kinds, groups);
+        let n = codec.slots();
         let mut opts = opts.clone();
         if n > 0 {
-            opts.initial_order = Some(Self::level_order(spec, levels, &position)?);
+            opts.initial_order = Some(Self::level_order(spec, levels, &position, &codec)?);
         }
         let mgr = M::new((n * COPIES).max(1), &opts)?;
-        let kinds: Vec<VarKind> = order.iter().map(|v| spec.vars.kind(*v)).collect();
         let names: Vec<String> = order.iter().map(|v| spec.vars.name(*v).to_string()).collect();
+        let slot_kinds = &codec.slot_kinds;
         let sel = |copy: u32, kind: Option<VarKind>| -> Vec<u32> {
-            (0..n).filter(|k| kind.is_none_or(|kd| kinds[*k as usize] == kd)).map(|k| k * COPIES + copy).collect()
+            (0..n).filter(|k| kind.is_none_or(|kd| slot_kinds[*k as usize] == kd)).map(|k| k * COPIES + copy).collect()
         };
         let pre_vars = sel(0, None);
         let post_vars = sel(1, None);
@@ -123,28 +156,72 @@ impl<M: BddManager> Encoding<M> {
             reorders_left: std::cell::Cell::new(0),
             reorder_base: std::cell::Cell::new(0),
             care: None,
+            valid: mgr.tt(),
             pre_vars,
             post_vars,
             order,
             names,
             kinds,
             position,
+            codec,
             mgr,
         };
+        enc.valid = enc.valid_codes()?;
         enc.encode_sections(spec)?;
         Ok(enc)
     }
 
-    /// The BDD levels for `levels`: each spec variable's x, x', x'' in a
-    /// row, the variables in the chosen order.
-    fn level_order(spec: &Spec, levels: &OrderChoice, position: &HashMap<VarId, u32>) -> Result<Vec<u32>, SynthError> {
+    /// The BDD levels for `levels`: each slot's x, x', x'' in a row, the
+    /// slots in the chosen order of their variables; the binary groups'
+    /// bits where the first member comes, interleaved across the groups,
+    /// most significant first (codes are compared with each other).
+    fn level_order(
+        spec: &Spec,
+        levels: &OrderChoice,
+        position: &HashMap<VarId, u32>,
+        codec: &Codec,
+    ) -> Result<Vec<u32>, SynthError> {
         let level_vars = variable_order(spec, levels)?;
-        let mut level_order = Vec::with_capacity(level_vars.len() * COPIES as usize);
+        let mut slots = Vec::with_capacity(codec.slots() as usize);
+        let mut groups_placed = false;
         for v in &level_vars {
-            let k = position[v];
-            level_order.extend((0..COPIES).map(|c| k * COPIES + c));
+            match codec.places[position[v] as usize] {
+                Place::Slot(s) => slots.push(s),
+                Place::Member { .. } if !groups_placed => {
+                    groups_placed = true;
+                    let width = codec.groups.iter().map(|g| g.bits.len()).max().unwrap_or(0);
+                    for b in 0..width {
+                        slots.extend(codec.groups.iter().filter_map(|g| g.bits.get(b)));
+                    }
+                }
+                Place::Member { .. } => {}
+            }
         }
-        Ok(level_order)
+        Ok(slots.iter().flat_map(|s| (0..COPIES).map(move |c| s * COPIES + c)).collect())
+    }
+
+    /// [`Encoding::valid`]: each group's code one of its members'.
+    fn valid_codes(&self) -> Result<M::Bdd, SynthError> {
+        let mut parts = Vec::with_capacity(self.codec.groups.len());
+        for (g, group) in self.codec.groups.iter().enumerate() {
+            let codes =
+                group.members.iter().map(|(_, code)| self.code_cube(g, *code, 0)).collect::<Result<Vec<_>, _>>()?;
+            parts.push(self.balanced(codes, |a, b| self.mgr.or(a, b))?);
+        }
+        self.conjoin(parts)
+    }
+
+    /// The minterm of `code` over group `g`'s bits (copy `primes`).
+    fn code_cube(&self, g: usize, code: u32, primes: u8) -> Result<M::Bdd, SynthError> {
+        let lits: Vec<(u32, bool)> =
+            self.codec.code_bits(g, code).into_iter().map(|(s, b)| (s * COPIES + primes as u32, b)).collect();
+        Ok(self.mgr.cube(&lits)?)
+    }
+
+    /// Whether every variable is a BDD variable of its own, as
+    /// [`Encoding::new`] makes them.
+    pub fn is_plain(&self) -> bool {
+        self.codec.is_plain()
     }
 
     /// The BDDs of the spec's sections, as Slugs' view of them has them.
@@ -202,19 +279,31 @@ impl<M: BddManager> Encoding<M> {
     /// that are unrelated to each other (the factory's system relation
     /// peaked at 8x its final size that way). The result is the same BDD
     /// either way.
-    pub fn conjoin(&self, mut parts: Vec<M::Bdd>) -> Result<M::Bdd, SynthError> {
+    pub fn conjoin(&self, parts: Vec<M::Bdd>) -> Result<M::Bdd, SynthError> {
+        if parts.is_empty() {
+            return Ok(self.mgr.tt());
+        }
+        self.balanced(parts, |a, b| self.mgr.and(a, b))
+    }
+
+    /// `parts` (not empty) combined pairwise as a balanced tree by `op`.
+    fn balanced(
+        &self,
+        mut parts: Vec<M::Bdd>,
+        op: impl Fn(&M::Bdd, &M::Bdd) -> Result<M::Bdd, mend_bdd::BddError>,
+    ) -> Result<M::Bdd, SynthError> {
         while parts.len() > 1 {
             let mut next = Vec::with_capacity(parts.len().div_ceil(2));
             for pair in parts.chunks(2) {
                 next.push(match pair {
-                    [a, b] => self.mgr.and(a, b)?,
+                    [a, b] => op(a, b)?,
                     [a] => a.clone(),
                     _ => self.mgr.tt(),
                 });
             }
             parts = next;
         }
-        Ok(parts.pop().unwrap_or_else(|| self.mgr.tt()))
+        Ok(parts.pop().unwrap_or_else(|| self.mgr.ff()))
     }
 
     /// rho_s, the conjunction of every system safety formula.
@@ -269,14 +358,28 @@ impl<M: BddManager> Encoding<M> {
     }
 
     /// Spec variable names from the top BDD level down (one per variable;
-    /// its primed copies sit right below it).
+    /// its primed copies sit right below it; a binary group's members in
+    /// code order where its first bit is).
     pub fn level_names(&self) -> Vec<String> {
+        let mut owners: Vec<Vec<usize>> = vec![Vec::new(); self.codec.slots() as usize];
+        for (k, p) in self.codec.places.iter().enumerate() {
+            if let Place::Slot(s) = p {
+                owners[*s as usize].push(k);
+            }
+        }
+        for g in &self.codec.groups {
+            let mut members = g.members.clone();
+            members.sort_by_key(|(_, code)| *code);
+            if let Some(first) = g.bits.first() {
+                owners[*first as usize] = members.into_iter().map(|(k, _)| k).collect();
+            }
+        }
         let mut seen = std::collections::HashSet::new();
         let mut out = Vec::new();
         for v in self.mgr.order() {
-            let k = (v / COPIES) as usize;
-            if k < self.names.len() && seen.insert(k) {
-                out.push(self.names[k].clone());
+            let s = (v / COPIES) as usize;
+            if s < owners.len() && seen.insert(s) {
+                out.extend(owners[s].iter().map(|k| self.names[*k].clone()));
             }
         }
         out
@@ -287,9 +390,54 @@ impl<M: BddManager> Encoding<M> {
         self.order.len()
     }
 
-    /// BDD variable of a spec variable occurrence.
+    /// Number of slots: the BDD state variables (each with its primed
+    /// copies); [`Encoding::num_vars`] in a plain encoding.
+    pub fn num_slots(&self) -> usize {
+        self.codec.slots() as usize
+    }
+
+    /// BDD variable of a spec variable occurrence. Only for variables
+    /// that are a BDD variable of their own: every one in a plain encoding
+    /// ([`Encoding::is_plain`]).
+    ///
+    /// # Panics
+    /// On a member of a binary group of [`Encoding::compact`].
     pub fn bdd_var(&self, lit: Lit) -> u32 {
-        self.position[&lit.var] * COPIES + lit.primes as u32
+        match self.codec.places[self.position[&lit.var] as usize] {
+            Place::Slot(s) => s * COPIES + lit.primes as u32,
+            Place::Member { .. } => panic!("bdd_var of a variable encoded in a binary group"),
+        }
+    }
+
+    /// The BDD of a spec variable occurrence (a member of a binary group:
+    /// the minterm of its code).
+    pub fn literal(&self, lit: Lit) -> Result<M::Bdd, SynthError> {
+        match self.codec.places[self.position[&lit.var] as usize] {
+            Place::Slot(s) => Ok(self.mgr.var(s * COPIES + lit.primes as u32)?),
+            Place::Member { group, code } => self.code_cube(group, code, lit.primes),
+        }
+    }
+
+    /// The values of a cube's variables by spec position (`None`: not
+    /// fixed by the cube), from its values over slot copy `vars` (pre or
+    /// post, any subset, in slot order).
+    pub(crate) fn decode(&self, vars: &[u32], values: &[bool]) -> Vec<Option<bool>> {
+        let mut by_slot = vec![None; self.num_slots()];
+        for (v, b) in vars.iter().zip(values) {
+            by_slot[(*v / COPIES) as usize] = Some(*b);
+        }
+        self.codec.decode(&by_slot)
+    }
+
+    /// Number of states in `f` (over x, or over x, y: `f` must not read
+    /// the primed copies) that keep every binary group at a member's code,
+    /// counted as valuations of the spec's propositions. On a plain
+    /// encoding the same count is [`Encoding::count_states`] of `f` and
+    /// every group's exactly-one constraint.
+    pub fn count_states(&self, f: &M::Bdd) -> Result<f64, SynthError> {
+        let total = self.mgr.num_vars();
+        let g = self.mgr.and(f, &self.valid)?;
+        Ok(self.mgr.sat_count(&g, total) / 2f64.powi(total as i32 - self.num_slots() as i32))
     }
 
     /// Translates a formula whose integer comparisons have been lowered.
@@ -301,7 +449,7 @@ impl<M: BddManager> Encoding<M> {
         let m = &self.mgr;
         let b = match f.node() {
             Node::Const(v) => m.constant(*v),
-            Node::Var(l) => m.var(self.bdd_var(*l))?,
+            Node::Var(l) => self.literal(*l)?,
             Node::Not(a) => {
                 let a = self.formula(a, memo)?;
                 m.not(&a)?
@@ -329,7 +477,7 @@ impl<M: BddManager> Encoding<M> {
     /// (CUDD's pair grouping in Slugs), growth bound 1.2 as in Slugs.
     pub fn sift(&mut self) -> Result<mend_bdd::SiftReport, SynthError> {
         let groups: Vec<Vec<u32>> =
-            (0..self.order.len() as u32).map(|k| (0..COPIES).map(|c| k * COPIES + c).collect()).collect();
+            (0..self.codec.slots()).map(|k| (0..COPIES).map(|c| k * COPIES + c).collect()).collect();
         Ok(self.mgr.reorder_sift(&groups, 1.2)?)
     }
 

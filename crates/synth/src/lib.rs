@@ -7,6 +7,7 @@
 
 #![warn(missing_docs)]
 
+mod codec;
 pub mod counter;
 pub mod decide;
 pub mod encode;
@@ -128,6 +129,12 @@ pub fn bdd_options_for(spec: &Spec) -> BddOptions {
     BddOptions::default().with_apply_cache(1 << log)
 }
 
+/// The exactly-one location groups (each object's places, found from the
+/// spec's constraints) that [`Encoding::compact`] encodes as binary codes.
+pub fn binary_groups(spec: &Spec) -> Vec<Vec<mend_logic::VarId>> {
+    one_hot::binary_groups(spec)
+}
+
 /// Largest reachable set (in BDD nodes) [`SynthOptions::within_reachable`]
 /// computes inside; beyond it the fixpoints run over all states.
 pub const REACHABLE_MAX_NODES: usize = 1 << 11;
@@ -138,7 +145,10 @@ const MAX_SIFTS: u32 = 6;
 /// Encodes and solves a spec.
 pub fn solve<M: BddManager>(spec: &Spec, options: SynthOptions, bdd: &BddOptions) -> Result<Solved<M>, SynthError> {
     let mut timings = Timings::default();
-    let mut enc: Encoding<M> = timings.record("encode", || Encoding::new(spec, bdd, &options.order))?;
+    // `--simpleRecovery` starts from, and steps through, states that break
+    // the exactly-one constraints the binary codes rely on.
+    let encode = if options.simple_recovery { Encoding::new } else { Encoding::compact };
+    let mut enc: Encoding<M> = timings.record("encode", || encode(spec, bdd, &options.order))?;
     enc.deadline = options.deadline;
     if options.within_reachable {
         enc.care = timings.record("reachable", || enc.reachable(REACHABLE_MAX_NODES))?;
@@ -167,9 +177,11 @@ impl<M: BddManager> Solved<M> {
         s
     }
 
-    /// Number of winning positions (over the unprimed variables).
+    /// Number of winning positions (over the unprimed slots: with binary
+    /// groups, codes of no member count too; see
+    /// [`Encoding::count_states`]).
     pub fn winning_count(&self) -> f64 {
         self.enc.mgr.sat_count(&self.solution.winning, self.enc.mgr.num_vars())
-            / 2f64.powi((self.enc.mgr.num_vars() - self.enc.num_vars() as u32) as i32)
+            / 2f64.powi((self.enc.mgr.num_vars() - self.enc.num_slots() as u32) as i32)
     }
 }

@@ -39,7 +39,7 @@ pub(crate) fn place_units(spec: &Spec) -> Vec<Vec<VarId>> {
 
 /// The places of `groups`: members of different groups that one formula
 /// relates, joined.
-fn places(spec: &Spec, groups: &[Vec<VarId>]) -> Vec<Vec<VarId>> {
+pub(crate) fn places(spec: &Spec, groups: &[Vec<VarId>]) -> Vec<Vec<VarId>> {
     if groups.len() < 2 {
         return Vec::new();
     }
@@ -67,35 +67,116 @@ fn places(spec: &Spec, groups: &[Vec<VarId>]) -> Vec<Vec<VarId>> {
 }
 
 /// Disjunctions of unprimed input literals (at least two) whose members
-/// are pairwise excluded by `!(a & b)` formulas, in spec order; a variable
-/// joins only the first group it is found in.
+/// are pairwise excluded by unprimed exclusions (see [`exclusion`]), in
+/// spec order; a variable joins only the first group it is found in.
 fn exactly_one_groups(spec: &Spec) -> Vec<Vec<VarId>> {
-    let mut excluded: HashSet<(VarId, VarId)> = HashSet::new();
-    let mut candidates: Vec<Vec<VarId>> = Vec::new();
+    let mut facts = Facts::default();
     for s in Section::SLUGS {
-        for f in spec.slugs_view(s) {
-            if let Some((a, b)) = exclusion(&f.formula) {
-                excluded.insert((a.min(b), a.max(b)));
-            } else if let Some(members) = positive_disjunction(&f.formula) {
-                if members.len() >= 2 && members.iter().all(|v| spec.vars.kind(*v) == VarKind::Input) {
-                    candidates.push(members);
-                }
-            }
-        }
+        facts.add(spec.slugs_view(s).into_iter().map(|f| &f.formula));
     }
     let mut taken: HashSet<VarId> = HashSet::new();
     let mut out = Vec::new();
-    for members in candidates {
-        let pairwise = members
-            .iter()
-            .enumerate()
-            .all(|(i, a)| members[i + 1..].iter().all(|b| excluded.contains(&((*a).min(*b), (*a).max(*b)))));
-        if pairwise && members.iter().all(|v| !taken.contains(v)) {
+    for (members, primes) in facts.disjunctions {
+        let inputs = members.iter().all(|v| spec.vars.kind(*v) == VarKind::Input);
+        if primes != 0 || members.len() < 2 || !inputs {
+            continue;
+        }
+        if facts.excluded.pairwise(&members, 0) && members.iter().all(|v| !taken.contains(v)) {
             taken.extend(members.iter().copied());
             out.push(members);
         }
     }
     out
+}
+
+/// The groups the solver may encode as binary integers
+/// (`crate::codec`): exactly-one groups of at least [`MIN_PLACES`]
+/// members whose exactly-one constraint the environment must keep in every
+/// next state (`[ENV_TRANS]`, primed) and holds initially (`[ENV_INIT]`:
+/// the same constraint, or pins). Then no state that breaks it is ever
+/// reached or initial, and the game over the other states is the game over
+/// the group's codes.
+pub(crate) fn binary_groups(spec: &Spec) -> Vec<Vec<VarId>> {
+    let groups: Vec<Vec<VarId>> = exactly_one_groups(spec).into_iter().filter(|g| g.len() >= MIN_PLACES).collect();
+    if groups.is_empty() {
+        return groups;
+    }
+    let facts_of = |s: Section| {
+        let mut f = Facts::default();
+        f.add(spec.slugs_view(s).into_iter().map(|f| &f.formula));
+        f
+    };
+    let (trans, init) = (facts_of(Section::EnvTrans), facts_of(Section::EnvInit));
+    groups.into_iter().filter(|g| trans.exactly_one(g, 1) && init.holds_initially(g)).collect()
+}
+
+/// What a section says about exactly-one groups: its disjunctions, its
+/// exclusions, and its pins (formulas that are one unprimed literal).
+#[derive(Default)]
+struct Facts {
+    disjunctions: Vec<(Vec<VarId>, u8)>,
+    excluded: Exclusions,
+    pins: HashMap<VarId, bool>,
+}
+
+impl Facts {
+    fn add<'a>(&mut self, formulas: impl Iterator<Item = &'a Formula>) {
+        for f in formulas {
+            if let Some((left, right, primes)) = exclusion(f) {
+                self.excluded.add(&left, &right, primes);
+            } else if let Some(d) = positive_disjunction(f) {
+                if let ([v], 0) = (&d.0[..], d.1) {
+                    self.pins.insert(*v, true);
+                }
+                self.disjunctions.push(d);
+            } else if let Node::Not(inner) = f.node() {
+                if let Some(v) = unprimed_var(inner) {
+                    self.pins.insert(v, false);
+                }
+            }
+        }
+    }
+
+    /// Whether the section holds the whole exactly-one constraint of
+    /// `group` at `primes`.
+    fn exactly_one(&self, group: &[VarId], primes: u8) -> bool {
+        let members: HashSet<VarId> = group.iter().copied().collect();
+        let at_least_one = self
+            .disjunctions
+            .iter()
+            .any(|(d, p)| *p == primes && d.len() == members.len() && d.iter().all(|v| members.contains(v)));
+        at_least_one && self.excluded.pairwise(group, primes)
+    }
+
+    /// Whether an initial section makes exactly one member of `group` true.
+    fn holds_initially(&self, group: &[VarId]) -> bool {
+        let pinned_true = group.iter().filter(|v| self.pins.get(v) == Some(&true)).count();
+        let open = group.iter().filter(|v| self.pins.get(v) != Some(&false)).count();
+        let at_most_one = open <= 1 || self.excluded.pairwise(group, 0);
+        let at_least_one = pinned_true >= 1 || self.exactly_one(group, 0);
+        at_least_one && at_most_one
+    }
+}
+
+/// Pairs of variables excluded from holding together, by primes.
+#[derive(Default)]
+struct Exclusions(HashSet<(u8, VarId, VarId)>);
+
+impl Exclusions {
+    fn add(&mut self, left: &[VarId], right: &[VarId], primes: u8) {
+        for a in left {
+            for b in right {
+                self.0.insert((primes, *a.min(b), *a.max(b)));
+            }
+        }
+    }
+
+    fn pairwise(&self, members: &[VarId], primes: u8) -> bool {
+        members
+            .iter()
+            .enumerate()
+            .all(|(i, a)| members[i + 1..].iter().all(|b| self.0.contains(&(primes, *a.min(b), *a.max(b)))))
+    }
 }
 
 fn unprimed_var(f: &Formula) -> Option<VarId> {
@@ -105,17 +186,24 @@ fn unprimed_var(f: &Formula) -> Option<VarId> {
     }
 }
 
-/// `!(a & b)` over two different unprimed variables.
-fn exclusion(f: &Formula) -> Option<(VarId, VarId)> {
+/// `!(A & B)` where `A` and `B` are disjunctions of variables, all with the
+/// same primes (`!(a & b)`, or the compact form `!((a | b) & (c | d | e))`
+/// a compiler writes for large groups): every member of `A` excludes every
+/// member of `B`. Gives `A`, `B` and the primes.
+fn exclusion(f: &Formula) -> Option<(Vec<VarId>, Vec<VarId>, u8)> {
     let Node::Not(inner) = f.node() else { return None };
     let Node::Bin(BinOp::And, x, y) = inner.node() else { return None };
-    let (a, b) = (unprimed_var(x)?, unprimed_var(y)?);
-    (a != b).then_some((a, b))
+    let (left, pl) = positive_disjunction(x)?;
+    let (right, pr) = positive_disjunction(y)?;
+    let disjoint = left.iter().all(|v| !right.contains(v));
+    (pl == pr && disjoint).then_some((left, right, pl))
 }
 
-/// `a | b | ...` over distinct unprimed variables, in the order written.
-fn positive_disjunction(f: &Formula) -> Option<Vec<VarId>> {
+/// `a | b | ...` over distinct variables with the same primes, in the
+/// order written (a single variable is a disjunction of one).
+fn positive_disjunction(f: &Formula) -> Option<(Vec<VarId>, u8)> {
     let mut out = Vec::new();
+    let mut primes = None;
     let mut stack = vec![f];
     while let Some(g) = stack.pop() {
         match g.node() {
@@ -123,11 +211,15 @@ fn positive_disjunction(f: &Formula) -> Option<Vec<VarId>> {
                 stack.push(y);
                 stack.push(x);
             }
-            _ => out.push(unprimed_var(g)?),
+            Node::Var(l) if primes.is_none_or(|p| p == l.primes) => {
+                primes = Some(l.primes);
+                out.push(l.var);
+            }
+            _ => return None,
         }
     }
     let distinct: HashSet<VarId> = out.iter().copied().collect();
-    (distinct.len() == out.len()).then_some(out)
+    (distinct.len() == out.len()).then_some((out, primes?))
 }
 
 /// The two variables of a formula over exactly two variables (any primes).
@@ -239,6 +331,59 @@ mod tests {
         let s = spec(&TWO_OBJECTS.replace("!(o_b & o_c)\n", ""));
         assert_eq!(exactly_one_groups(&s).len(), 1);
         assert!(places(&s, &exactly_one_groups(&s)).is_empty());
+    }
+
+    /// The exclusions of an 8-place group in the divide-and-conquer form:
+    /// each line excludes every member on its left from every member on
+    /// its right.
+    fn compact_exclusions(members: &[String], out: &mut String) {
+        if members.len() < 2 {
+            return;
+        }
+        let (l, r) = members.split_at(members.len() / 2);
+        *out += &format!("!(({}) & ({}))\n", l.join(" | "), r.join(" | "));
+        compact_exclusions(l, out);
+        compact_exclusions(r, out);
+    }
+
+    fn eight_places(drop_line: Option<usize>) -> Spec {
+        let names: Vec<String> = (0..8).map(|i| format!("r_{i}")).collect();
+        let primed: Vec<String> = names.iter().map(|n| format!("{n}'")).collect();
+        let mut t = format!("[INPUT]\n{}\n[OUTPUT]\ngo\n[ENV_INIT]\nr_0\n", names.join("\n"));
+        for n in &names[1..] {
+            t += &format!("!{n}\n");
+        }
+        t += &format!("[ENV_TRANS]\n({})\n({})\n", names.join(" | "), primed.join(" | "));
+        let mut lines = String::new();
+        compact_exclusions(&names, &mut lines);
+        compact_exclusions(&primed, &mut lines);
+        let kept: Vec<&str> =
+            lines.lines().enumerate().filter(|(i, _)| Some(*i) != drop_line).map(|(_, l)| l).collect();
+        t += &kept.join("\n");
+        spec(&format!("{t}\n"))
+    }
+
+    #[test]
+    fn groups_are_found_from_divide_and_conquer_exclusions() {
+        let s = eight_places(None);
+        assert_eq!(exactly_one_groups(&s).len(), 1);
+        assert_eq!(binary_groups(&s).len(), 1);
+        // `!((r_0 | r_1) & (r_2 | r_3))` gone: r_0 and r_2 may hold together.
+        let s = eight_places(Some(1));
+        assert!(exactly_one_groups(&s).is_empty());
+        // The primed top line gone: the environment may break the group.
+        let s = eight_places(Some(7));
+        assert_eq!(exactly_one_groups(&s).len(), 1);
+        assert!(binary_groups(&s).is_empty());
+    }
+
+    #[test]
+    fn a_group_must_start_exactly_one_hot_to_be_binary() {
+        let open = eight_places(None);
+        let text = mend_logic::print(&open, mend_logic::Format::StructuredSlugsPlus).unwrap().replace("\n!r_3\n", "\n");
+        let s = spec(&text);
+        assert_eq!(exactly_one_groups(&s).len(), 1);
+        assert!(binary_groups(&s).is_empty(), "r_0 and r_3 may start together");
     }
 
     #[test]

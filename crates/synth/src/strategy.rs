@@ -73,13 +73,13 @@ impl<M: BddManager> Encoding<M> {
         let mut lookup: HashMap<(Vec<bool>, usize), usize> = HashMap::new();
         let mut todo: VecDeque<usize> = VecDeque::new();
 
-        let mut init = m.and(&sol.winning, &self.init_sys)?;
+        let mut init = m.and(&m.and(&sol.winning, &self.init_sys)?, &self.valid)?;
         if !opts.simple_recovery {
             init = m.and(&init, &self.init_env)?;
         }
         while !m.is_false(&init) {
             let cube = m.pick_min_cube(&init, &self.pre_vars)?;
-            let state = self.values(&cube, &self.pre_vars)?;
+            let state = self.state(&cube)?;
             init = m.and(&init, &m.not(&cube)?)?;
             lookup.insert((state.clone(), 0), nodes.len());
             todo.push_back(nodes.len());
@@ -105,7 +105,7 @@ impl<M: BddManager> Encoding<M> {
                 let input = m.exists(&step, &self.post_out)?;
                 remaining = m.and(&remaining, &m.not(&input)?)?;
                 let target = self.swap(&m.exists(&step, &self.pre)?)?;
-                let state = self.values(&target, &self.pre_vars)?;
+                let state = self.state(&target)?;
                 let key = (state, next);
                 let tn = match lookup.get(&key) {
                     Some(&t) => t,
@@ -125,10 +125,11 @@ impl<M: BddManager> Encoding<M> {
         Ok(Strategy { variables: self.names.clone(), nodes })
     }
 
-    fn values(&self, cube: &M::Bdd, vars: &[u32]) -> Result<Vec<bool>, SynthError> {
-        self.mgr
-            .cube_values(cube, vars)?
-            .ok_or_else(|| SynthError::Internal("strategy extraction reached an empty state".into()))
+    /// The spec's propositions in a state cube, by position.
+    fn state(&self, cube: &M::Bdd) -> Result<Vec<bool>, SynthError> {
+        let empty = || SynthError::Internal("strategy extraction reached an empty state".into());
+        let values = self.mgr.cube_values(cube, &self.pre_vars)?.ok_or_else(empty)?;
+        self.decode(&self.pre_vars, &values).into_iter().map(|v| v.ok_or_else(empty)).collect()
     }
 }
 

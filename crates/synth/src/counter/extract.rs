@@ -57,17 +57,29 @@ impl<M: BddManager> Encoding<M> {
         Ok(0)
     }
 
-    /// The BDD variables of `vars` (pre or post copies, in declaration
-    /// order) that belong to variables of `kind`.
+    /// The BDD variables of `vars` (pre or post copies, by slot) that
+    /// belong to variables of `kind`.
     pub(crate) fn kind_vars(&self, vars: &[u32], kind: VarKind) -> Vec<u32> {
-        vars.iter().zip(&self.kinds).filter(|(_, k)| **k == kind).map(|(v, _)| *v).collect()
+        vars.iter().zip(&self.codec.slot_kinds).filter(|(_, k)| **k == kind).map(|(v, _)| *v).collect()
     }
 
-    /// The values of `vars` in a cube (a counterstrategy state).
-    pub(crate) fn counter_values(&self, cube: &M::Bdd, vars: &[u32]) -> Result<Vec<bool>, SynthError> {
+    /// The values of `vars` (BDD variables) in a cube.
+    pub(crate) fn slot_values(&self, cube: &M::Bdd, vars: &[u32]) -> Result<Vec<bool>, SynthError> {
         self.mgr
             .cube_values(cube, vars)?
             .ok_or_else(|| SynthError::Internal("counterstrategy extraction reached an empty state".into()))
+    }
+
+    /// The spec's propositions (of `kind`, or all) in a cube over `vars`,
+    /// in declaration order: a counterstrategy state.
+    fn counter_values(&self, cube: &M::Bdd, vars: &[u32], kind: Option<VarKind>) -> Result<Vec<bool>, SynthError> {
+        let values = self.slot_values(cube, vars)?;
+        self.decode(vars, &values)
+            .into_iter()
+            .zip(&self.kinds)
+            .filter(|(_, k)| kind.is_none_or(|kd| **k == kd))
+            .map(|(v, _)| v.ok_or_else(|| SynthError::Internal("counterstrategy state misses a variable".into())))
+            .collect()
     }
 
     /// The first of `goals`, from `start` on and cyclically, that `step`
@@ -136,8 +148,9 @@ impl<'e, M: BddManager> Extraction<'e, M> {
             return Ok(t);
         }
         let t = self.nodes.len();
-        let vars = if deadlock { &self.pre_in_vars } else { &self.enc.pre_vars };
-        let state = self.enc.counter_values(&key.0, vars)?;
+        let (vars, kind) =
+            if deadlock { (&self.pre_in_vars, Some(VarKind::Input)) } else { (&self.enc.pre_vars, None) };
+        let state = self.enc.counter_values(&key.0, vars, kind)?;
         self.lookup.insert(key.clone(), t);
         self.nodes.push(CounterNode { rank, state, successors: Vec::new(), deadlock, forces_deadlock: false });
         self.cubes.push(key.0);
@@ -152,7 +165,7 @@ impl<'e, M: BddManager> Extraction<'e, M> {
     fn add_initial_states(&mut self, winning: &M::Bdd) -> Result<(), SynthError> {
         let enc = self.enc;
         let m = &enc.mgr;
-        let mut init = m.and(&m.and(winning, &enc.init_env)?, &enc.init_sys)?;
+        let mut init = m.and(&m.and(&m.and(winning, &enc.init_env)?, &enc.init_sys)?, &enc.valid)?;
         while !m.is_false(&init) {
             let cube = m.pick_min_cube(&init, &enc.pre_vars)?;
             let j0 = enc.first_blocked_goal(&self.strategies, &cube)?;

@@ -79,38 +79,32 @@ impl Renderer {
 }
 
 impl<M: BddManager> Encoding<M> {
-    fn count_over(&self, f: &M::Bdd, vars: usize) -> f64 {
+    /// Valuations of `vars` (slots) in `f`, valid codes only.
+    fn count_over(&self, f: &M::Bdd, vars: usize) -> Result<f64, SynthError> {
         let total = self.mgr.num_vars();
-        self.mgr.sat_count(f, total) / 2f64.powi(total as i32 - vars as i32)
+        let f = self.mgr.and(f, &self.valid)?;
+        Ok(self.mgr.sat_count(&f, total) / 2f64.powi(total as i32 - vars as i32))
     }
 
     /// Up to `k` smallest cubes of `f` over `vars`, as values by position.
     fn examples(&self, f: &M::Bdd, vars: &[u32], k: usize) -> Result<Vec<Vec<Option<bool>>>, SynthError> {
         let m = &self.mgr;
-        let mut rest = f.clone();
+        let mut rest = m.and(f, &self.valid)?;
         let mut out = Vec::new();
         while out.len() < k && !m.is_false(&rest) {
-            let values = self.counter_values(&m.pick_min_cube(&rest, vars)?, vars)?;
+            let values = self.slot_values(&m.pick_min_cube(&rest, vars)?, vars)?;
             let literals: Vec<(u32, bool)> = vars.iter().copied().zip(values.iter().copied()).collect();
             rest = m.and(&rest, &m.not(&m.cube(&literals)?)?)?;
-            out.push(self.by_position_values(vars, &values));
+            out.push(self.decode(vars, &values));
         }
         Ok(out)
     }
 
-    /// The values of a cube over some copies (`vars`, pre or post, in
-    /// declaration order) by encoding position; missing variables `None`.
+    /// The values of a cube over some copies (`vars`, pre or post, by
+    /// slot) by spec position; missing variables `None`.
     fn by_position(&self, cube: &M::Bdd, vars: &[u32]) -> Result<Vec<Option<bool>>, SynthError> {
-        let values = self.counter_values(cube, vars)?;
-        Ok(self.by_position_values(vars, &values))
-    }
-
-    fn by_position_values(&self, vars: &[u32], values: &[bool]) -> Vec<Option<bool>> {
-        let mut out = vec![None; self.num_vars()];
-        for (v, b) in vars.iter().zip(values) {
-            out[(*v / crate::encode::COPIES) as usize] = Some(*b);
-        }
-        out
+        let values = self.slot_values(cube, vars)?;
+        Ok(self.decode(vars, &values))
     }
 }
 
@@ -167,7 +161,7 @@ impl<M: BddManager> Explainer<'_, M> {
             cause: placeholder,
             starts: Vec::new(),
             losing_starts: 0.0,
-            admissible_starts: enc.count_over(&init, enc.num_vars()),
+            admissible_starts: enc.count_over(&init, enc.num_slots())?,
             any_winning_start: !m.is_false(&m.and(&init, &m.not(env_winning)?)?),
         };
         self.show_starts(&mut explanation, env_winning)?;
@@ -179,7 +173,7 @@ impl<M: BddManager> Explainer<'_, M> {
     fn show_starts(&self, explanation: &mut Explanation, env_winning: &M::Bdd) -> Result<(), SynthError> {
         let enc = self.enc;
         let start_set = enc.losing_starts(env_winning, self.semantics)?;
-        explanation.losing_starts = enc.count_over(&start_set, enc.num_vars());
+        explanation.losing_starts = enc.count_over(&start_set, enc.num_slots())?;
         explanation.starts =
             enc.examples(&start_set, &enc.pre_vars, EXAMPLES)?.iter().map(|v| self.render.render(v)).collect();
         Ok(())
@@ -199,7 +193,7 @@ impl<M: BddManager> Explainer<'_, M> {
         }
         let pre_in_vars = enc.kind_vars(&enc.pre_vars, VarKind::Input);
         let inputs = enc.examples(&no_output, &pre_in_vars, EXAMPLES)?.iter().map(|v| self.render.render(v)).collect();
-        Ok(Some(Cause::InitialCondition { inputs, count: enc.count_over(&no_output, pre_in_vars.len()) }))
+        Ok(Some(Cause::InitialCondition { inputs, count: enc.count_over(&no_output, pre_in_vars.len())? }))
     }
 
     /// Safety: whether the environment can force a deadlock from the

@@ -438,7 +438,9 @@ pub fn verify_with<M: BddManager>(
 
 /// [`verify`] on an encoding of `spec` the caller already has (the one it
 /// synthesized the strategy with), which saves encoding the spec again.
-/// The encoding's transition relations must be the spec's own.
+/// The encoding's transition relations must be the spec's own. The checker
+/// reads the spec's own variables, so an encoding with binary groups
+/// ([`crate::Encoding::compact`]) is replaced by a plain one.
 pub fn verify_encoded<M: BddManager>(
     spec: &Spec,
     strategy: &Strategy,
@@ -446,7 +448,13 @@ pub fn verify_encoded<M: BddManager>(
     enc: crate::Encoding<M>,
 ) -> Result<VerifyReport, VerifyError> {
     let start = Instant::now();
-    let mut report = Checker::<M>::with_encoding(spec, strategy, enc)?.run(opts)?;
+    let checker = if enc.is_plain() {
+        Checker::<M>::with_encoding(spec, strategy, enc)?
+    } else {
+        drop(enc);
+        Checker::<M>::new(spec, strategy, &crate::bdd_options_for(spec))?
+    };
+    let mut report = checker.run(opts)?;
     report.elapsed = start.elapsed();
     Ok(report)
 }

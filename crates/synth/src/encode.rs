@@ -96,7 +96,7 @@ impl<M: BddManager> Encoding<M> {
     /// primed copies); `levels` chooses the BDD variable order (x, x', x''
     /// of a variable always stay adjacent).
     pub fn new(spec: &Spec, opts: &BddOptions, levels: &OrderChoice) -> Result<Self, SynthError> {
-        Self::with_groups(spec, opts, levels, &[])
+        Self::with_binary_groups(spec, opts, levels, &[])
     }
 
     /// Encodes a spec as [`Encoding::new`] does, except that the large
@@ -108,10 +108,14 @@ impl<M: BddManager> Encoding<M> {
     /// [`Encoding::bdd_var`] answers only for propositions outside the
     /// groups: see [`Encoding::is_plain`].
     pub fn compact(spec: &Spec, opts: &BddOptions, levels: &OrderChoice) -> Result<Self, SynthError> {
-        Self::with_groups(spec, opts, levels, &crate::one_hot::binary_groups(spec))
+        Self::with_binary_groups(spec, opts, levels, &crate::binary_groups(spec))
     }
 
-    fn with_groups(
+    /// [`Encoding::compact`] with the binary groups given: inputs only,
+    /// each an exactly-one group that the spec keeps in every next state
+    /// and starts in, as [`crate::binary_groups_of`] finds them (other
+    /// groups give another game).
+    pub fn with_binary_groups(
         spec: &Spec,
         opts: &BddOptions,
         levels: &OrderChoice,

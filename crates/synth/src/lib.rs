@@ -80,7 +80,8 @@ pub struct SynthOptions {
     /// strategy, and much smaller BDDs when most variables are pinned by
     /// the initial state, as after a recovery (obstacles that stand where
     /// they were seen). A reachable set bigger than [`REACHABLE_MAX_NODES`]
-    /// nodes is given up on. Slugs has no such flag.
+    /// nodes is given up on. Slugs has no such flag. Always on where
+    /// [`Encoding::compact`] finds binary location groups.
     pub within_reachable: bool,
 }
 
@@ -130,9 +131,18 @@ pub fn bdd_options_for(spec: &Spec) -> BddOptions {
 }
 
 /// The exactly-one location groups (each object's places, found from the
-/// spec's constraints) that [`Encoding::compact`] encodes as binary codes.
+/// spec's constraints) that [`Encoding::compact`] encodes as binary codes:
+/// [`binary_groups_of`] with at least 8 places (below that one BDD variable
+/// a place is no worse).
 pub fn binary_groups(spec: &Spec) -> Vec<Vec<mend_logic::VarId>> {
-    one_hot::binary_groups(spec)
+    one_hot::binary_groups(spec, one_hot::MIN_PLACES)
+}
+
+/// The exactly-one groups of at least `min_places` input propositions that
+/// the environment keeps in every next state and starts in: those that
+/// binary codes can stand for (see [`Encoding::with_binary_groups`]).
+pub fn binary_groups_of(spec: &Spec, min_places: usize) -> Vec<Vec<mend_logic::VarId>> {
+    one_hot::binary_groups(spec, min_places.max(2))
 }
 
 /// Largest reachable set (in BDD nodes) [`SynthOptions::within_reachable`]
@@ -150,7 +160,12 @@ pub fn solve<M: BddManager>(spec: &Spec, options: SynthOptions, bdd: &BddOptions
     let encode = if options.simple_recovery { Encoding::new } else { Encoding::compact };
     let mut enc: Encoding<M> = timings.record("encode", || encode(spec, bdd, &options.order))?;
     enc.deadline = options.deadline;
-    if options.within_reachable {
+    // A workspace's static obstacles may stand anywhere in the state space,
+    // and the winning region over every placement of them is what costs
+    // (a 10 x 10 grid with three cones: 1.1 M nodes, against 140 k inside
+    // the reachable states); where the spec has binary location groups the
+    // fixpoints run inside the reachable states unless that set is large.
+    if options.within_reachable || !enc.is_plain() {
         enc.care = timings.record("reachable", || enc.reachable(REACHABLE_MAX_NODES))?;
     }
     if options.reorder && enc.mgr.supports_reordering() {

@@ -24,7 +24,7 @@ use std::collections::{HashMap, HashSet};
 /// interleaving cross at 8 cells (6 cells: 6 800 against 5 800; 12 cells:
 /// 20 000 against 35 000), and the paper's factory (at most 7 places an
 /// object) needs half the nodes without it.
-const MIN_PLACES: usize = 8;
+pub(crate) const MIN_PLACES: usize = 8;
 
 /// Sets of variables that the order should keep side by side, each listed
 /// in the order of the groups (first group first), and only sets of at
@@ -90,14 +90,14 @@ fn exactly_one_groups(spec: &Spec) -> Vec<Vec<VarId>> {
 }
 
 /// The groups the solver may encode as binary integers
-/// (`crate::codec`): exactly-one groups of at least [`MIN_PLACES`]
+/// (`crate::codec`): exactly-one groups of at least `min_places`
 /// members whose exactly-one constraint the environment must keep in every
 /// next state (`[ENV_TRANS]`, primed) and holds initially (`[ENV_INIT]`:
 /// the same constraint, or pins). Then no state that breaks it is ever
 /// reached or initial, and the game over the other states is the game over
 /// the group's codes.
-pub(crate) fn binary_groups(spec: &Spec) -> Vec<Vec<VarId>> {
-    let groups: Vec<Vec<VarId>> = exactly_one_groups(spec).into_iter().filter(|g| g.len() >= MIN_PLACES).collect();
+pub(crate) fn binary_groups(spec: &Spec, min_places: usize) -> Vec<Vec<VarId>> {
+    let groups: Vec<Vec<VarId>> = exactly_one_groups(spec).into_iter().filter(|g| g.len() >= min_places).collect();
     if groups.is_empty() {
         return groups;
     }
@@ -367,14 +367,14 @@ mod tests {
     fn groups_are_found_from_divide_and_conquer_exclusions() {
         let s = eight_places(None);
         assert_eq!(exactly_one_groups(&s).len(), 1);
-        assert_eq!(binary_groups(&s).len(), 1);
+        assert_eq!(binary_groups(&s, MIN_PLACES).len(), 1);
         // `!((r_0 | r_1) & (r_2 | r_3))` gone: r_0 and r_2 may hold together.
         let s = eight_places(Some(1));
         assert!(exactly_one_groups(&s).is_empty());
         // The primed top line gone: the environment may break the group.
         let s = eight_places(Some(7));
         assert_eq!(exactly_one_groups(&s).len(), 1);
-        assert!(binary_groups(&s).is_empty());
+        assert!(binary_groups(&s, MIN_PLACES).is_empty());
     }
 
     #[test]
@@ -383,7 +383,7 @@ mod tests {
         let text = mend_logic::print(&open, mend_logic::Format::StructuredSlugsPlus).unwrap().replace("\n!r_3\n", "\n");
         let s = spec(&text);
         assert_eq!(exactly_one_groups(&s).len(), 1);
-        assert!(binary_groups(&s).is_empty(), "r_0 and r_3 may start together");
+        assert!(binary_groups(&s, MIN_PLACES).is_empty(), "r_0 and r_3 may start together");
     }
 
     #[test]

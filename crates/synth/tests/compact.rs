@@ -14,12 +14,14 @@ use mend_synth::{Encoding, OrderChoice, Semantics};
 
 /// Verdict (standard and cooperative, standard initial semantics) and the
 /// number of exactly-one winning states of each fixpoint.
-fn answers(spec: &Spec, compact: bool) -> Vec<(bool, f64)> {
+fn answers(spec: &Spec, groups: &[Vec<VarId>], compact: bool) -> Vec<(bool, f64)> {
     let bdd = mend_synth::bdd_options_for(spec);
-    let encode = if compact { Encoding::<OxiddManager>::compact } else { Encoding::<OxiddManager>::new };
-    let enc = encode(spec, &bdd, &OrderChoice::Heuristic).expect("encodes");
-    assert_eq!(enc.is_plain(), !compact || mend_synth::binary_groups(spec).is_empty());
-    let one_hot = exactly_one(&enc, &mend_synth::binary_groups(spec));
+    let no_groups: &[Vec<VarId>] = &[];
+    let binary = if compact { groups } else { no_groups };
+    let enc =
+        Encoding::<OxiddManager>::with_binary_groups(spec, &bdd, &OrderChoice::Heuristic, binary).expect("encodes");
+    assert_eq!(enc.is_plain(), binary.is_empty());
+    let one_hot = exactly_one(&enc, groups);
     let mut out = Vec::new();
     for winning in [enc.solve_standard().expect("solves").winning, enc.solve_cooperative().expect("solves").winning] {
         let realizable = enc.check_initial(&winning, Semantics::Standard).expect("checks");
@@ -58,11 +60,13 @@ fn the_corpus_gets_the_same_answers_in_both_encodings() {
         let Some(format) = Format::from_extension(&path) else { continue };
         // The corpus keeps some specs Slugs rejects too.
         let Ok(spec) = parse_str(&path.display().to_string(), &text, format) else { continue };
-        if mend_synth::binary_groups(&spec).is_empty() {
-            // Nothing to encode in binary: the compact encoding is the plain one.
+        // The corpus has no group of 8 places (what the solver encodes in
+        // binary): every exactly-one group is tried here, down to two places.
+        let groups = mend_synth::binary_groups_of(&spec, 2);
+        if groups.is_empty() {
             continue;
         }
-        assert_eq!(answers(&spec, true), answers(&spec, false), "{}", path.display());
+        assert_eq!(answers(&spec, &groups, true), answers(&spec, &groups, false), "{}", path.display());
         compared += 1;
     }
     eprintln!("{compared} corpus specs have binary groups");
@@ -141,11 +145,14 @@ fn corridors_get_the_same_answers_in_both_encodings() {
             for text in [corridor(n, compact_form, cone), open_corridor(n, compact_form, cone)] {
                 let spec = parse_str("corridor", &text, Format::StructuredSlugs).unwrap();
                 assert_eq!(mend_synth::binary_groups(&spec).len(), 2, "{n} cells, compact form {compact_form}");
-                let (binary, plain) = (answers(&spec, true), answers(&spec, false));
+                let groups = mend_synth::binary_groups(&spec);
+                let (binary, plain) = (answers(&spec, &groups, true), answers(&spec, &groups, false));
                 assert_eq!(binary, plain, "{n} cells, cone at {cone}");
             }
             let open = parse_str("corridor", &open_corridor(n, compact_form, cone), Format::StructuredSlugs).unwrap();
-            assert!(answers(&open, true).iter().all(|(realizable, states)| *realizable && *states > 0.0));
+            assert!(answers(&open, &mend_synth::binary_groups(&open), true)
+                .iter()
+                .all(|(realizable, states)| *realizable && *states > 0.0));
         }
     }
 }

@@ -155,13 +155,11 @@ fn shared_codes(spec: &Spec, groups: &[Vec<VarId>]) -> HashMap<VarId, u32> {
             group_of.insert(*v, g);
         }
     }
-    let mut next = 0u32;
-    for unit in crate::one_hot::places(spec, groups) {
+    for (place, unit) in crate::one_hot::places(spec, groups).into_iter().enumerate() {
         for v in &unit {
-            codes.insert(*v, next);
-            used[group_of[v]].insert(next);
+            codes.insert(*v, place as u32);
+            used[group_of[v]].insert(place as u32);
         }
-        next += 1;
     }
     for (g, members) in groups.iter().enumerate() {
         let mut free = 0u32;

@@ -158,25 +158,60 @@ impl Facts {
     }
 }
 
-/// Pairs of variables excluded from holding together, by primes.
+/// Exclusion lines: every member of a line's left side excludes every
+/// member of its right side. Kept as lines, indexed by variable: the pairs
+/// they stand for are quadratic in a group's size.
 #[derive(Default)]
-struct Exclusions(HashSet<(u8, VarId, VarId)>);
+struct Exclusions {
+    lines: Vec<(Vec<VarId>, Vec<VarId>, u8)>,
+    by_var: HashMap<VarId, Vec<usize>>,
+}
 
 impl Exclusions {
     fn add(&mut self, left: &[VarId], right: &[VarId], primes: u8) {
-        for a in left {
-            for b in right {
-                self.0.insert((primes, *a.min(b), *a.max(b)));
-            }
+        let id = self.lines.len();
+        for v in left.iter().chain(right) {
+            self.by_var.entry(*v).or_default().push(id);
         }
+        self.lines.push((left.to_vec(), right.to_vec(), primes));
     }
 
+    /// Whether every two of `members` (distinct) are excluded at `primes`:
+    /// each member's excluded partners as a bit row over the members, from
+    /// the lines that mention it.
     fn pairwise(&self, members: &[VarId], primes: u8) -> bool {
-        members
-            .iter()
-            .enumerate()
-            .all(|(i, a)| members[i + 1..].iter().all(|b| self.0.contains(&(primes, *a.min(b), *a.max(b)))))
+        let n = members.len();
+        let index: HashMap<VarId, usize> = members.iter().enumerate().map(|(i, v)| (*v, i)).collect();
+        let words = n.div_ceil(64);
+        let mut rows = vec![0u64; n * words];
+        let mut done = HashSet::new();
+        for v in members {
+            for &id in self.by_var.get(v).into_iter().flatten() {
+                let (left, right, p) = &self.lines[id];
+                if *p != primes || !done.insert(id) {
+                    continue;
+                }
+                let (l, r) = (inside(left, &index), inside(right, &index));
+                for (from, to) in [(&l, &r), (&r, &l)] {
+                    let mut bits = vec![0u64; words];
+                    for b in to {
+                        bits[b / 64] |= 1 << (b % 64);
+                    }
+                    for a in from {
+                        for (w, x) in rows[a * words..(a + 1) * words].iter_mut().zip(&bits) {
+                            *w |= x;
+                        }
+                    }
+                }
+            }
+        }
+        rows.chunks(words.max(1)).all(|row| row.iter().map(|w| w.count_ones() as usize).sum::<usize>() == n - 1)
     }
+}
+
+/// The positions in `index` of the variables it holds.
+fn inside(vars: &[VarId], index: &HashMap<VarId, usize>) -> Vec<usize> {
+    vars.iter().filter_map(|v| index.get(v).copied()).collect()
 }
 
 fn unprimed_var(f: &Formula) -> Option<VarId> {

@@ -314,7 +314,14 @@ impl<'a, M: BddManager> Checker<'a, M> {
         let f = self.next_inputs(state)?;
         let total = m.num_vars();
         debug_assert_eq!(total as usize, self.perm.len() * COPIES as usize);
-        Ok(m.sat_count(&f, total) / 2f64.powi((total as usize - self.inputs.len()) as i32))
+        let unused = total as usize - self.inputs.len();
+        if total < f64::MAX_EXP as u32 {
+            return Ok(m.sat_count(&f, total) / 2f64.powi(unused as i32));
+        }
+        // 2^total overflows a float (a 30 x 30 grid has 3 600 inputs): count
+        // exactly and drop the unused variables' factor before converting.
+        let exact = m.sat_count_exact(&f, total) >> unused;
+        Ok(u64::try_from(&exact).map_or(f64::INFINITY, |c| c as f64))
     }
 
     /// The error for a node whose successors do not cover its admissible inputs.

@@ -7,6 +7,7 @@
 
 #![warn(missing_docs)]
 
+mod codec;
 pub mod counter;
 pub mod decide;
 pub mod encode;
@@ -110,7 +111,8 @@ pub struct SynthOptions {
     /// strategy, and much smaller BDDs when most variables are pinned by
     /// the initial state, as after a recovery (obstacles that stand where
     /// they were seen). A reachable set bigger than [`REACHABLE_MAX_NODES`]
-    /// nodes is given up on. Slugs has no such flag.
+    /// nodes is given up on. Slugs has no such flag. Always on where
+    /// [`Encoding::compact`] finds binary location groups.
     pub within_reachable: bool,
 }
 
@@ -159,6 +161,21 @@ pub fn bdd_options_for(spec: &Spec) -> BddOptions {
     BddOptions::default().with_apply_cache(1 << log)
 }
 
+/// The exactly-one location groups (each object's places, found from the
+/// spec's constraints) that [`Encoding::compact`] encodes as binary codes:
+/// [`binary_groups_of`] with at least 8 places (below that one BDD variable
+/// a place is no worse).
+pub fn binary_groups(spec: &Spec) -> Vec<Vec<mend_logic::VarId>> {
+    one_hot::binary_groups(spec, one_hot::MIN_PLACES)
+}
+
+/// The exactly-one groups of at least `min_places` input propositions that
+/// the environment keeps in every next state and starts in: those that
+/// binary codes can stand for (see [`Encoding::with_binary_groups`]).
+pub fn binary_groups_of(spec: &Spec, min_places: usize) -> Vec<Vec<mend_logic::VarId>> {
+    one_hot::binary_groups(spec, min_places.max(2))
+}
+
 /// Largest reachable set (in BDD nodes) [`SynthOptions::within_reachable`]
 /// computes inside; beyond it the fixpoints run over all states.
 pub const REACHABLE_MAX_NODES: usize = 1 << 11;
@@ -169,11 +186,19 @@ const MAX_SIFTS: u32 = 6;
 /// Encodes and solves a spec.
 pub fn solve<M: BddManager>(spec: &Spec, options: SynthOptions, bdd: &BddOptions) -> Result<Solved<M>, SynthError> {
     let mut timings = Timings::default();
+    // `--simpleRecovery` starts from, and steps through, states that break
+    // the exactly-one constraints the binary codes rely on.
+    let encode = if options.simple_recovery { Encoding::new } else { Encoding::compact };
     let mut enc: Encoding<M> = timings
-        .record("encode", || Encoding::new(spec, bdd, &options.order))
+        .record("encode", || encode(spec, bdd, &options.order))
         .map_err(|e| e.during("encoding the spec", spec.vars.len()))?;
     enc.deadline = options.deadline;
-    if options.within_reachable {
+    // A workspace's static obstacles may stand anywhere in the state space,
+    // and the winning region over every placement of them is what costs
+    // (a 10 x 10 grid with three cones: 1.1 M nodes, against 140 k inside
+    // the reachable states); where the spec has binary location groups the
+    // fixpoints run inside the reachable states unless that set is large.
+    if options.within_reachable || !enc.is_plain() {
         enc.care = timings
             .record("reachable", || enc.reachable(REACHABLE_MAX_NODES))
             .map_err(|e| e.during("computing the reachable states", spec.vars.len()))?;
@@ -209,9 +234,11 @@ impl<M: BddManager> Solved<M> {
         s
     }
 
-    /// Number of winning positions (over the unprimed variables).
+    /// Number of winning positions (over the unprimed slots: with binary
+    /// groups, codes of no member count too; see
+    /// [`Encoding::count_states`]).
     pub fn winning_count(&self) -> f64 {
         self.enc.mgr.sat_count(&self.solution.winning, self.enc.mgr.num_vars())
-            / 2f64.powi((self.enc.mgr.num_vars() - self.enc.num_vars() as u32) as i32)
+            / 2f64.powi((self.enc.mgr.num_vars() - self.enc.num_slots() as u32) as i32)
     }
 }

@@ -13,12 +13,14 @@ use mend_test_support::data;
 use mend_world::Scenario;
 use std::path::{Path, PathBuf};
 
-/// A scenario of the tests, or the 5 x 2 strip `mend gen` writes.
+/// A scenario of the tests, or a W x 2 strip `mend gen` writes (`strip`:
+/// 5 x 2, `strip20`: 20 x 2).
 fn scenario_file(name: &str, dir: &Path) -> PathBuf {
-    if name == "strip" {
+    if let Some(width) = name.strip_prefix("strip") {
+        let width = if width.is_empty() { "5" } else { width };
         let path = dir.join("strip.toml");
         let out =
-            mend(&["gen", "--width", "5", "--height", "2", "--obstacles", "1", "--blockages", "1", "-o", arg(&path)]);
+            mend(&["gen", "--width", width, "--height", "2", "--obstacles", "1", "--blockages", "1", "-o", arg(&path)]);
         assert!(out.status.success(), "{}", stderr(&out));
         return path;
     }
@@ -124,6 +126,15 @@ fn the_strip_gets_the_shortest_detour_out_and_back() {
     let d = detours("strip");
     // Round the cone at c2_0 through row 1: six moves each way.
     assert_eq!(d.iter().map(|(n, _)| *n).collect::<Vec<_>>(), [6, 6], "{d:?}");
+}
+
+#[test]
+fn a_long_strip_detours_from_where_the_robot_stands() {
+    // The states half way along the blocked route give shorter paths to
+    // the goal, but no new skill can start there; they once used up the
+    // candidates and the 20 x 2 strip ended unrecoverable.
+    let d = detours("strip20");
+    assert_eq!(d.iter().map(|(n, _)| *n).collect::<Vec<_>>(), [21, 21], "{d:?}");
 }
 
 #[test]

@@ -112,15 +112,25 @@ impl Detours<'_, '_> {
             }
             let forced_before = m.and(&starts.seen, a)?;
             let targets = game.project(a, &game.c[0])?;
-            let sources = stuck_sources(game, &starts.states, &stuck)?;
-            for &t in self.types {
+            // A new skill starts where no skill runs. The states half way
+            // along an existing skill's route are stuck too and give the
+            // shortest paths, but no skill can start there: searched first
+            // they use up the candidates before any path from where the
+            // robot stands idle (a 20 x 2 strip ended unrecoverable).
+            let idle = m.and(&stuck, &game.none_active(0)?)?;
+            let mut source_sets = Vec::new();
+            if !m.is_false(&idle) && idle != stuck {
+                source_sets.push(stuck_sources(game, &starts.states, &idle)?);
+            }
+            source_sets.push(stuck_sources(game, &starts.states, &stuck)?);
+            for (sources, &t) in source_sets.iter().flat_map(|s| self.types.iter().map(move |t| (s, t))) {
                 let free = game.slots.iter().zip(base).position(|(s, d)| s.type_idx == t && d.is_none());
                 let Some(slot) = free else { continue };
                 let mut rel = step_relation(game, slot)?;
                 if let Some(mv) = moves {
                     rel = game.m().and(&rel, mv)?;
                 }
-                let paths = self.paths(game, t, &rel, &sources, &targets, base)?;
+                let paths = self.paths(game, t, &rel, sources, &targets, base)?;
                 let mut better: Option<(usize, Drafts)> = None;
                 for path in paths {
                     if better.as_ref().is_some_and(|(len, _)| path.len() > *len) || *budget == 0 {

@@ -65,8 +65,8 @@ fn answers(spec: &mend_logic::Spec, compact: bool) -> (bool, f64) {
 fn binary_location_codes_give_the_answers_of_one_hot_propositions() {
     let shapes = [
         GridWorkspace { obstacles: 1, blockages: 1, ..GridWorkspace::grid(5, 2) },
-        GridWorkspace { width: 4, height: 3, obstacles: 2, carried: 1, blockages: 2 },
-        GridWorkspace { width: 9, height: 1, obstacles: 1, carried: 0, blockages: 1 },
+        GridWorkspace { obstacles: 2, carried: 1, blockages: 2, ..GridWorkspace::grid(4, 3) },
+        GridWorkspace { obstacles: 1, blockages: 1, ..GridWorkspace::grid(9, 1) },
     ];
     for w in shapes {
         let text = w.to_toml().expect("generates");

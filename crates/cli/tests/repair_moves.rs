@@ -162,6 +162,9 @@ fn a_blocked_corridor_is_unrecoverable_and_says_why() {
     let RecoveryOutcome::Unrecoverable { reason, .. } = &out.outcome else { panic!("{:?}", out.outcome) };
     let text = reason.to_string();
     assert!(text.contains("stays unreachable") && text.contains("p_cone0_k2"), "{text}");
+    // The robot stands at k0: the goal it cannot reach is the far end
+    // (it was once named k0, the goal it stood in).
+    assert!(text.contains("`p_robot_k4` stays unreachable"), "{text}");
 }
 
 #[test]

@@ -392,32 +392,38 @@ impl<M: BddManager> Round<'_, M> {
         let empty: Drafts = vec![None; game.slots.len()];
         let (tenv0, tsys0) = game.transitions(&empty)?;
         let first = game.solve(&tenv0, &tsys0)?;
-        let reason = match first.failed_goal {
-            Some(j) => {
+        // A goal the robot cannot force its way to from where it starts is
+        // the reason a user can act on; the goal whose fixpoint happened to
+        // fail last can be one the robot already stands in.
+        let reason = match (self.unreachable_from_init(&tenv0, &tsys0)?, first.failed_goal) {
+            (Some(reason), _) => reason,
+            (None, Some(j)) => {
                 let w = game.attractor(&tenv0, &tsys0, &first.z)?;
                 let losing = game.m().and(&game.init, &game.m().not(&w)?)?;
                 let from = if game.m().is_false(&losing) { game.init.clone() } else { losing };
                 self.goal_unreachable(j, &from)?
             }
-            None => self.unreachable_from_init(&tenv0, &tsys0, &first.z)?,
+            (None, None) => {
+                let losing = game.m().and(&game.init, &game.m().not(&first.z)?)?;
+                Unrecoverable::InitialNotWinning { from_states: game.example_states(&losing, 5)? }
+            }
         };
         Ok(Search::Unrecoverable(reason))
     }
 
-    /// Why the initial states lose when every goal is reachable somewhere:
-    /// the first goal the robot cannot force its way to from them.
-    fn unreachable_from_init(&self, tenv: &M::Bdd, tsys: &M::Bdd, z: &M::Bdd) -> Result<Unrecoverable, RepairError> {
+    /// The first goal the robot cannot force its way to from the initial
+    /// states, if there is one.
+    fn unreachable_from_init(&self, tenv: &M::Bdd, tsys: &M::Bdd) -> Result<Option<Unrecoverable>, RepairError> {
         let game = &self.game;
         let m = game.m();
         for (j, goal) in game.goals.iter().enumerate() {
             let reach = game.attractor(tenv, tsys, goal)?;
             let stuck = m.and(&game.init, &m.not(&reach)?)?;
             if !m.is_false(&stuck) {
-                return self.goal_unreachable(j, &stuck);
+                return self.goal_unreachable(j, &stuck).map(Some);
             }
         }
-        let losing = m.and(&game.init, &m.not(z)?)?;
-        Ok(Unrecoverable::InitialNotWinning { from_states: game.example_states(&losing, 5)? })
+        Ok(None)
     }
 
     /// System liveness goal `j` is out of reach from the states `from`.

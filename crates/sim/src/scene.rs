@@ -4,7 +4,7 @@
 
 use std::collections::{BTreeMap, HashMap};
 
-use mend_world::grounding::locate_object;
+use mend_world::grounding::Locator;
 use mend_world::{Aabb, InputState, Placement, RegionType, Scenario, Shape};
 
 use crate::error::SimError;
@@ -249,8 +249,9 @@ impl Scene {
     pub fn grounded(&self) -> InputState {
         let mut st = InputState::new();
         let ee = self.ee_pose();
+        let locator = Locator::new(&self.scen);
         for (o, p) in self.scen.objects.iter().zip(&self.poses) {
-            if let Ok(l) = locate_object(&self.scen, o, p, ee.as_deref()) {
+            if let Ok(l) = locator.locate_object(o, p, ee.as_deref()) {
                 st.set(o.prop(&l), true);
             }
         }

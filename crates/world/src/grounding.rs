@@ -160,26 +160,30 @@ pub fn grounding<'a>(scen: &'a Scenario, input: &str) -> Option<Grounding<'a>> {
     })
 }
 
-/// The scenario's regions by name, built once per grounding of a whole
-/// state: a state has an input per object and location, and a workspace
-/// hundreds of regions.
-struct RegionIndex<'a>(HashMap<&'a str, &'a Region>);
+/// Locates objects in one scenario, its regions indexed by name once:
+/// grounding a whole state asks for every object and location, and a
+/// workspace has hundreds of regions. Build one per state (or keep one),
+/// not one per object.
+pub struct Locator<'a> {
+    scen: &'a Scenario,
+    regions: HashMap<&'a str, &'a Region>,
+}
 
-impl<'a> RegionIndex<'a> {
-    fn new(scen: &'a Scenario) -> Self {
-        RegionIndex(scen.regions.iter().map(|r| (r.name.as_str(), r)).collect())
+impl<'a> Locator<'a> {
+    /// Indexes `scen`'s regions.
+    pub fn new(scen: &'a Scenario) -> Self {
+        Locator { scen, regions: scen.regions.iter().map(|r| (r.name.as_str(), r)).collect() }
     }
 
     /// Whether an object at `pose` is in `location` (`ee`: near the end effector).
     fn is_at(
         &self,
-        scen: &Scenario,
         object: &Object,
         location: &str,
         pose: &[f64],
         ee: Option<&[f64]>,
     ) -> Result<bool, GroundingProblem> {
-        let Some(region) = self.0.get(location) else {
+        let Some(region) = self.regions.get(location) else {
             return Ok(false);
         };
         match &region.shape {
@@ -190,21 +194,16 @@ impl<'a> RegionIndex<'a> {
                 given: pose.len(),
             }),
             Shape::EndEffector => {
-                Ok(ee.is_some_and(|e| e.len() == pose.len() && distance(e, pose) < scen.grounding.ee_epsilon))
+                Ok(ee.is_some_and(|e| e.len() == pose.len() && distance(e, pose) < self.scen.grounding.ee_epsilon))
             }
         }
     }
 
-    fn locate_object(
-        &self,
-        scen: &Scenario,
-        object: &Object,
-        pose: &[f64],
-        ee: Option<&[f64]>,
-    ) -> Result<String, GroundingProblem> {
+    /// The one location of an object at a pose.
+    pub fn locate_object(&self, object: &Object, pose: &[f64], ee: Option<&[f64]>) -> Result<String, GroundingProblem> {
         let mut hits = Vec::new();
         for l in &object.locations {
-            if self.is_at(scen, object, l, pose, ee)? {
+            if self.is_at(object, l, pose, ee)? {
                 hits.push(l.clone());
             }
         }
@@ -216,25 +215,26 @@ impl<'a> RegionIndex<'a> {
     }
 }
 
-/// The one location of an object at a pose.
+/// The one location of an object at a pose (for one object; a whole
+/// state goes through one [`Locator`]).
 pub fn locate_object(
     scen: &Scenario,
     object: &Object,
     pose: &[f64],
     ee: Option<&[f64]>,
 ) -> Result<String, GroundingProblem> {
-    RegionIndex::new(scen).locate_object(scen, object, pose, ee)
+    Locator::new(scen).locate_object(object, pose, ee)
 }
 
 /// G^-1: the input state of a physical state.
 pub fn inverse_ground(scen: &Scenario, poses: &Poses) -> Result<InputState, GroundingError> {
     let mut problems = Vec::new();
     let mut state = InputState::new();
-    let index = RegionIndex::new(scen);
+    let index = Locator::new(scen);
     for o in &scen.objects {
         match poses.objects.get(&o.name) {
             None => problems.push(GroundingProblem::MissingPose { object: o.name.clone() }),
-            Some(p) => match index.locate_object(scen, o, p, poses.ee.as_deref()) {
+            Some(p) => match index.locate_object(o, p, poses.ee.as_deref()) {
                 Ok(l) => state.set(o.prop(&l), true),
                 Err(e) => problems.push(e),
             },
@@ -266,13 +266,13 @@ pub fn inverse_ground(scen: &Scenario, poses: &Poses) -> Result<InputState, Grou
 /// Whether a physical state lies in G(state): every input holds exactly
 /// when its grounding contains the poses.
 pub fn in_grounding(scen: &Scenario, state: &InputState, poses: &Poses) -> bool {
-    let index = RegionIndex::new(scen);
+    let index = Locator::new(scen);
     for o in &scen.objects {
         let Some(p) = poses.objects.get(&o.name) else {
             return false;
         };
         for l in &o.locations {
-            match index.is_at(scen, o, l, p, poses.ee.as_deref()) {
+            match index.is_at(o, l, p, poses.ee.as_deref()) {
                 Ok(at) if at == state.is_true(&o.prop(l)) => {}
                 _ => return false,
             }

@@ -107,12 +107,12 @@ pub(super) fn initial_node(spec: &Spec, strategy: &Strategy, x: &[bool]) -> Resu
     t.initial(x).ok_or_else(|| RunError::NoInitialNode(format!("{{{}}}", names(spec, VarKind::Input, x).join(", "))))
 }
 
-pub(super) fn tracker(c: &Control) -> Result<StrategyTracker<'_>, RunError> {
-    Ok(StrategyTracker::with_columns(&c.strategy, &c.columns))
+pub(super) fn tracker(c: &Control) -> StrategyTracker<'_> {
+    StrategyTracker::with_columns(&c.strategy, &c.columns)
 }
 
 pub(super) fn observed(c: &Control, step: u64) -> EventKind {
-    let outputs = tracker(c).and_then(|t| Ok(t.outputs(c.node)?)).unwrap_or_default();
+    let outputs = tracker(c).outputs(c.node).unwrap_or_default();
     EventKind::StepObserved {
         step,
         inputs: names(&c.spec, VarKind::Input, &c.x),
@@ -123,7 +123,7 @@ pub(super) fn observed(c: &Control, step: u64) -> EventKind {
 
 /// The skill the current node asks for.
 pub(super) fn wanted(c: &Control) -> Result<Option<String>, RunError> {
-    let y = tracker(c)?.outputs(c.node)?;
+    let y = tracker(c).outputs(c.node)?;
     Ok(names(&c.spec, VarKind::Output, &y).into_iter().next())
 }
 
@@ -134,8 +134,8 @@ pub(super) fn changed_controllable(c: &Control, x_next: &[bool]) -> bool {
 }
 
 pub(super) fn advance_node(c: &mut Control, next: usize, x_next: &[bool]) -> Result<(), RunError> {
-    let before = tracker(c)?.outputs(c.node)?;
-    let after = tracker(c)?.outputs(next)?;
+    let before = tracker(c).outputs(c.node)?;
+    let after = tracker(c).outputs(next)?;
     let goals: BTreeSet<String> = goals_met(c, &before, x_next, &after).into_iter().collect();
     c.goals_met.extend(goals.difference(&c.goals_holding).cloned());
     c.goals_holding = goals;

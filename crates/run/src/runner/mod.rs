@@ -201,7 +201,7 @@ impl<'a, R: Robot> Loop<'a, R> {
         let mut c = Control::new(spec, strategy, monitor, node, x)?;
         // Goals that already hold (often vacuously: `empty -> p_cup_t2` while the
         // cup is empty in t2) count only once they have failed and hold again.
-        let y0 = tracker(&c)?.outputs(c.node)?;
+        let y0 = tracker(&c).outputs(c.node)?;
         let x0 = c.x.clone();
         c.goals_holding = goals_met(&c, &y0, &x0, &y0).into_iter().collect();
         emit(robot.now(), observed(&c, 0));
@@ -258,7 +258,7 @@ impl<'a, R: Robot> Loop<'a, R> {
         if !self.confirmed(&x_next)? {
             return Ok(None);
         }
-        let t = tracker(&self.c)?;
+        let t = tracker(&self.c);
         let obs = self.c.monitor.observe(&t, self.c.node, &x_next, None)?;
         drop(t);
         self.monitor(obs, &x_next, idle)
@@ -301,7 +301,7 @@ impl<'a, R: Robot> Loop<'a, R> {
                 return Ok(false);
             }
         } else if x_next != self.c.x {
-            let t = tracker(&self.c)?;
+            let t = tracker(&self.c);
             let obs = self.c.monitor.observe(&t, self.c.node, x_next, None)?;
             if !obs.violated.is_empty() {
                 self.c.pending = Some(x_next.to_vec());
@@ -342,7 +342,7 @@ impl<'a, R: Robot> Loop<'a, R> {
     /// Moves the strategy to node `next` on the inputs `x_next`, logging
     /// the step unless nothing visible changed.
     fn advance(&mut self, next: usize, x_next: &[bool]) -> Result<(), RunError> {
-        let quiet = x_next == self.c.x && tracker(&self.c)?.outputs(next)? == tracker(&self.c)?.outputs(self.c.node)?;
+        let quiet = x_next == self.c.x && tracker(&self.c).outputs(next)? == tracker(&self.c).outputs(self.c.node)?;
         advance_node(&mut self.c, next, x_next)?;
         if !quiet {
             self.step += 1;
@@ -356,7 +356,7 @@ impl<'a, R: Robot> Loop<'a, R> {
     /// its skill assumption does not allow. That violation is recovered
     /// like any other (relaxing it lets the strategy choose another way).
     fn recover_from_failing_skill(&mut self) -> Result<Option<RunStatus>, RunError> {
-        let t = tracker(&self.c)?;
+        let t = tracker(&self.c);
         let triplet = t.triplet(self.c.node, &self.last_reading)?;
         let rank = t.rank(self.c.node)?;
         drop(t);

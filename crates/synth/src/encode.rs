@@ -86,6 +86,27 @@ pub struct Encoding<M: BddManager> {
     /// [`Encoding::decide_cooperative`]) compute inside it only (`None`: all
     /// states).
     pub care: Option<M::Bdd>,
+    /// The BDDs of binary group members' literals made so far, by group,
+    /// code and copy: a formula names a member many times (every skill
+    /// state spells all of an object's places), and each cube costs a
+    /// walk through the manager.
+    member_literals: std::cell::RefCell<HashMap<(usize, u32, u8), M::Bdd>>,
+}
+
+/// Where a spec proposition lives among the BDD variables
+/// ([`Encoding::holder`]); slot `s` owns BDD variables `COPIES * s + primes`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Holder {
+    /// A slot of its own.
+    Slot(u32),
+    /// A member of binary group `group`: true when the group's bits spell
+    /// `code` (most significant first).
+    Member {
+        /// The group (see [`Encoding::group_slots`]).
+        group: usize,
+        /// The member's code.
+        code: u32,
+    },
 }
 
 /// Largest `sys_now` (in nodes) that is folded into `sys_step`.
@@ -160,6 +181,7 @@ impl<M: BddManager> Encoding<M> {
             reorders_left: std::cell::Cell::new(0),
             reorder_base: std::cell::Cell::new(0),
             care: None,
+            member_literals: Default::default(),
             valid: mgr.tt(),
             pre_vars,
             post_vars,
@@ -418,14 +440,52 @@ impl<M: BddManager> Encoding<M> {
     pub fn literal(&self, lit: Lit) -> Result<M::Bdd, SynthError> {
         match self.codec.places[self.position[&lit.var] as usize] {
             Place::Slot(s) => Ok(self.mgr.var(s * COPIES + lit.primes as u32)?),
-            Place::Member { group, code } => self.code_cube(group, code, lit.primes),
+            Place::Member { group, code } => {
+                let key = (group, code, lit.primes);
+                if let Some(b) = self.member_literals.borrow().get(&key) {
+                    return Ok(b.clone());
+                }
+                let b = self.code_cube(group, code, lit.primes)?;
+                self.member_literals.borrow_mut().insert(key, b.clone());
+                Ok(b)
+            }
         }
+    }
+
+    /// Where spec variable `v` is held: a slot of its own, or a code of a
+    /// binary group ([`Encoding::group_slots`] gives the group's bits).
+    pub fn holder(&self, v: VarId) -> Holder {
+        match self.codec.places[self.position[&v] as usize] {
+            Place::Slot(s) => Holder::Slot(s),
+            Place::Member { group, code } => Holder::Member { group, code },
+        }
+    }
+
+    /// The slots of binary group `group`'s bits, most significant first.
+    pub fn group_slots(&self, group: usize) -> &[u32] {
+        &self.codec.groups[group].bits
+    }
+
+    /// The slots that hold `vars` (a slot of its own, or every bit of a
+    /// group a member of which is listed), each once, in order of first
+    /// appearance.
+    pub fn slots_of(&self, vars: &[VarId]) -> Vec<u32> {
+        let mut seen = std::collections::HashSet::new();
+        let mut out = Vec::new();
+        for v in vars {
+            let slots: &[u32] = match &self.codec.places[self.position[v] as usize] {
+                Place::Slot(s) => std::slice::from_ref(s),
+                Place::Member { group, .. } => &self.codec.groups[*group].bits,
+            };
+            out.extend(slots.iter().filter(|s| seen.insert(**s)));
+        }
+        out
     }
 
     /// The values of a cube's variables by spec position (`None`: not
     /// fixed by the cube), from its values over slot copy `vars` (pre or
     /// post, any subset, in slot order).
-    pub(crate) fn decode(&self, vars: &[u32], values: &[bool]) -> Vec<Option<bool>> {
+    pub fn decode(&self, vars: &[u32], values: &[bool]) -> Vec<Option<bool>> {
         let mut by_slot = vec![None; self.num_slots()];
         for (v, b) in vars.iter().zip(values) {
             by_slot[(*v / COPIES) as usize] = Some(*b);

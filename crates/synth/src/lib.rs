@@ -20,7 +20,7 @@ pub mod strategy_json;
 pub mod verify;
 
 pub use decide::Decision;
-pub use encode::Encoding;
+pub use encode::{Encoding, Holder, COPIES};
 pub use fixpoint::Solution;
 pub use order::{slugs_order, OrderChoice, OrderError};
 pub use strategy::{ExtractOptions, Strategy, StrategyNode};

@@ -239,13 +239,12 @@ pub(crate) fn reachable_states<M: BddManager>(
 ) -> Result<Starts<M::Bdd>, RepairError> {
     let parts = game.transitions_parts(drafts)?;
     let trans = game.m().and(&parts.env, &parts.step)?;
-    let mut listed: BTreeSet<Vec<bool>> = BTreeSet::new();
+    let mut listed: BTreeSet<CState> = BTreeSet::new();
     let mut states = Vec::new();
     let seen = game.enc.reach_forward(&game.init, &parts.now, &trans, usize::MAX, |frontier| {
-        let here = game.project(frontier, &game.c[0])?;
-        for v in game.minterms(&here, &game.c[0], cap)? {
+        for v in game.cstates(frontier, 0, cap)? {
             if states.len() < cap && listed.insert(v.clone()) {
-                states.push(CState(v));
+                states.push(v);
             }
         }
         Ok::<_, RepairError>(states.len() < cap)
@@ -278,14 +277,12 @@ pub(crate) fn successors<M: BddManager>(
 ) -> Result<Vec<(CState, M::Bdd)>, RepairError> {
     let m = game.m();
     let image = m.and_exists(from, rel, &game.enc.pre)?;
-    let targets = game.project(&image, &game.c[1])?;
     let mut out = Vec::new();
-    let mut states = game.minterms(&targets, &game.c[1], 256)?;
+    let mut states = game.cstates(&image, 1, 256)?;
     // The state whose first newly true input comes first in the
     // declaration order goes first (`x1` before `x3`), as a user reads them.
-    states.sort_by_key(|q| q.iter().map(|b| !b).collect::<Vec<bool>>());
+    states.sort_by_key(|q| q.0.iter().map(|b| !b).collect::<Vec<bool>>());
     for q in states {
-        let q = CState(q);
         let there = game.enc.swap(&m.and(&image, &game.cstate(&q, 1)?)?)?;
         out.push((q, there));
     }

@@ -111,7 +111,7 @@ impl Detours<'_, '_> {
                 continue;
             }
             let forced_before = m.and(&starts.seen, a)?;
-            let targets = game.project(a, &game.c[0])?;
+            let targets = game.project(a, game.c(0))?;
             // A new skill starts where no skill runs. The states half way
             // along an existing skill's route are stuck too and give the
             // shortest paths, but no skill can start there: searched first

@@ -145,22 +145,22 @@ impl<M: BddManager> Sets<'_, M> {
 
     fn candidates(&self, cand: &M::Bdd) -> Result<Vec<Candidate>, RepairError> {
         let g = self.game;
-        let n = g.c[0].len();
+        let n = g.c(0).len();
         let mut keep: Vec<u32> = g.y0.clone();
-        for c in &g.c {
-            keep.extend(c);
+        for copy in 0..3 {
+            keep.extend(g.c(copy));
         }
         let proj = g.project(cand, &keep)?;
         let mut out = Vec::new();
         for mt in g.minterms(&proj, &keep, self.cap)? {
             let (ys, rest) = mt.split_at(g.y0.len());
             let Some(skill) = g.active(ys) else { continue };
-            out.push(Candidate {
-                skill,
-                x: CState(rest[..n].to_vec()),
-                x1: CState(rest[n..2 * n].to_vec()),
-                x2: CState(rest[2 * n..].to_vec()),
-            });
+            let (Some(x), Some(x1), Some(x2)) =
+                (g.decode(&rest[..n]), g.decode(&rest[n..2 * n]), g.decode(&rest[2 * n..]))
+            else {
+                continue;
+            };
+            out.push(Candidate { skill, x, x1, x2 });
         }
         Ok(out)
     }
@@ -197,7 +197,7 @@ impl<M: BddManager> Sets<'_, M> {
         let Some(Basis { skills, wp, r, outcome }) = self.basis(drafts)? else { return Ok(Vec::new()) };
         let t = Some(self.type_idx);
         let can_win = m.and_exists(&self.tsys_nh, &wp, &g.enc.post_out)?;
-        let c1 = m.varset(&g.c[1])?;
+        let c1 = m.varset(g.c(1))?;
         let always = m.forall(&m.or(&m.not(&self.tenv)?, &can_win)?, &c1)?;
         let always = m.and(&always, &self.any_of(&skills)?)?;
         // Without the hard system constraints: a winning step out of a

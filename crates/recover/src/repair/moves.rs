@@ -118,6 +118,8 @@ pub(crate) fn relation<M: BddManager>(game: &Game<M>, moves: &AllowedMoves) -> R
     let resolve = |lits: &[(String, bool)], controllable: bool| -> Option<Vec<(VarId, bool)>> {
         lits.iter().map(|(n, b)| id(n).filter(|v| !controllable || ctl.contains(v)).map(|v| (v, *b))).collect()
     };
+    let index: std::collections::HashMap<VarId, usize> = ctl.iter().enumerate().map(|(k, v)| (*v, k)).collect();
+    let group_of = |v: &VarId| index.get(v).and_then(|k| game.control_group(*k));
     let mut acc = m.ff();
     for mv in &moves.moves {
         let (Some(guard), Some(from), Some(to)) =
@@ -127,15 +129,21 @@ pub(crate) fn relation<M: BddManager>(game: &Game<M>, moves: &AllowedMoves) -> R
         };
         let r = Resolved { guard, from, to };
         let changed: BTreeSet<VarId> = r.from.iter().chain(&r.to).map(|(v, _)| *v).collect();
-        let mut lits: Vec<(u32, bool)> = r.guard.iter().chain(&r.from).map(|(v, b)| (game.var(*v, 0), *b)).collect();
-        lits.extend(r.to.iter().map(|(v, b)| (game.var(*v, 1), *b)));
-        let Ok(mut step) = m.cube(&lits) else { continue };
-        for (i, v) in ctl.iter().enumerate() {
-            if !changed.contains(v) {
-                step = m.and(&step, &m.iff(&m.var(game.c[0][i])?, &m.var(game.c[1][i])?)?)?;
-            }
+        let lits = r.guard.iter().chain(&r.from).map(|l| (l, 0)).chain(r.to.iter().map(|l| (l, 1)));
+        let mut parts = Vec::new();
+        for ((v, b), primes) in lits {
+            let l = game.enc.literal(mend_logic::Lit { var: *v, primes })?;
+            parts.push(if *b { l } else { m.not(&l)? });
         }
-        acc = m.or(&acc, &step)?;
+        // A location group the move puts somewhere before and after is
+        // fixed by that: its other members are false on both sides.
+        let placed = |side: &[(VarId, bool)]| -> BTreeSet<usize> {
+            side.iter().filter(|(_, b)| *b).filter_map(|(v, _)| group_of(v)).collect()
+        };
+        let fixed: BTreeSet<usize> = placed(&r.from).intersection(&placed(&r.to)).copied().collect();
+        let kept = |k: usize| !changed.contains(&ctl[k]) && game.control_group(k).is_none_or(|g| !fixed.contains(&g));
+        parts.push(game.controls_equal(kept, 0, 1)?);
+        acc = m.or(&acc, &game.enc.conjoin(parts)?)?;
     }
     Ok(acc)
 }

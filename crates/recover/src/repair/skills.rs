@@ -12,7 +12,7 @@ pub struct CState(pub Vec<bool>);
 
 /// A skill: where it may start, and for each state it passes through, where
 /// it may go next. States without outgoing steps are final postconditions.
-#[derive(Clone, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Debug, Default, PartialEq, Eq, Hash)]
 pub struct Shape {
     /// The initial preconditions: where the skill may be started.
     pub init: BTreeSet<CState>,

@@ -1,9 +1,9 @@
 //! Building the repair game: the spec with spare slots, its relations and
 //! renamings encoded once, the care set, and the existing skills as graphs.
 
-use super::{Game, Slot};
+use super::{Controls, Game, Slot};
 use crate::repair::context::SkillContext;
-use crate::repair::skills::{add_skills, Addition, CState, Shape};
+use crate::repair::skills::{add_skills, Addition, Shape};
 use crate::repair::RepairError;
 use mend_bdd::{BddManager, BddOptions};
 use mend_logic::NodeMap;
@@ -23,11 +23,12 @@ impl<M: BddManager> Game<M> {
         bdd: &BddOptions,
     ) -> Result<Self, RepairError> {
         let (aug, slots) = with_slots(spec, ctx, slots_per_type)?;
-        let enc: Encoding<M> = Encoding::new(&aug, bdd, &OrderChoice::Heuristic)?;
+        let groups = coded_groups(&aug, ctx);
+        let enc: Encoding<M> = Encoding::with_binary_groups(&aug, bdd, &OrderChoice::Heuristic, &groups)?;
         let originals = spec.vars.of_kind(VarKind::Output);
         let outputs = aug.vars.of_kind(VarKind::Output);
         let bv = |v: VarId, p: u8| enc.bdd_var(mend_logic::Lit { var: v, primes: p });
-        let c = [0u8, 1, 2].map(|p| ctx.controllable.iter().map(|v| bv(*v, p)).collect::<Vec<u32>>());
+        let controls = Controls::new(&enc, &ctx.controllable)?;
         let y0 = outputs.iter().map(|v| bv(*v, 0)).collect();
         let rel = Relations::encode(&enc, &aug, spec, cc, nar)?;
         let ren = Renamings::new(&enc, &aug, &outputs)?;
@@ -38,7 +39,7 @@ impl<M: BddManager> Game<M> {
             slots,
             originals,
             outputs,
-            c,
+            controls,
             y0,
             sys_hard: enc.mgr.and(&rel.sys_hard_now, &rel.sys_hard_step)?,
             env_hard: rel.env_hard,
@@ -59,6 +60,7 @@ impl<M: BddManager> Game<M> {
             last_failed_goal: None,
             floor: None,
             cooperative: true,
+            slot_cache: Default::default(),
             enc,
         };
         g.enc.care = g.reachable_somehow(mend_synth::REACHABLE_MAX_NODES)?;
@@ -78,10 +80,6 @@ impl<M: BddManager> Game<M> {
         self.enc.reach_forward(&self.init, &self.sys_hard_now, &trans, max_nodes, |_| Ok::<_, RepairError>(true))
     }
 
-    fn to_cstate(v: Vec<bool>) -> CState {
-        CState(v)
-    }
-
     /// An existing skill as an explicit graph: where its assumption
     /// constrains the next state, the outcomes it allows (within the hard
     /// assumptions, so frame axioms fix what it does not move), and where it
@@ -91,29 +89,40 @@ impl<M: BddManager> Game<M> {
         let ys = self.only(skill, 0)?;
         let base = m.and(&ys, &self.env_hard)?;
         let constrained = m.and(&base, &m.not(&self.env_nh0)?)?;
-        let pres = self.minterms(&self.project(&constrained, &self.c[0])?, &self.c[0], usize::MAX)?;
+        let pres = self.cstates(&constrained, 0, usize::MAX)?;
         // The allowed steps over the controllable inputs only, projected
         // once: a pre-state's outcomes are then a cofactor of a small BDD.
-        let both: Vec<u32> = self.c[0].iter().chain(&self.c[1]).copied().collect();
+        let both: Vec<u32> = self.c(0).iter().chain(self.c(1)).copied().collect();
         let allowed = self.project(&m.and(&base, &self.env_nh0)?, &both)?;
         let sel = m.and(&m.and(&self.none_active(0)?, &self.only(skill, 1)?)?, &self.sys_nh0)?;
-        let selectable = self.project(&sel, &self.c[1])?;
-        let c0 = self.m().varset(&self.c[0])?;
+        let selectable = self.project(&sel, self.c(1))?;
+        let c0 = self.m().varset(self.c(0))?;
         let mut shape = Shape::default();
         for p in pres {
-            let p = Self::to_cstate(p);
             let from = m.and_exists(&allowed, &self.cstate(&p, 0)?, &c0)?;
-            let posts = self.minterms(&from, &self.c[1], usize::MAX)?;
+            let posts = self.cstates(&from, 1, usize::MAX)?;
             if posts.is_empty() {
                 continue;
             }
             if !m.is_false(&m.and(&selectable, &self.cstate(&p, 1)?)?) {
                 shape.init.insert(p.clone());
             }
-            shape.trans.insert(p, posts.into_iter().map(Self::to_cstate).collect());
+            shape.trans.insert(p, posts.into_iter().collect());
         }
         Ok(shape)
     }
+}
+
+/// The location groups the game holds as binary codes: those the solver
+/// would code (`mend_synth::binary_groups`) whose members are all
+/// controllable or all not, since a controllable state lists the
+/// controllable members one by one.
+fn coded_groups(aug: &Spec, ctx: &SkillContext) -> Vec<Vec<VarId>> {
+    let ctl: std::collections::BTreeSet<VarId> = ctx.controllable.iter().copied().collect();
+    mend_synth::binary_groups(aug)
+        .into_iter()
+        .filter(|g| g.iter().all(|v| ctl.contains(v)) || g.iter().all(|v| !ctl.contains(v)))
+        .collect()
 }
 
 /// `spec` with `slots_per_type` empty new skills of each type that has a
@@ -203,15 +212,17 @@ impl<R> Renamings<R> {
     fn new<M: BddManager<Renaming = R>>(enc: &Encoding<M>, aug: &Spec, outputs: &[VarId]) -> Result<Self, RepairError> {
         let m = &enc.mgr;
         let bv = |v: VarId, p: u8| enc.bdd_var(mend_logic::Lit { var: v, primes: p });
-        let inputs = aug.vars.of_kind(VarKind::Input);
+        // Inputs by the slots that hold them (a location group's code bits).
+        let inputs = enc.slots_of(&aug.vars.of_kind(VarKind::Input));
+        let sv = |s: &u32, p: u32| s * mend_synth::COPIES + p;
         let ren = |pairs: Vec<(u32, u32)>| m.renaming(&pairs);
         Ok(Renamings {
-            up: ren(inputs.iter().flat_map(|v| [(bv(*v, 0), bv(*v, 1)), (bv(*v, 1), bv(*v, 2))]).collect())?,
-            one_two: ren(inputs.iter().map(|v| (bv(*v, 1), bv(*v, 2))).collect())?,
-            zero_two: ren(inputs.iter().map(|v| (bv(*v, 0), bv(*v, 2))).collect())?,
+            up: ren(inputs.iter().flat_map(|s| [(sv(s, 0), sv(s, 1)), (sv(s, 1), sv(s, 2))]).collect())?,
+            one_two: ren(inputs.iter().map(|s| (sv(s, 1), sv(s, 2))).collect())?,
+            zero_two: ren(inputs.iter().map(|s| (sv(s, 0), sv(s, 2))).collect())?,
             state_to_two: ren(inputs
                 .iter()
-                .map(|v| (bv(*v, 0), bv(*v, 2)))
+                .map(|s| (sv(s, 0), sv(s, 2)))
                 .chain(outputs.iter().map(|v| (bv(*v, 0), bv(*v, 1))))
                 .collect())?,
         })

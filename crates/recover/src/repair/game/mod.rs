@@ -17,8 +17,10 @@ use mend_synth::{Encoding, Semantics};
 use std::collections::BTreeSet;
 
 mod build;
+mod controls;
 
 use build::conjoin_formulas;
+use controls::Controls;
 
 /// A spare output for a new skill of one type.
 #[derive(Clone, Debug)]
@@ -35,6 +37,16 @@ pub(crate) struct Draft {
 }
 
 pub(crate) type Drafts = Vec<Option<Draft>>;
+
+/// Controllable states listed at most before they are put in order (see
+/// [`Game::cstates`]).
+const MAX_LISTED: usize = 1 << 16;
+
+/// Translated slot relations (assumption, system lines) by slot and shape.
+type SlotCache<B> = std::collections::HashMap<(usize, Shape), (B, B)>;
+
+/// Slot translations kept at most (see [`Game::slot_relations`]).
+const MAX_CACHED_SLOTS: usize = 512;
 
 /// A game's relations: T_env, and T_sys as `now & step`.
 pub(crate) struct Parts<B> {
@@ -57,8 +69,8 @@ pub(crate) struct Game<M: BddManager> {
     pub slots: Vec<Slot>,
     pub originals: Vec<VarId>,
     pub outputs: Vec<VarId>,
-    /// BDD variables of the controllable inputs, per copy (x, x', x'').
-    pub c: [Vec<u32>; 3],
+    /// How the controllable inputs are held (see [`Game::c`]).
+    controls: Controls,
     pub y0: Vec<u32>,
     pub env_hard: M::Bdd,
     pub sys_hard: M::Bdd,
@@ -89,6 +101,9 @@ pub(crate) struct Game<M: BddManager> {
     /// Realizability is cooperative (else standard GR(1); see
     /// `RepairOptions::cooperative`).
     pub cooperative: bool,
+    /// Translated slot relations, by slot and shape (see
+    /// [`Game::slot_relations`]).
+    slot_cache: std::cell::RefCell<SlotCache<M::Bdd>>,
 }
 
 impl<M: BddManager> Game<M> {
@@ -108,7 +123,14 @@ impl<M: BddManager> Game<M> {
 
     /// BDD variables of every input, copy `primes`.
     pub fn inputs(&self, primes: u8) -> Vec<u32> {
-        self.spec.vars.of_kind(VarKind::Input).iter().map(|v| self.var(*v, primes)).collect()
+        let slots = self.enc.slots_of(&self.spec.vars.of_kind(VarKind::Input));
+        slots.iter().map(|s| s * mend_synth::COPIES + u32::from(primes)).collect()
+    }
+
+    /// The BDD variables that hold the controllable inputs, copy `copy`
+    /// (x, x', x''): one per input, or a location group's code bits.
+    pub fn c(&self, copy: usize) -> &[u32] {
+        &self.controls.vars[copy]
     }
 
     pub fn none_active(&self, primes: u8) -> Result<M::Bdd, RepairError> {
@@ -116,9 +138,34 @@ impl<M: BddManager> Game<M> {
         Ok(self.m().cube(&lits)?)
     }
 
+    /// The BDD of controllable state `s` over copy `copy`.
     pub fn cstate(&self, s: &CState, copy: usize) -> Result<M::Bdd, RepairError> {
-        let lits: Vec<(u32, bool)> = self.c[copy].iter().copied().zip(s.0.iter().copied()).collect();
-        Ok(self.m().cube(&lits)?)
+        match self.controls.literals(s, copy) {
+            Some(lits) => Ok(self.m().cube(&lits)?),
+            None => Ok(self.m().ff()),
+        }
+    }
+
+    /// The controllable states (over copy `copy`) some model of `f` has,
+    /// in the order of their values (`false` first, the context's order
+    /// of inputs), at most `cap`: the order one BDD variable per input
+    /// lists them in, also where location groups are codes.
+    pub fn cstates(&self, f: &M::Bdd, copy: usize, cap: usize) -> Result<Vec<CState>, RepairError> {
+        let vars = self.c(copy);
+        let here = self.project(f, vars)?;
+        if !self.controls.has_codes() {
+            return Ok(self.minterms(&here, vars, cap)?.into_iter().map(CState).collect());
+        }
+        let all = self.minterms(&here, vars, cap.max(MAX_LISTED))?;
+        let mut out: Vec<CState> = all.iter().filter_map(|v| self.controls.decode(v)).collect();
+        out.sort();
+        out.truncate(cap);
+        Ok(out)
+    }
+
+    /// A controllable state from values of [`Game::c`] (any copy).
+    pub fn decode(&self, values: &[bool]) -> Option<CState> {
+        self.controls.decode(values)
     }
 
     /// `forall/exists` helper: quantifies every variable not in `keep`.
@@ -177,11 +224,32 @@ impl<M: BddManager> Game<M> {
         let mut env = self.env_nh0.clone();
         let mut sys = self.sys_nh0.clone();
         let empty = Shape::default();
-        for (slot, d) in self.slots.iter().zip(drafts) {
+        for (k, d) in drafts.iter().enumerate().take(self.slots.len()) {
             let shape = d.as_ref().map_or(&empty, |d| &d.shape);
-            env = m.and(&env, &self.formula_bdd(&env_lines(&self.ctx, slot.var, shape))?)?;
-            sys = m.and(&sys, &self.formula_bdd(&sys_lines(&self.ctx, slot.var, shape))?)?;
+            let (e, s) = self.slot_relations(k, shape)?;
+            env = m.and(&env, &e)?;
+            sys = m.and(&sys, &s)?;
         }
+        Ok((env, sys))
+    }
+
+    /// The skill assumption and system lines of slot `k` holding `shape`.
+    /// A search checks many drafts that differ in one slot, so each slot's
+    /// translations are kept (spelling every controllable input of every
+    /// state, they cost more than a realizability check of a large grid).
+    fn slot_relations(&self, k: usize, shape: &Shape) -> Result<(M::Bdd, M::Bdd), RepairError> {
+        let key = (k, shape.clone());
+        if let Some(r) = self.slot_cache.borrow().get(&key) {
+            return Ok(r.clone());
+        }
+        let var = self.slots[k].var;
+        let env = self.formula_bdd(&env_lines(&self.ctx, var, shape))?;
+        let sys = self.formula_bdd(&sys_lines(&self.ctx, var, shape))?;
+        let mut cache = self.slot_cache.borrow_mut();
+        if cache.len() >= MAX_CACHED_SLOTS {
+            cache.clear();
+        }
+        cache.insert(key, (env.clone(), sys.clone()));
         Ok((env, sys))
     }
 
@@ -395,16 +463,24 @@ impl<M: BddManager> Game<M> {
     /// `/\ (v_a <-> v_b)` over controllable inputs outside type `t`'s
     /// symbols (`None`: all controllable inputs).
     pub fn stays(&self, t: Option<usize>, a: usize, b: usize) -> Result<M::Bdd, RepairError> {
-        let m = self.m();
-        let mut acc = m.tt();
-        for (i, v) in self.ctx.controllable.iter().enumerate() {
-            if t.is_some_and(|t| self.ctx.types[t].symbols.contains(v)) {
-                continue;
-            }
-            let e = m.iff(&m.var(self.c[a][i])?, &m.var(self.c[b][i])?)?;
-            acc = m.and(&acc, &e)?;
-        }
-        Ok(acc)
+        let ctl = &self.ctx.controllable;
+        let kept = |k: usize| !t.is_some_and(|t| self.ctx.types[t].symbols.contains(&ctl[k]));
+        self.controls.equal(&self.enc, ctl, kept, a, b)
+    }
+
+    /// [`Controls::equal`] on this game's encoding.
+    pub(crate) fn controls_equal(
+        &self,
+        kept: impl Fn(usize) -> bool,
+        a: usize,
+        b: usize,
+    ) -> Result<M::Bdd, RepairError> {
+        self.controls.equal(&self.enc, &self.ctx.controllable, kept, a, b)
+    }
+
+    /// The binary group holding controllable input `k`, if any.
+    pub(crate) fn control_group(&self, k: usize) -> Option<usize> {
+        self.controls.group_of(k)
     }
 
     /// Decodes the active output of a candidate.
@@ -421,13 +497,20 @@ impl<M: BddManager> Game<M> {
 
     /// Satisfying states of `f` over (x, y) as lists of true inputs.
     pub fn example_states(&self, f: &M::Bdd, cap: usize) -> Result<Vec<Vec<String>>, RepairError> {
-        let inputs = self.spec.vars.of_kind(VarKind::Input);
-        let vars: Vec<u32> = inputs.iter().map(|v| self.var(*v, 0)).collect();
-        let states = self.minterms(&self.project(f, &vars)?, &vars, cap)?;
+        let vars = self.inputs(0);
+        let valid = self.m().and(f, &self.enc.valid)?;
+        let states = self.minterms(&self.project(&valid, &vars)?, &vars, cap)?;
         Ok(states
             .into_iter()
             .map(|s| {
-                inputs.iter().zip(s).filter(|(_, b)| *b).map(|(v, _)| self.spec.vars.name(*v).to_string()).collect()
+                let values = self.enc.decode(&vars, &s);
+                self.enc
+                    .order
+                    .iter()
+                    .zip(values)
+                    .filter(|(v, b)| *b == Some(true) && self.spec.vars.kind(**v) == VarKind::Input)
+                    .map(|(v, _)| self.spec.vars.name(*v).to_string())
+                    .collect()
             })
             .collect())
     }

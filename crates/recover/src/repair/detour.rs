@@ -26,6 +26,7 @@ use super::game::{Draft, Drafts, Game};
 use super::skills::CState;
 use super::{minimize, RepairError};
 use mend_bdd::BddManager;
+use mend_synth::decide::Iterates;
 use std::cmp::Reverse;
 use std::collections::{BTreeMap, BTreeSet, BinaryHeap};
 
@@ -87,6 +88,15 @@ impl Detours<'_, '_> {
     }
 
     /// One more skill on top of `base`, for the first goal that helps.
+    ///
+    /// A new skill starts where no skill runs, so the states stuck for a
+    /// goal while the robot stands idle are searched from first, for every
+    /// goal, before the others. The states half way along an existing
+    /// skill's route are stuck too and give the shortest paths, but no
+    /// skill can start there: searched first they used up the candidates
+    /// before any path from where the robot stands idle (a 20 x 2 strip
+    /// ended unrecoverable), and on a 10 x 10 grid they cost 17 checks
+    /// before the next goal's idle states gave the answer.
     fn next_skill<M: BddManager>(
         &mut self,
         game: &mut Game<M>,
@@ -101,67 +111,86 @@ impl Detours<'_, '_> {
         } else {
             None
         };
-        // Goal by goal, so that the first goal a detour helps is the only
-        // one whose attractor is computed (each is a fixpoint of the game).
-        for j in 0..game.goals.len() {
-            let a = &game.goal_attractor(base, j)?;
-            let m = game.m();
-            let stuck = m.and(&starts.seen, &m.not(a)?)?;
-            if m.is_false(&stuck) {
-                continue;
+        // Goal by goal, so that only the goals up to the first a detour
+        // helps have their attractor computed (each is a fixpoint).
+        let mut views: Vec<Option<GoalView<M::Bdd>>> = (0..game.goals.len()).map(|_| None).collect();
+        for idle_only in [true, false] {
+            for j in 0..game.goals.len() {
+                if views[j].is_none() {
+                    views[j] = Some(goal_view(game, base, &starts.seen, j)?);
+                }
+                let Some(view) = &views[j] else { continue };
+                let m = game.m();
+                if m.is_false(&view.stuck) {
+                    continue;
+                }
+                let from = match (idle_only, m.is_false(&view.idle)) {
+                    (true, true) => continue,
+                    (true, false) => &view.idle,
+                    (false, false) if view.idle == view.stuck => continue,
+                    (false, _) => &view.stuck,
+                };
+                let sources = stuck_sources(game, &starts.states, from)?;
+                let ctx = GoalSearch { j, view, sources: &sources, seen: &starts.seen, below: below.as_ref() };
+                match self.from_sources(game, moves, base, budget, &ctx)? {
+                    Found::Nothing => {}
+                    found => return Ok(found),
+                }
             }
-            let forced_before = m.and(&starts.seen, a)?;
-            let targets = game.project(a, game.c(0))?;
-            // A new skill starts where no skill runs. The states half way
-            // along an existing skill's route are stuck too and give the
-            // shortest paths, but no skill can start there: searched first
-            // they use up the candidates before any path from where the
-            // robot stands idle (a 20 x 2 strip ended unrecoverable).
-            let idle = m.and(&stuck, &game.none_active(0)?)?;
-            let mut source_sets = Vec::new();
-            if !m.is_false(&idle) && idle != stuck {
-                source_sets.push(stuck_sources(game, &starts.states, &idle)?);
+        }
+        Ok(Found::Nothing)
+    }
+
+    /// Paths of each type from `ctx.sources` to goal `ctx.j`'s attractor,
+    /// shortest first: the first that makes the spec realizable, else the
+    /// shortest that lets more reachable states force the goal.
+    fn from_sources<M: BddManager>(
+        &mut self,
+        game: &mut Game<M>,
+        moves: Option<&M::Bdd>,
+        base: &Drafts,
+        budget: &mut usize,
+        ctx: &GoalSearch<'_, M::Bdd>,
+    ) -> Result<Found, RepairError> {
+        for &t in self.types {
+            let free = game.slots.iter().zip(base).position(|(s, d)| s.type_idx == t && d.is_none());
+            let Some(slot) = free else { continue };
+            let mut rel = step_relation(game, slot)?;
+            if let Some(mv) = moves {
+                rel = game.m().and(&rel, mv)?;
             }
-            source_sets.push(stuck_sources(game, &starts.states, &stuck)?);
-            for (sources, &t) in source_sets.iter().flat_map(|s| self.types.iter().map(move |t| (s, t))) {
-                let free = game.slots.iter().zip(base).position(|(s, d)| s.type_idx == t && d.is_none());
-                let Some(slot) = free else { continue };
-                let mut rel = step_relation(game, slot)?;
-                if let Some(mv) = moves {
-                    rel = game.m().and(&rel, mv)?;
+            let paths = self.paths(game, t, &rel, ctx.sources, &ctx.view.targets, base)?;
+            let mut better: Option<(usize, Drafts)> = None;
+            for path in paths {
+                if better.as_ref().is_some_and(|(len, _)| path.len() > *len) || *budget == 0 {
+                    break;
                 }
-                let paths = self.paths(game, t, &rel, sources, &targets, base)?;
-                let mut better: Option<(usize, Drafts)> = None;
-                for path in paths {
-                    if better.as_ref().is_some_and(|(len, _)| path.len() > *len) || *budget == 0 {
-                        break;
-                    }
-                    *budget -= 1;
-                    let Some((last, rest)) = path.split_last() else { continue };
-                    let shape = path_shape(rest, last);
-                    let template = template_for(game, t, &path[0], &path[1]);
-                    let mut drafts = base.clone();
-                    drafts[slot] = Some(Draft { template, shape });
-                    *self.checks += 1;
-                    let ok = match &below {
-                        Some(b) => game.realizable_above(&drafts, Some(b), None)?,
-                        None => minimize::realizable(game, &drafts)?,
-                    };
-                    if ok {
-                        return Ok(Found::Realizable(drafts));
-                    }
-                    if better.is_none() {
-                        let a_new = &game.goal_attractor(&drafts, j)?;
-                        let m = game.m();
-                        let forced = m.and(&starts.seen, a_new)?;
-                        if forced != forced_before && m.is_false(&m.and(&forced_before, &m.not(&forced)?)?) {
-                            better = Some((path.len(), drafts));
-                        }
+                *budget -= 1;
+                let Some((last, rest)) = path.split_last() else { continue };
+                let shape = path_shape(rest, last);
+                let template = template_for(game, t, &path[0], &path[1]);
+                let mut drafts = base.clone();
+                drafts[slot] = Some(Draft { template, shape });
+                *self.checks += 1;
+                let ok = match ctx.below {
+                    Some(b) => game.realizable_above(&drafts, Some(b), None)?,
+                    None => minimize::realizable(game, &drafts)?,
+                };
+                if ok {
+                    return Ok(Found::Realizable(drafts));
+                }
+                if better.is_none() {
+                    let a_new = &game.goal_attractor(&drafts, ctx.j)?;
+                    let m = game.m();
+                    let forced = m.and(ctx.seen, a_new)?;
+                    let before = &ctx.view.forced;
+                    if forced != *before && m.is_false(&m.and(before, &m.not(&forced)?)?) {
+                        better = Some((path.len(), drafts));
                     }
                 }
-                if let Some((_, d)) = better {
-                    return Ok(Found::Better(d));
-                }
+            }
+            if let Some((_, d)) = better {
+                return Ok(Found::Better(d));
             }
         }
         Ok(Found::Nothing)
@@ -233,6 +262,52 @@ impl Detours<'_, '_> {
         }
         Ok(out)
     }
+}
+
+/// What the search needs to know of one system goal under the drafts so
+/// far, over the reachable states.
+struct GoalView<B> {
+    /// Reachable states that force a visit to the goal.
+    forced: B,
+    /// Reachable states that cannot.
+    stuck: B,
+    /// The stuck states where no skill runs.
+    idle: B,
+    /// The controllable states (over x) where a new skill may end: the
+    /// goal's attractor where no skill runs. A state half way along an
+    /// existing skill's route forces the goal only while that skill runs,
+    /// and no skill can be resumed there (on a 10 x 10 grid, 64 paths to
+    /// such states were checked before one that reaches the goal's table).
+    targets: B,
+}
+
+/// One goal's search from one set of stuck states.
+struct GoalSearch<'a, B> {
+    j: usize,
+    view: &'a GoalView<B>,
+    sources: &'a [(CState, B)],
+    seen: &'a B,
+    /// The iterates of the game with the drafts so far, to start checks from.
+    below: Option<&'a Iterates<B>>,
+}
+
+/// Goal `j`'s view under `base` (`seen`: the reachable states).
+fn goal_view<M: BddManager>(
+    game: &Game<M>,
+    base: &Drafts,
+    seen: &M::Bdd,
+    j: usize,
+) -> Result<GoalView<M::Bdd>, RepairError> {
+    let a = game.goal_attractor(base, j)?;
+    let m = game.m();
+    let idle_now = game.none_active(0)?;
+    let stuck = m.and(seen, &m.not(&a)?)?;
+    Ok(GoalView {
+        forced: m.and(seen, &a)?,
+        idle: m.and(&stuck, &idle_now)?,
+        targets: game.project(&m.and(&a, &idle_now)?, game.c(0))?,
+        stuck,
+    })
 }
 
 /// The listed reachable states in `stuck` (over x and y), each with the

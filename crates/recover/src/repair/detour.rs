@@ -115,11 +115,11 @@ impl Detours<'_, '_> {
         // helps have their attractor computed (each is a fixpoint).
         let mut views: Vec<Option<GoalView<M::Bdd>>> = (0..game.goals.len()).map(|_| None).collect();
         for idle_only in [true, false] {
-            for j in 0..game.goals.len() {
-                if views[j].is_none() {
-                    views[j] = Some(goal_view(game, base, &starts.seen, j)?);
+            for (j, slot) in views.iter_mut().enumerate() {
+                if slot.is_none() {
+                    *slot = Some(goal_view(game, base, &starts.seen, j)?);
                 }
-                let Some(view) = &views[j] else { continue };
+                let Some(view) = slot.as_ref() else { continue };
                 let m = game.m();
                 if m.is_false(&view.stuck) {
                     continue;
@@ -132,7 +132,7 @@ impl Detours<'_, '_> {
                 };
                 let sources = stuck_sources(game, &starts.states, from)?;
                 let ctx = GoalSearch { j, view, sources: &sources, seen: &starts.seen, below: below.as_ref() };
-                match self.from_sources(game, moves, base, budget, &ctx)? {
+                match self.search_sources(game, moves, base, budget, &ctx)? {
                     Found::Nothing => {}
                     found => return Ok(found),
                 }
@@ -144,7 +144,7 @@ impl Detours<'_, '_> {
     /// Paths of each type from `ctx.sources` to goal `ctx.j`'s attractor,
     /// shortest first: the first that makes the spec realizable, else the
     /// shortest that lets more reachable states force the goal.
-    fn from_sources<M: BddManager>(
+    fn search_sources<M: BddManager>(
         &mut self,
         game: &mut Game<M>,
         moves: Option<&M::Bdd>,

@@ -336,23 +336,35 @@ impl GridWorkspace {
 
     /// Blockage `i` happens as the robot leaves an end of the route for the
     /// `(i / 2 + 1)`-th time, alternating ends: the route in use is blocked
-    /// on the way out, then on the way back, and so on.
+    /// on the way out, then on the way back, and so on. The trigger names
+    /// no skill, since a repair replaces the routes with new skills: the
+    /// robot stands at the end (with the first box in its gripper, when it
+    /// carries one), and the cone moves a moment later, as it drives off.
     fn write_disturbances(&self, t: &mut String) {
         let stations = self.stations();
         let (first, last) = (stations[0], stations[stations.len() - 1]);
-        let (out_skill, back_skill) =
-            (format!("go_{first}_{}", stations[1]), format!("go_{last}_{}", stations[stations.len() - 2]));
         for i in 0..self.blockages {
-            let (skill, start) = if i % 2 == 0 { (&out_skill, first) } else { (&back_skill, last) };
+            let end = if i % 2 == 0 { first } else { last };
+            // Holding the box at an end starts on arriving there too: at
+            // the far end a leave is every second time (2, 4, ...), at the
+            // start the first time and every second time after (1, 3, ...).
+            // Without a box the robot leaves each time it is at an end.
+            let (condition, occurrence) = match self.carried {
+                0 => (String::new(), i / 2 + 1),
+                _ => (", condition = \"p_box0_ee\"".to_string(), i + 1),
+            };
             let _ = writeln!(
                 t,
-                "\n[[disturbances]]\nname = \"cone{i} is moved onto the route at c{x}_0\"\nwhen = {{ skill = \"{skill}\", robot_in = \"c{start}_0\", occurrence = {} }}\nmove = {{ cone{i} = \"c{x}_0\" }}",
-                i / 2 + 1,
+                "\n[[disturbances]]\nname = \"cone{i} is moved onto the route at c{x}_0\"\nwhen = {{ robot_in = \"c{end}_0\"{condition}, occurrence = {occurrence}, delay = {DRIVE_OFF_DELAY} }}\nmove = {{ cone{i} = \"c{x}_0\" }}",
                 x = self.blocked_x(i)
             );
         }
     }
 }
+
+/// Seconds after the robot is ready to leave an end that a blockage
+/// happens: it is driving by then.
+const DRIVE_OFF_DELAY: f64 = 0.5;
 
 fn cell_box(x: f64, y: f64) -> String {
     format!("[[{x:.1}, {:.1}], [{y:.1}, {:.1}]]", x + 1.0, y + 1.0)

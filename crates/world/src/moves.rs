@@ -47,7 +47,15 @@ impl Scenario {
     /// Where `state` puts `object`, when it puts it in exactly one place.
     fn only_place<'s>(&'s self, state: &[(String, bool)], object: &str) -> Option<&'s str> {
         let o = self.object(object)?;
-        let mut at = o.locations.iter().filter(|l| state.iter().any(|(n, v)| *v && *n == o.prop(l)));
+        // By the state's true propositions (a few), not by the object's
+        // places (hundreds on a grid), and without spelling a name per
+        // place: repair's moves ask this for every pair of places.
+        let prefix = crate::model::prop_name(&o.name, "");
+        let mut at = state
+            .iter()
+            .filter(|(_, v)| *v)
+            .filter_map(|(n, _)| n.strip_prefix(prefix.as_str()))
+            .filter_map(|rest| o.locations.iter().find(|l| *l == rest));
         match (at.next(), at.next()) {
             (Some(l), None) => Some(l.as_str()),
             _ => None,

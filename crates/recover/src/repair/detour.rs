@@ -160,9 +160,14 @@ impl Detours<'_, '_> {
                 rel = game.m().and(&rel, mv)?;
             }
             let paths = self.paths(game, t, &rel, ctx.sources, &ctx.view.targets, base)?;
-            let mut better: Option<(usize, Drafts)> = None;
+            // The addition kept is the one that lets the most reachable
+            // states force the goal, the shortest among those: shortest
+            // alone, a one-step skill home from where the robot was
+            // stopped beat the route back from the far end, which also
+            // serves that state, and the slots ran out (a 10 x 10 grid).
+            let mut better: Option<(f64, Drafts)> = None;
             for path in paths {
-                if better.as_ref().is_some_and(|(len, _)| path.len() > *len) || *budget == 0 {
+                if *budget == 0 {
                     break;
                 }
                 *budget -= 1;
@@ -179,13 +184,14 @@ impl Detours<'_, '_> {
                 if ok {
                     return Ok(Found::Realizable(drafts));
                 }
-                if better.is_none() {
-                    let a_new = &game.goal_attractor(&drafts, ctx.j)?;
-                    let m = game.m();
-                    let forced = m.and(ctx.seen, a_new)?;
-                    let before = &ctx.view.forced;
-                    if forced != *before && m.is_false(&m.and(before, &m.not(&forced)?)?) {
-                        better = Some((path.len(), drafts));
+                let a_new = &game.goal_attractor(&drafts, ctx.j)?;
+                let m = game.m();
+                let forced = m.and(ctx.seen, a_new)?;
+                let before = &ctx.view.forced;
+                if forced != *before && m.is_false(&m.and(before, &m.not(&forced)?)?) {
+                    let count = game.enc.count_states(&forced)?;
+                    if better.as_ref().is_none_or(|(c, _)| count > *c) {
+                        better = Some((count, drafts));
                     }
                 }
             }

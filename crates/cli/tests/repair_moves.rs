@@ -52,11 +52,18 @@ fn violation(scenario: &Scenario) -> (Vec<String>, Vec<String>, Vec<String>) {
 
 /// Recovers from the scenario's violation with the scenario's moves.
 fn recover(scenario: &Scenario) -> (mend_logic::Spec, mend_recover::Recovered) {
+    recover_coded(scenario, true)
+}
+
+/// [`recover`], the repair game holding location groups as binary codes
+/// or not (`codes`).
+fn recover_coded(scenario: &Scenario, codes: bool) -> (mend_logic::Spec, mend_recover::Recovered) {
     let spec = mend_world::compile(scenario).expect("compiles").spec;
     let (x, y, xn) = violation(scenario);
     let triplet = Triplet::from_true_names(&spec.vars, &x, &y, &xn).expect("triplet");
     let mut config = RecoveryConfig::default();
     config.repair.moves = Some(scenario_moves(scenario));
+    config.repair.binary_codes = codes;
     let mut hook = Geometry(scenario);
     let out =
         Recovery::new(config).recover(&spec, &triplet, Some(0), None, &mut hook, &mut NoProgress).expect("recovers");
@@ -214,4 +221,27 @@ fn bit_encoded_grids_get_their_missing_skills() {
         repairs_bits(file, "cooperative");
     }
     repairs_bits("nine_grids_without_skill14", "standard");
+}
+
+/// The repair game on binary location codes finds the same skills as on
+/// one BDD variable per place (grids large enough to have codes: 12, 16
+/// and 24 cells).
+#[test]
+fn binary_codes_and_one_hot_places_give_the_same_repair() {
+    for name in ["strip6", "grid4x4_table", "strip12"] {
+        let dir = temp_dir(&format!("codes-{name}"));
+        let scenario = mend_world::load_scenario(&scenario_file(name, &dir)).expect("loads");
+        let spec = mend_world::compile(&scenario).expect("compiles").spec;
+        assert!(!mend_synth::binary_groups(&spec).is_empty(), "{name} has a group to code");
+        let skills = |codes: bool| match recover_coded(&scenario, codes).1.outcome {
+            RecoveryOutcome::Repaired { skills, .. } => {
+                skills.iter().map(|s| (s.name.clone(), s.path().into_iter().map(String::from).collect())).collect()
+            }
+            other => panic!("{name}: {other:?}"),
+        };
+        let coded: Vec<(String, Vec<String>)> = skills(true);
+        assert!(!coded.is_empty(), "{name}");
+        assert_eq!(coded, skills(false), "{name}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 }

@@ -59,6 +59,10 @@ pub struct RepairOptions {
     /// realizable in the standard GR(1) sense, as the original repair
     /// tool's repaired specs are.
     pub cooperative: bool,
+    /// Hold large location groups as binary codes inside the game, as the
+    /// solver does (`mend_synth::Encoding::compact`); false: one BDD
+    /// variable per proposition (only to compare the two).
+    pub binary_codes: bool,
     /// Stop starting attempts after this instant (the best found so far is
     /// returned; with none, [`RepairError::Timeout`](super::RepairError::Timeout)).
     pub deadline: Option<Instant>,
@@ -86,6 +90,7 @@ impl Default for RepairOptions {
             moves: None,
             detour_candidates: 64,
             cooperative: true,
+            binary_codes: true,
         }
     }
 }

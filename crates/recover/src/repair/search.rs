@@ -106,7 +106,7 @@ fn encode<M: BddManager>(spec: &Spec, ctx: &SkillContext, opts: &RepairOptions) 
     let cc = constraints(spec, ctx, Section::ChangeCons)?;
     let nar = constraints(spec, ctx, Section::NotAllowedRepair)?;
     let bdd = opts.bdd.clone().unwrap_or_else(|| game_bdd_options(spec));
-    let mut game = Game::new(spec, ctx, opts.max_new_skills.max(1), &cc, &nar, &bdd)?;
+    let mut game = Game::new(spec, ctx, opts.max_new_skills.max(1), &cc, &nar, &bdd, opts.binary_codes)?;
     game.cooperative = opts.cooperative;
     Ok(game)
 }

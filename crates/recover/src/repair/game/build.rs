@@ -13,7 +13,8 @@ use mend_synth::{Encoding, OrderChoice};
 impl<M: BddManager> Game<M> {
     /// Encodes `spec` with `slots_per_type` spare skills per type. `cc` and
     /// `nar` are the repair constraints over (x, x') (the caller has already
-    /// dropped the lines it replaces by the repair type's own).
+    /// dropped the lines it replaces by the repair type's own); `codes`:
+    /// large location groups are binary codes (see [`coded_groups`]).
     pub fn new(
         spec: &Spec,
         ctx: &SkillContext,
@@ -21,9 +22,10 @@ impl<M: BddManager> Game<M> {
         cc: &[Formula],
         nar: &[Formula],
         bdd: &BddOptions,
+        codes: bool,
     ) -> Result<Self, RepairError> {
         let (aug, slots) = with_slots(spec, ctx, slots_per_type)?;
-        let groups = coded_groups(&aug, ctx);
+        let groups = if codes { coded_groups(&aug, ctx) } else { Vec::new() };
         let enc: Encoding<M> = Encoding::with_binary_groups(&aug, bdd, &OrderChoice::Heuristic, &groups)?;
         let originals = spec.vars.of_kind(VarKind::Output);
         let outputs = aug.vars.of_kind(VarKind::Output);

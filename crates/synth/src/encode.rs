@@ -142,6 +142,30 @@ impl<M: BddManager> Encoding<M> {
         levels: &OrderChoice,
         groups: &[Vec<VarId>],
     ) -> Result<Self, SynthError> {
+        Self::build(spec, opts, levels, groups, true)
+    }
+
+    /// [`Encoding::with_binary_groups`] with the initial conditions and the
+    /// liveness formulas only: the safety relations stay TRUE, for a caller
+    /// that builds its own from the spec's lines (repair's game, which
+    /// keeps the hard lines and the skills' apart; translating them twice
+    /// cost a 10 x 10 warehouse's repair 25 ms).
+    pub fn without_safety(
+        spec: &Spec,
+        opts: &BddOptions,
+        levels: &OrderChoice,
+        groups: &[Vec<VarId>],
+    ) -> Result<Self, SynthError> {
+        Self::build(spec, opts, levels, groups, false)
+    }
+
+    fn build(
+        spec: &Spec,
+        opts: &BddOptions,
+        levels: &OrderChoice,
+        groups: &[Vec<VarId>],
+        safety: bool,
+    ) -> Result<Self, SynthError> {
         let order = slugs_order(spec);
         let position: HashMap<VarId, u32> = order.iter().enumerate().map(|(i, v)| (*v, i as u32)).collect();
         let kinds: Vec<VarKind> = order.iter().map(|v| spec.vars.kind(*v)).collect();
@@ -193,7 +217,7 @@ impl<M: BddManager> Encoding<M> {
             mgr,
         };
         enc.valid = enc.valid_codes()?;
-        enc.encode_sections(spec)?;
+        enc.encode_sections(spec, safety)?;
         Ok(enc)
     }
 
@@ -251,7 +275,7 @@ impl<M: BddManager> Encoding<M> {
     }
 
     /// The BDDs of the spec's sections, as Slugs' view of them has them.
-    fn encode_sections(&mut self, spec: &Spec) -> Result<(), SynthError> {
+    fn encode_sections(&mut self, spec: &Spec, safety: bool) -> Result<(), SynthError> {
         let lowered = spec.lowered();
         let mut memo = NodeMap::default();
         let mut conj = |enc: &Self, s: Section| -> Result<M::Bdd, SynthError> {
@@ -264,10 +288,25 @@ impl<M: BddManager> Encoding<M> {
         };
         self.init_env = conj(self, Section::EnvInit)?;
         self.init_sys = conj(self, Section::SysInit)?;
-        self.safety_env = conj(self, Section::EnvTrans)?;
+        if safety {
+            self.encode_safety(&lowered, &mut memo)?;
+        }
+        self.env_goals = self.goals(&lowered, Section::EnvLiveness, &mut memo)?;
+        self.sys_goals = self.goals(&lowered, Section::SysLiveness, &mut memo)?;
+        Ok(())
+    }
+
+    /// The safety relations, as Slugs' view of the sections has them.
+    fn encode_safety(&mut self, lowered: &Spec, memo: &mut NodeMap<M::Bdd>) -> Result<(), SynthError> {
+        let parts = lowered
+            .slugs_view(Section::EnvTrans)
+            .into_iter()
+            .map(|f| self.formula(&f.formula, memo))
+            .collect::<Result<_, _>>()?;
+        self.safety_env = self.conjoin(parts)?;
         let (mut now, mut step) = (Vec::new(), Vec::new());
         for f in lowered.slugs_view(Section::SysTrans) {
-            let b = self.formula(&f.formula, &mut memo)?;
+            let b = self.formula(&f.formula, memo)?;
             if f.formula.max_primes() == 0 {
                 now.push(b);
             } else {
@@ -282,8 +321,6 @@ impl<M: BddManager> Encoding<M> {
             self.sys_step = self.mgr.and(&self.sys_now, &self.sys_step)?;
             self.sys_now = self.mgr.tt();
         }
-        self.env_goals = self.goals(&lowered, Section::EnvLiveness, &mut memo)?;
-        self.sys_goals = self.goals(&lowered, Section::SysLiveness, &mut memo)?;
         Ok(())
     }
 

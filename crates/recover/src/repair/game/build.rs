@@ -26,7 +26,7 @@ impl<M: BddManager> Game<M> {
     ) -> Result<Self, RepairError> {
         let (aug, slots) = with_slots(spec, ctx, slots_per_type)?;
         let groups = if codes { coded_groups(&aug, ctx) } else { Vec::new() };
-        let enc: Encoding<M> = Encoding::with_binary_groups(&aug, bdd, &OrderChoice::Heuristic, &groups)?;
+        let enc: Encoding<M> = Encoding::without_safety(&aug, bdd, &OrderChoice::Heuristic, &groups)?;
         let originals = spec.vars.of_kind(VarKind::Output);
         let outputs = aug.vars.of_kind(VarKind::Output);
         let bv = |v: VarId, p: u8| enc.bdd_var(mend_logic::Lit { var: v, primes: p });

@@ -2,14 +2,15 @@
 //! one read from `slugs --explicitStrategy --jsonOutput`) win the GR(1) game
 //! a spec describes?
 //!
-//! The checker shares no code with the solver's fixpoints (`fixpoint.rs`)
-//! or with strategy extraction. Every edge is judged by evaluating the
-//! spec's formulas (as written, integer comparisons included) directly with
+//! The checker shares no code with the solver's fixpoints (`fixpoint.rs`),
+//! its encoding ([`crate::Encoding`], binary location codes included) or
+//! strategy extraction. Every edge is judged by evaluating the spec's
+//! formulas (as written, integer comparisons included) directly with
 //! [`mend_logic::Compiled`] on an [`Assignment`] holding the source state at
-//! primes 0 and the target state at primes 1. BDDs (built by
-//! [`crate::Encoding`], i.e. only the formula translation) are used where
-//! enumeration would explode: counting the admissible next inputs of a node
-//! and checking that the initial nodes cover every admissible initial input.
+//! primes 0 and the target state at primes 1. BDDs of its own, one variable
+//! per strategy variable, are used where enumeration would explode: the set
+//! of admissible next inputs of a node (ρe's formulas translated with the
+//! node's state substituted) and the admissible initial inputs or states.
 //!
 //! # What is checked
 //!
@@ -34,9 +35,9 @@
 //!    of some initial node.
 //! 2. **One successor per admissible input.** For every node `(x, y)`, the
 //!    input parts of its successors are pairwise distinct, each satisfies
-//!    ρe(x, y, x') (`[ENV_TRANS]` and `[ENV_TRANS_HARD]`), and there are as
-//!    many of them as there are x' with ρe(x, y, x') (a BDD sat count), so
-//!    the two sets are equal. A node without admissible input has no
+//!    ρe(x, y, x') (`[ENV_TRANS]` and `[ENV_TRANS_HARD]`), and, as a set,
+//!    they are the BDD of the x' with ρe(x, y, x') (BDDs are canonical: the
+//!    comparison is of two handles). A node without admissible input has no
 //!    successors.
 //! 3. **System safety.** Every edge satisfies ρs(x, y, x', y')
 //!    (`[SYS_TRANS]` and `[SYS_TRANS_HARD]`).
@@ -418,12 +419,20 @@ impl From<mend_bdd::BddError> for VerifyError {
 }
 
 /// Checks that `strategy` wins the game of `spec` (oxidd backend, BDD
-/// settings from [`crate::bdd_options_for`]).
+/// settings from [`bdd_options`]).
 pub fn verify(spec: &Spec, strategy: &Strategy, opts: &VerifyOptions) -> Result<VerifyReport, VerifyError> {
-    verify_with::<OxiddManager>(spec, strategy, opts, &crate::bdd_options_for(spec))
+    verify_with::<OxiddManager>(spec, strategy, opts, &bdd_options())
 }
 
-/// [`verify`] with a chosen BDD backend and settings.
+/// BDD settings for the checker: its BDDs are small sets over one copy of
+/// the variables, built once, so a small apply cache serves (initialising
+/// the solver's 2^22 entries alone took longer than a whole check of a
+/// 10 x 10 warehouse's strategy).
+pub fn bdd_options() -> BddOptions {
+    BddOptions::default().with_apply_cache(1 << 14)
+}
+
+/// [`verify`] with a chosen BDD backend and settings for the checker's BDDs.
 pub fn verify_with<M: BddManager>(
     spec: &Spec,
     strategy: &Strategy,
@@ -436,35 +445,28 @@ pub fn verify_with<M: BddManager>(
     Ok(report)
 }
 
-/// [`verify`] on an encoding of `spec` the caller already has (the one it
-/// synthesized the strategy with), which saves encoding the spec again.
-/// The encoding's transition relations must be the spec's own. The checker
-/// reads the spec's own variables, so an encoding with binary groups
-/// ([`crate::Encoding::compact`]) is replaced by a plain one.
+/// [`verify`] for a caller that holds the encoding it synthesized the
+/// strategy with: the checker uses none of it (it is independent of the
+/// solver's encoding), so the encoding is dropped first, which frees its
+/// node store before the checker makes its own.
 pub fn verify_encoded<M: BddManager>(
     spec: &Spec,
     strategy: &Strategy,
     opts: &VerifyOptions,
     enc: crate::Encoding<M>,
 ) -> Result<VerifyReport, VerifyError> {
-    let start = Instant::now();
-    let checker = if enc.is_plain() {
-        Checker::<M>::with_encoding(spec, strategy, enc)?
-    } else {
-        drop(enc);
-        Checker::<M>::new(spec, strategy, &crate::bdd_options_for(spec))?
-    };
-    let mut report = checker.run(opts)?;
-    report.elapsed = start.elapsed();
-    Ok(report)
+    drop(enc);
+    verify_with::<M>(spec, strategy, opts, &bdd_options())
 }
 
-/// A section's formulas compiled for direct evaluation: their conjunction
-/// (fast path) and each one alone (to name the violated one). The
-/// transition sections include their `_HARD` parts, as Slugs sees them.
+/// A section's formulas for direct evaluation: their conjunction, compiled
+/// (the fast path), and each one alone, evaluated only to name the one a
+/// failing state violates (compiling them too doubled the compile time,
+/// which on a 30 x 30 warehouse is a tenth of a check). The transition
+/// sections include their `_HARD` parts, as Slugs sees them.
 struct Conditions {
     all: Compiled,
-    parts: Vec<(Compiled, Place)>,
+    parts: Vec<(Formula, Place)>,
 }
 
 impl Conditions {
@@ -477,7 +479,7 @@ impl Conditions {
         }
         for s in sections {
             for (index, f) in spec.formulas(s).enumerate() {
-                parts.push((Compiled::new(&f.formula), Place { section: s, index, line: f.line() }));
+                parts.push((f.formula.clone(), Place { section: s, index, line: f.line() }));
                 formulas.push(f.formula.clone());
             }
         }
@@ -489,7 +491,8 @@ impl Conditions {
         if self.all.eval(&spec.vars, a) {
             return None;
         }
-        Some(self.parts.iter().find(|(c, _)| !c.eval(&spec.vars, a)).map(|(_, p)| *p))
+        // Compiled (not tree-walked): slugsin formulas share sub-formulas.
+        Some(self.parts.iter().find(|(f, _)| !Compiled::new(f).eval(&spec.vars, a)).map(|(_, p)| *p))
     }
 }
 

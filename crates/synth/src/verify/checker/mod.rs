@@ -4,12 +4,12 @@
 use super::*;
 
 mod liveness;
-use crate::encode::{Encoding, COPIES};
-use crate::order::OrderChoice;
+mod sets;
 use crate::strategy::{Strategy, StrategyNode};
 use crate::{Semantics, SynthError};
 use mend_bdd::{BddManager, BddOptions};
-use mend_logic::{Assignment, Compiled, Lit, Section, Spec, VarId, VarKind};
+use mend_logic::{Assignment, Compiled, Section, Spec, VarId, VarKind};
+use sets::Sets;
 use std::collections::{HashMap, HashSet, VecDeque};
 use std::time::Duration;
 
@@ -20,21 +20,15 @@ pub(super) struct Checker<'a, M: BddManager> {
     perm: Vec<VarId>,
     /// Strategy positions of the inputs.
     inputs: Vec<usize>,
-    enc: Encoding<M>,
+    sets: Sets<M>,
     /// CSR edges: node u's successors are `succ[start[u]..start[u + 1]]`.
     start: Vec<usize>,
     succ: Vec<usize>,
 }
 
 impl<'a, M: BddManager> Checker<'a, M> {
+    /// `bdd` sizes the manager of the checker's own BDDs ([`Sets`]).
     pub(super) fn new(spec: &'a Spec, s: &'a Strategy, bdd: &BddOptions) -> Result<Self, VerifyError> {
-        let enc = Encoding::new(spec, bdd, &OrderChoice::default())?;
-        Self::with_encoding(spec, s, enc)
-    }
-
-    /// On an encoding of `spec` made earlier (the variable order does not
-    /// matter: the checker reads BDD variables through the encoding).
-    pub(super) fn with_encoding(spec: &'a Spec, s: &'a Strategy, enc: Encoding<M>) -> Result<Self, VerifyError> {
         let mut perm = Vec::with_capacity(s.variables.len());
         let mut seen = HashSet::new();
         for name in &s.variables {
@@ -49,7 +43,7 @@ impl<'a, M: BddManager> Checker<'a, M> {
         if let Some((_, v)) = spec.vars.bools().find(|(_, v)| !seen.contains(v.name.as_str())) {
             return Err(VerifyError::MissingVariable { name: v.name.clone() });
         }
-        let inputs = (0..perm.len()).filter(|&p| spec.vars.kind(perm[p]) == VarKind::Input).collect();
+        let inputs: Vec<usize> = (0..perm.len()).filter(|&p| spec.vars.kind(perm[p]) == VarKind::Input).collect();
         let n = s.nodes.len();
         let mut start = Vec::with_capacity(n + 1);
         let mut succ = Vec::new();
@@ -70,7 +64,8 @@ impl<'a, M: BddManager> Checker<'a, M> {
             succ.extend_from_slice(&node.trans);
         }
         start.push(succ.len());
-        Ok(Checker { spec, s, perm, inputs, enc, start, succ })
+        let sets = Sets::new(spec, &perm, &inputs, bdd)?;
+        Ok(Checker { spec, s, perm, inputs, sets, start, succ })
     }
 
     fn node(&self, u: usize) -> &StrategyNode {
@@ -89,10 +84,6 @@ impl<'a, M: BddManager> Checker<'a, M> {
         for (p, &v) in state.iter().enumerate() {
             a.set_var(self.perm[p], primes, v);
         }
-    }
-
-    fn bdd_var(&self, p: usize, primes: u8) -> u32 {
-        self.enc.bdd_var(Lit { var: self.perm[p], primes })
     }
 
     fn edges(&self, u: usize) -> std::ops::Range<usize> {
@@ -186,25 +177,29 @@ impl<'a, M: BddManager> Checker<'a, M> {
         let mut a = Assignment::new(spec.vars.len());
         let env_trans = Conditions::new(spec, Section::EnvTrans);
         let sys_trans = Conditions::new(spec, Section::SysTrans);
-        let mut admissible_cache: HashMap<&[bool], f64> = HashMap::new();
+        // Nodes of different ranks often share a state.
+        let mut admissible_of: HashMap<&[bool], M::Bdd> = HashMap::new();
         let mut dead_ends = 0;
         for u in 0..self.s.nodes.len() {
             let node = self.node(u);
             self.load(&mut a, &node.state, 0);
             let by_input = self.successors_by_input(u, &mut a, &env_trans)?;
-            let admissible = match admissible_cache.get(node.state.as_slice()) {
-                Some(c) => *c,
+            let admissible = match admissible_of.get(node.state.as_slice()) {
+                Some(f) => f.clone(),
                 None => {
-                    let c = self.admissible_count(&node.state)?;
-                    admissible_cache.insert(&node.state, c);
-                    c
+                    let f = self.sets.admissible(spec, &a)?;
+                    admissible_of.insert(&node.state, f.clone());
+                    f
                 }
             };
-            if admissible == 0.0 {
+            if self.sets.mgr.is_false(&admissible) {
                 dead_ends += 1;
             }
-            if admissible != node.trans.len() as f64 {
-                return Err(self.missing_input(u, admissible, &by_input)?);
+            // Both sets canonical: equal as BDDs iff the successors answer
+            // exactly the admissible inputs.
+            let answered = self.sets.union_of(&self.sets.input_vars, by_input.keys().map(Vec::as_slice))?;
+            if answered != admissible {
+                return Err(self.missing_input(u, &admissible, &by_input)?);
             }
             self.check_sys_safety(u, &mut a, &sys_trans)?;
         }
@@ -268,29 +263,26 @@ impl<'a, M: BddManager> Checker<'a, M> {
         Ok(())
     }
 
-    /// The initial nodes' states as a BDD over the unprimed variables.
+    /// The initial nodes cover the admissible initial inputs (standard
+    /// semantics) or states (robotics semantics).
     fn check_coverage(&self, initial: &[usize], semantics: Semantics) -> Result<(), VerifyError> {
-        let m = &self.enc.mgr;
-        let mut init = m.ff();
-        for &u in initial {
-            let lits: Vec<(u32, bool)> =
-                self.node(u).state.iter().enumerate().map(|(p, &v)| (self.bdd_var(p, 0), v)).collect();
-            init = m.or(&init, &m.cube(&lits)?)?;
-        }
+        let sets = &self.sets;
+        let m = &sets.mgr;
         match semantics {
             Semantics::Standard => {
-                let covered = m.exists(&init, &self.enc.pre_out)?;
-                let bad = m.and(&self.enc.init_env, &m.not(&covered)?)?;
-                let vars: Vec<u32> = self.inputs.iter().map(|&p| self.bdd_var(p, 0)).collect();
-                if let Some(values) = m.cube_values(&bad, &vars)? {
+                let inputs: Vec<Vec<bool>> =
+                    initial.iter().map(|&u| self.inputs.iter().map(|&p| self.node(u).state[p]).collect()).collect();
+                let covered = sets.union_of(&sets.input_vars, inputs.iter().map(Vec::as_slice))?;
+                let bad = m.and(&sets.init_env, &m.not(&covered)?)?;
+                if let Some(values) = m.cube_values(&bad, &sets.input_vars)? {
                     return Err(VerifyError::InputNotCovered { inputs: self.input_valuation(values) });
                 }
             }
             Semantics::Robotics => {
-                let both = m.and(&self.enc.init_env, &self.enc.init_sys)?;
+                let init = sets.union_of(&sets.all_vars, initial.iter().map(|&u| self.node(u).state.as_slice()))?;
+                let both = m.and(&sets.init_env, &sets.init_sys)?;
                 let bad = m.and(&both, &m.not(&init)?)?;
-                let vars: Vec<u32> = (0..self.perm.len()).map(|p| self.bdd_var(p, 0)).collect();
-                if let Some(values) = m.cube_values(&bad, &vars)? {
+                if let Some(values) = m.cube_values(&bad, &sets.all_vars)? {
                     return Err(VerifyError::StateNotCovered { state: self.valuation(&values) });
                 }
             }
@@ -298,48 +290,21 @@ impl<'a, M: BddManager> Checker<'a, M> {
         Ok(())
     }
 
-    /// ρe with the current state fixed, over the next inputs only.
-    fn next_inputs(&self, state: &[bool]) -> Result<M::Bdd, VerifyError> {
-        let m = &self.enc.mgr;
-        let lits: Vec<(u32, bool)> = state.iter().enumerate().map(|(p, &v)| (self.bdd_var(p, 0), v)).collect();
-        let fixed = m.restrict(&self.enc.safety_env, &lits)?;
-        let post_in: HashSet<u32> = self.inputs.iter().map(|&p| self.bdd_var(p, 1)).collect();
-        let others: Vec<u32> = (0..m.num_vars()).filter(|v| !post_in.contains(v)).collect();
-        Ok(m.exists(&fixed, &m.varset(&others)?)?)
-    }
-
-    /// Number of x' with ρe(x, y, x') for the node state (x, y).
-    fn admissible_count(&self, state: &[bool]) -> Result<f64, VerifyError> {
-        let m = &self.enc.mgr;
-        let f = self.next_inputs(state)?;
-        let total = m.num_vars();
-        debug_assert_eq!(total as usize, self.perm.len() * COPIES as usize);
-        let unused = total as usize - self.inputs.len();
-        if total < f64::MAX_EXP as u32 {
-            return Ok(m.sat_count(&f, total) / 2f64.powi(unused as i32));
-        }
-        // 2^total overflows a float (a 30 x 30 grid has 3 600 inputs): count
-        // exactly and drop the unused variables' factor before converting.
-        let exact = m.sat_count_exact(&f, total) >> unused;
-        Ok(u64::try_from(&exact).map_or(f64::INFINITY, |c| c as f64))
-    }
-
-    /// The error for a node whose successors do not cover its admissible inputs.
+    /// The error for a node whose successors do not answer exactly its
+    /// admissible inputs `admissible` (every successor's input is
+    /// admissible by direct evaluation).
     fn missing_input(
         &self,
         u: usize,
-        admissible: f64,
+        admissible: &M::Bdd,
         by_input: &HashMap<Vec<bool>, usize>,
     ) -> Result<VerifyError, VerifyError> {
-        let m = &self.enc.mgr;
+        let sets = &self.sets;
+        let m = &sets.mgr;
         let node = self.node(u);
-        let f = self.next_inputs(&node.state)?;
-        let mut answered = m.ff();
         for (input, &v) in by_input {
-            let lits: Vec<(u32, bool)> =
-                self.inputs.iter().zip(input).map(|(&p, &b)| (self.bdd_var(p, 1), b)).collect();
-            let cube = m.cube(&lits)?;
-            if m.is_false(&m.and(&f, &cube)?) {
+            let one = sets.union_of(&sets.input_vars, [input.as_slice()])?;
+            if m.is_false(&m.and(admissible, &one)?) {
                 // Admissible by direct evaluation, not by the BDD: report it.
                 return Ok(VerifyError::InputNotAdmissible {
                     node: u,
@@ -349,19 +314,19 @@ impl<'a, M: BddManager> Checker<'a, M> {
                     to: self.valuation(&self.node(v).state),
                 });
             }
-            answered = m.or(&answered, &cube)?;
         }
-        let vars: Vec<u32> = self.inputs.iter().map(|&p| self.bdd_var(p, 1)).collect();
-        let values = m.cube_values(&m.and(&f, &m.not(&answered)?)?, &vars)?.ok_or_else(|| {
+        let answered = sets.union_of(&sets.input_vars, by_input.keys().map(Vec::as_slice))?;
+        let count = sets.count_inputs(admissible);
+        let values = m.cube_values(&m.and(admissible, &m.not(&answered)?)?, &sets.input_vars)?.ok_or_else(|| {
             SynthError::Internal(format!(
-                "node {u}: {admissible} admissible inputs counted, {} answered, but none is missing",
+                "node {u}: {count} admissible inputs counted, {} answered, but none is missing",
                 node.trans.len()
             ))
         })?;
         Ok(VerifyError::MissingInput {
             node: u,
             inputs: self.input_valuation(values),
-            admissible,
+            admissible: count,
             successors: node.trans.len(),
             state: self.valuation(&node.state),
         })

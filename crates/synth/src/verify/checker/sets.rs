@@ -1,0 +1,356 @@
+//! The checker's BDDs: sets of valuations where enumerating them would
+//! explode (the admissible next inputs of a node, the admissible initial
+//! states).
+//!
+//! There is one BDD variable per strategy variable and no primed copies:
+//! a set of current states and a set of next inputs are both sets of
+//! valuations of the same variables. ρe is never built whole. A node's
+//! admissible next inputs are ρe with the node's state substituted, and
+//! the substitution happens while the formulas are translated (constant
+//! folding, so an implication whose premise the state falsifies costs
+//! nothing). ρe's formulas that read only next inputs are the same at every
+//! node and are translated once; its formulas over the current state alone
+//! are evaluated ([`Compiled`]). None of this is the solver's encoding: its
+//! binary location codes, primed copies and fixpoint relations play no part.
+
+use super::*;
+use mend_logic::{BinOp, Formula, Lit, Node, NodeMap, NodeSet};
+
+/// A translated sub-formula: a constant (no BDD needed) or a BDD.
+#[derive(Clone)]
+enum Value<B> {
+    Const(bool),
+    Bdd(B),
+}
+
+pub(super) struct Sets<M: BddManager> {
+    pub(super) mgr: M,
+    /// BDD variable of each Boolean spec variable (by [`VarId`] index): its
+    /// strategy position.
+    var: Vec<Option<u32>>,
+    /// The inputs' BDD variables, in the strategy's order.
+    pub(super) input_vars: Vec<u32>,
+    /// Every BDD variable, in the strategy's order.
+    pub(super) all_vars: Vec<u32>,
+    /// ρe's formulas over the current state only.
+    env_now: Compiled,
+    /// The conjunction of ρe's formulas over the next inputs only.
+    env_next: M::Bdd,
+    /// ρe's formulas over both (lowered), substituted node by node.
+    env_mixed: Vec<Formula>,
+    /// Their sub-formulas with more than one parent: the only ones worth
+    /// remembering while they are translated (most formulas are trees).
+    shared: NodeSet,
+    /// θe, over the current inputs.
+    pub(super) init_env: M::Bdd,
+    /// θs, over the current state.
+    pub(super) init_sys: M::Bdd,
+}
+
+/// A section's formulas as Slugs sees them, integer comparisons lowered to
+/// their bits.
+fn lowered(spec: &Spec, section: Section) -> Vec<Formula> {
+    spec.slugs_view(section)
+        .into_iter()
+        .map(|f| if f.formula.has_int() { f.formula.lower(&spec.vars) } else { f.formula.clone() })
+        .collect()
+}
+
+fn internal(what: String) -> VerifyError {
+    VerifyError::Synth(SynthError::Internal(what))
+}
+
+impl<M: BddManager> Sets<M> {
+    /// `perm[p]` is the spec variable at strategy position `p`; `inputs`
+    /// the positions of the inputs.
+    pub(super) fn new(spec: &Spec, perm: &[VarId], inputs: &[usize], bdd: &BddOptions) -> Result<Self, VerifyError> {
+        let mut var = vec![None; spec.vars.len()];
+        for (p, v) in perm.iter().enumerate() {
+            var[v.0 as usize] = Some(p as u32);
+        }
+        // The strategy's order of the variables (the declaration order for
+        // Slugs' and mend's strategies) keeps an object's locations together,
+        // and ρe's sets never relate two states, so no search for a better
+        // order pays for itself (the solver's FORCE order took longer than
+        // the rest of a check of a 30 x 30 warehouse's strategy).
+        let opts = BddOptions { initial_order: None, ..bdd.clone() };
+        let mgr = M::new((perm.len() as u32).max(1), &opts)?;
+        let mut sets = Sets {
+            init_env: mgr.tt(),
+            init_sys: mgr.tt(),
+            env_next: mgr.tt(),
+            mgr,
+            var,
+            input_vars: inputs.iter().map(|&p| p as u32).collect(),
+            all_vars: (0..perm.len() as u32).collect(),
+            env_now: Compiled::new(&Formula::tt()),
+            env_mixed: Vec::new(),
+            shared: NodeSet::default(),
+        };
+        sets.init_env = sets.conjoin_free(&lowered(spec, Section::EnvInit), 0)?;
+        sets.init_sys = sets.conjoin_free(&lowered(spec, Section::SysInit), 0)?;
+        let (mut now, mut next) = (Vec::new(), Vec::new());
+        for f in lowered(spec, Section::EnvTrans) {
+            let lits = f.lits(&spec.vars);
+            if let Some(l) =
+                lits.iter().find(|l| l.primes > 1 || (l.primes == 1 && spec.vars.kind(l.var) != VarKind::Input))
+            {
+                return Err(internal(format!(
+                    "[ENV_TRANS] reads `{}` with {} primes: only next inputs may be primed there",
+                    spec.vars.name(l.var),
+                    l.primes
+                )));
+            }
+            match (lits.iter().any(|l| l.primes == 0), lits.iter().any(|l| l.primes == 1)) {
+                (true, true) => sets.env_mixed.push(f),
+                (true, false) => now.push(f),
+                _ => next.push(f),
+            }
+        }
+        let mut parents: NodeMap<usize> = NodeMap::default();
+        for f in &sets.env_mixed {
+            f.visit_dag(|n| {
+                for c in n.children() {
+                    *parents.entry(c.ptr()).or_default() += 1;
+                }
+            });
+        }
+        sets.shared = parents.into_iter().filter(|&(_, k)| k > 1).map(|(p, _)| p).collect();
+        sets.env_now = Compiled::new(&Formula::and_all(now));
+        sets.env_next = sets.conjoin_free(&next, 1)?;
+        Ok(sets)
+    }
+
+    /// The BDD variable of a literal, which must be at `primes`.
+    fn free(&self, l: Lit, primes: u8) -> Result<M::Bdd, VerifyError> {
+        match self.var.get(l.var.0 as usize).copied().flatten() {
+            Some(v) if l.primes == primes => Ok(self.mgr.var(v)?),
+            _ => Err(internal(format!("a literal with {} primes where {primes} were expected", l.primes))),
+        }
+    }
+
+    /// The conjunction of formulas whose every literal has `primes` primes.
+    fn conjoin_free(&self, formulas: &[Formula], primes: u8) -> Result<M::Bdd, VerifyError> {
+        let mut memo = NodeMap::default();
+        let mut parts = Vec::with_capacity(formulas.len());
+        for f in formulas {
+            match self.translate(f, &|l| self.free(l, primes).map(Value::Bdd), &|_| true, &mut memo)? {
+                Value::Const(true) => {}
+                Value::Const(false) => return Ok(self.mgr.ff()),
+                Value::Bdd(b) => parts.push(b),
+            }
+        }
+        self.conjoin(parts)
+    }
+
+    /// The next inputs ρe admits at the state held (at primes 0) by `a`.
+    pub(super) fn admissible(&self, spec: &Spec, a: &Assignment) -> Result<M::Bdd, VerifyError> {
+        if !self.env_now.eval(&spec.vars, a) {
+            return Ok(self.mgr.ff());
+        }
+        let leaf = |l: Lit| if l.primes == 0 { Ok(Value::Const(a.get(l))) } else { self.free(l, 1).map(Value::Bdd) };
+        let shared = |f: &Formula| self.shared.contains(&f.ptr());
+        let mut memo = NodeMap::default();
+        let mut parts = Vec::new();
+        for f in &self.env_mixed {
+            match self.translate(f, &leaf, &shared, &mut memo)? {
+                Value::Const(true) => {}
+                Value::Const(false) => return Ok(self.mgr.ff()),
+                Value::Bdd(b) => parts.push(b),
+            }
+        }
+        let rest = self.conjoin(parts)?;
+        Ok(self.mgr.and(&self.env_next, &rest)?)
+    }
+
+    /// The valuations of `vars` (in order) in `values`, as one set.
+    pub(super) fn union_of<'v>(
+        &self,
+        vars: &[u32],
+        values: impl IntoIterator<Item = &'v [bool]>,
+    ) -> Result<M::Bdd, VerifyError> {
+        let mut out = self.mgr.ff();
+        for vs in values {
+            let lits: Vec<(u32, bool)> = vars.iter().copied().zip(vs.iter().copied()).collect();
+            out = self.mgr.or(&out, &self.mgr.cube(&lits)?)?;
+        }
+        Ok(out)
+    }
+
+    /// Number of input valuations in `f` (a set over the inputs only).
+    pub(super) fn count_inputs(&self, f: &M::Bdd) -> f64 {
+        let total = self.mgr.num_vars();
+        let unused = total as usize - self.input_vars.len();
+        if total < f64::MAX_EXP as u32 {
+            return self.mgr.sat_count(f, total) / 2f64.powi(unused as i32);
+        }
+        // 2^total overflows a float (a 30 x 30 grid has 3 600 inputs): count
+        // exactly and drop the unused variables' factor before converting.
+        let exact = self.mgr.sat_count_exact(f, total) >> unused;
+        u64::try_from(&exact).map_or(f64::INFINITY, |c| c as f64)
+    }
+
+    /// Many BDDs conjoined.
+    fn conjoin(&self, parts: Vec<M::Bdd>) -> Result<M::Bdd, VerifyError> {
+        self.balanced(BinOp::And, parts)
+    }
+
+    /// Many BDDs combined by `op` (`&` or `|`) as a balanced tree: one by
+    /// one, an intermediate result would drag through operands unrelated to
+    /// each other, and a chain of n literals would cost n^2 steps.
+    fn balanced(&self, op: BinOp, mut parts: Vec<M::Bdd>) -> Result<M::Bdd, VerifyError> {
+        let m = &self.mgr;
+        let or = op == BinOp::Or;
+        while parts.len() > 1 {
+            let mut next = Vec::with_capacity(parts.len().div_ceil(2));
+            for pair in parts.chunks(2) {
+                next.push(match pair {
+                    [a, b] if or => m.or(a, b)?,
+                    [a, b] => m.and(a, b)?,
+                    _ => pair[0].clone(),
+                });
+            }
+            parts = next;
+        }
+        Ok(parts.pop().unwrap_or_else(|| m.constant(!or)))
+    }
+
+    /// A chain of `&` or `|` (`f`'s top operator, through any grouping):
+    /// its operands translated left to right until one decides the chain,
+    /// the rest combined as a balanced tree (parsers keep chains of up to
+    /// 256 operands left-nested, and translating those as written is
+    /// quadratic).
+    fn chain(
+        &self,
+        op: BinOp,
+        f: &Formula,
+        leaf: &impl Fn(Lit) -> Result<Value<M::Bdd>, VerifyError>,
+        remember: &impl Fn(&Formula) -> bool,
+        memo: &mut NodeMap<Value<M::Bdd>>,
+    ) -> Result<Value<M::Bdd>, VerifyError> {
+        let decisive = op == BinOp::Or;
+        let mut parts = Vec::new();
+        for g in f.chain_operands(op, usize::MAX) {
+            match self.translate(&g, leaf, remember, memo)? {
+                Value::Const(b) if b == decisive => return Ok(Value::Const(decisive)),
+                Value::Const(_) => {}
+                Value::Bdd(b) => parts.push(b),
+            }
+        }
+        if parts.is_empty() {
+            return Ok(Value::Const(!decisive));
+        }
+        Ok(Value::Bdd(self.balanced(op, parts)?))
+    }
+
+    /// Translates a lowered formula, `leaf` giving each literal's value;
+    /// constants fold, so a side that cannot matter is never translated.
+    /// Sub-formulas that `remember` accepts are translated once per `memo`.
+    fn translate(
+        &self,
+        f: &Formula,
+        leaf: &impl Fn(Lit) -> Result<Value<M::Bdd>, VerifyError>,
+        remember: &impl Fn(&Formula) -> bool,
+        memo: &mut NodeMap<Value<M::Bdd>>,
+    ) -> Result<Value<M::Bdd>, VerifyError> {
+        let remembered = remember(f);
+        if remembered {
+            if let Some(v) = memo.get(&f.ptr()) {
+                return Ok(v.clone());
+            }
+        }
+        let m = &self.mgr;
+        let v = match f.node() {
+            Node::Const(b) => Value::Const(*b),
+            Node::Var(l) => return leaf(*l),
+            Node::Not(a) => match self.translate(a, leaf, remember, memo)? {
+                Value::Const(b) => Value::Const(!b),
+                Value::Bdd(b) => Value::Bdd(m.not(&b)?),
+            },
+            Node::Bin(op @ (BinOp::And | BinOp::Or), ..) => self.chain(*op, f, leaf, remember, memo)?,
+            Node::Bin(op, a, c) => {
+                let a = self.translate(a, leaf, remember, memo)?;
+                match (&a, op) {
+                    // A false premise decides an implication alone.
+                    (Value::Const(false), BinOp::Implies) => Value::Const(true),
+                    _ => self.combine(*op, a, self.translate(c, leaf, remember, memo)?)?,
+                }
+            }
+            Node::Cmp(..) => return Err(internal("an integer comparison reached the checker unlowered".into())),
+        };
+        if remembered {
+            memo.insert(f.ptr(), v.clone());
+        }
+        Ok(v)
+    }
+
+    /// `a op c`, folding constants.
+    fn combine(&self, op: BinOp, a: Value<M::Bdd>, c: Value<M::Bdd>) -> Result<Value<M::Bdd>, VerifyError> {
+        use Value::{Bdd, Const};
+        let m = &self.mgr;
+        let not = |v: Value<M::Bdd>| -> Result<Value<M::Bdd>, VerifyError> {
+            Ok(match v {
+                Const(b) => Const(!b),
+                Bdd(b) => Bdd(m.not(&b)?),
+            })
+        };
+        Ok(match (op, a, c) {
+            (_, Const(x), Const(y)) => Const(match op {
+                BinOp::And => x && y,
+                BinOp::Or => x || y,
+                BinOp::Xor => x ^ y,
+                BinOp::Iff => x == y,
+                BinOp::Implies => !x || y,
+            }),
+            (BinOp::And, Const(x), o) | (BinOp::And, o, Const(x)) => {
+                if x {
+                    o
+                } else {
+                    Const(false)
+                }
+            }
+            (BinOp::Or, Const(x), o) | (BinOp::Or, o, Const(x)) => {
+                if x {
+                    Const(true)
+                } else {
+                    o
+                }
+            }
+            (BinOp::Xor, Const(x), o) | (BinOp::Xor, o, Const(x)) => {
+                if x {
+                    not(o)?
+                } else {
+                    o
+                }
+            }
+            (BinOp::Iff, Const(x), o) | (BinOp::Iff, o, Const(x)) => {
+                if x {
+                    o
+                } else {
+                    not(o)?
+                }
+            }
+            (BinOp::Implies, Const(x), o) => {
+                if x {
+                    o
+                } else {
+                    Const(true)
+                }
+            }
+            (BinOp::Implies, o, Const(y)) => {
+                if y {
+                    Const(true)
+                } else {
+                    not(o)?
+                }
+            }
+            (op, Bdd(a), Bdd(c)) => Bdd(match op {
+                BinOp::And => m.and(&a, &c)?,
+                BinOp::Or => m.or(&a, &c)?,
+                BinOp::Xor => m.xor(&a, &c)?,
+                BinOp::Iff => m.iff(&a, &c)?,
+                BinOp::Implies => m.imp(&a, &c)?,
+            }),
+        })
+    }
+}

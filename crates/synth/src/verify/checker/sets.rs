@@ -354,3 +354,60 @@ impl<M: BddManager> Sets<M> {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mend_bdd::OxiddManager;
+
+    /// Every operator, constants, a formula over the current state only,
+    /// one over the next inputs only, and implications whose premise
+    /// decides them at some states and not at others.
+    const SPEC: &str = "[INPUT]\na\nb\nc\n\n[OUTPUT]\nd\ne\n\n[ENV_TRANS]\n\
+        (a ^ b') | (d <-> c')\n\
+        a -> (b' -> !c')\n\
+        (d & e) | a' | (b <-> !b') | FALSE\n\
+        !(c & e) -> (a' ^ c' ^ b)\n\
+        (a | b | c | d) -> (a' | b' | TRUE) & (!e | !a' | c)\n\
+        !(a & b & c & d & e)\n\
+        a' | b' | c'\n\
+        (e -> a') <-> (b ^ c')\n\
+        (c' -> (a & !e)) | (b' & d)\n";
+
+    /// The translated admissible set at every state is exactly the set of
+    /// next inputs that satisfy ρe by direct evaluation.
+    #[test]
+    fn admissible_sets_match_direct_evaluation() {
+        let spec = mend_logic::parse_str("t.structuredslugs", SPEC, mend_logic::Format::StructuredSlugs).unwrap();
+        let perm: Vec<VarId> = crate::order::slugs_order(&spec);
+        let inputs: Vec<usize> = (0..perm.len()).filter(|&p| spec.vars.kind(perm[p]) == VarKind::Input).collect();
+        let sets = Sets::<OxiddManager>::new(&spec, &perm, &inputs, &BddOptions::small()).unwrap();
+        let rho = Compiled::new(&Formula::and_all(spec.slugs_view(Section::EnvTrans).iter().map(|f| f.formula.clone())));
+        let (mut nonempty, mut dead) = (0, 0);
+        for state in 0..1u32 << perm.len() {
+            let mut a = Assignment::new(spec.vars.len());
+            for (p, v) in perm.iter().enumerate() {
+                a.set_var(*v, 0, state >> p & 1 == 1);
+            }
+            let f = sets.admissible(&spec, &a).unwrap();
+            let mut count = 0;
+            for next in 0..1u32 << inputs.len() {
+                let mut bdd_point = vec![false; perm.len()];
+                for (k, &p) in inputs.iter().enumerate() {
+                    a.set_var(perm[p], 1, next >> k & 1 == 1);
+                    bdd_point[p] = next >> k & 1 == 1;
+                }
+                let direct = rho.eval(&spec.vars, &a);
+                assert_eq!(sets.mgr.eval(&f, &bdd_point), direct, "state {state:05b}, next inputs {next:03b}");
+                count += usize::from(direct);
+            }
+            assert_eq!(sets.count_inputs(&f), count as f64, "state {state:05b}");
+            if count == 0 {
+                dead += 1;
+            } else {
+                nonempty += 1;
+            }
+        }
+        assert!(nonempty > 0 && dead > 0, "{nonempty} states with inputs, {dead} without");
+    }
+}

@@ -382,7 +382,8 @@ mod tests {
         let perm: Vec<VarId> = crate::order::slugs_order(&spec);
         let inputs: Vec<usize> = (0..perm.len()).filter(|&p| spec.vars.kind(perm[p]) == VarKind::Input).collect();
         let sets = Sets::<OxiddManager>::new(&spec, &perm, &inputs, &BddOptions::small()).unwrap();
-        let rho = Compiled::new(&Formula::and_all(spec.slugs_view(Section::EnvTrans).iter().map(|f| f.formula.clone())));
+        let rho =
+            Compiled::new(&Formula::and_all(spec.slugs_view(Section::EnvTrans).iter().map(|f| f.formula.clone())));
         let (mut nonempty, mut dead) = (0, 0);
         for state in 0..1u32 << perm.len() {
             let mut a = Assignment::new(spec.vars.len());

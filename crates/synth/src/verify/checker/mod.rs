@@ -177,18 +177,20 @@ impl<'a, M: BddManager> Checker<'a, M> {
         let mut a = Assignment::new(spec.vars.len());
         let env_trans = Conditions::new(spec, Section::EnvTrans);
         let sys_trans = Conditions::new(spec, Section::SysTrans);
-        // Nodes of different ranks often share a state.
-        let mut admissible_of: HashMap<&[bool], M::Bdd> = HashMap::new();
+        // Nodes that agree on what ρe reads of the current state (nodes of
+        // different ranks often share a state) admit the same next inputs.
+        let mut admissible_of: HashMap<Vec<bool>, M::Bdd> = HashMap::new();
         let mut dead_ends = 0;
         for u in 0..self.s.nodes.len() {
             let node = self.node(u);
             self.load(&mut a, &node.state, 0);
             let by_input = self.successors_by_input(u, &mut a, &env_trans)?;
-            let admissible = match admissible_of.get(node.state.as_slice()) {
+            let key: Vec<bool> = self.sets.reads_now.iter().map(|&p| node.state[p]).collect();
+            let admissible = match admissible_of.get(&key) {
                 Some(f) => f.clone(),
                 None => {
                     let f = self.sets.admissible(spec, &a)?;
-                    admissible_of.insert(&node.state, f.clone());
+                    admissible_of.insert(key, f.clone());
                     f
                 }
             };

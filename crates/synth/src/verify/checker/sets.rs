@@ -15,6 +15,7 @@
 
 use super::*;
 use mend_logic::{BinOp, Formula, Lit, Node, NodeMap, NodeSet};
+use std::cell::RefCell;
 
 /// A translated sub-formula: a constant (no BDD needed) or a BDD.
 #[derive(Clone)]
@@ -36,10 +37,19 @@ pub(super) struct Sets<M: BddManager> {
     env_now: Compiled,
     /// The conjunction of ρe's formulas over the next inputs only.
     env_next: M::Bdd,
-    /// ρe's formulas over both (lowered), substituted node by node.
-    env_mixed: Vec<Formula>,
-    /// Their sub-formulas with more than one parent: the only ones worth
-    /// remembering while they are translated (most formulas are trees).
+    /// ρe's conjuncts over both (lowered), substituted node by node, each
+    /// with the current-state literals it reads.
+    env_mixed: Vec<(Formula, Vec<Lit>)>,
+    /// Each mixed conjunct's translation by the values of what it reads:
+    /// most conjuncts read a few variables, so most states reuse them.
+    residuals: RefCell<HashMap<(usize, Vec<bool>), Value<M::Bdd>>>,
+    /// The strategy positions of the variables ρe reads in the current
+    /// state: states that agree on them admit the same next inputs.
+    pub(super) reads_now: Vec<usize>,
+    /// Sub-formulas with more than one parent (slugsin's shared buffers):
+    /// the only ones worth remembering while translating (most formulas
+    /// are trees), and where chains stop being flattened (flattening
+    /// through sharing can multiply the operands exponentially).
     shared: NodeSet,
     /// θe, over the current inputs.
     pub(super) init_env: M::Bdd,
@@ -54,6 +64,40 @@ fn lowered(spec: &Spec, section: Section) -> Vec<Formula> {
         .into_iter()
         .map(|f| if f.formula.has_int() { f.formula.lower(&spec.vars) } else { f.formula.clone() })
         .collect()
+}
+
+/// The operands of `f`'s top chain of `&`, through unshared grouping.
+fn conjuncts(f: &Formula, shared: &NodeSet) -> Vec<Formula> {
+    let mut out = Vec::new();
+    let mut stack = vec![f];
+    while let Some(g) = stack.pop() {
+        match g.node() {
+            Node::Bin(BinOp::And, a, c) if std::ptr::eq(g, f) || !shared.contains(&g.ptr()) => {
+                stack.push(c);
+                stack.push(a);
+            }
+            _ => out.push(g.clone()),
+        }
+    }
+    out
+}
+
+/// The sub-formulas of `formulas` with more than one parent.
+fn shared_nodes<'f>(formulas: impl Iterator<Item = &'f Formula>) -> NodeSet {
+    let mut parents: NodeMap<usize> = NodeMap::default();
+    let mut seen = NodeSet::default();
+    for f in formulas {
+        // A formula repeated at the top is shared too.
+        *parents.entry(f.ptr()).or_default() += 1;
+        f.visit_dag(|n| {
+            if seen.insert(n.ptr()) {
+                for c in n.children() {
+                    *parents.entry(c.ptr()).or_default() += 1;
+                }
+            }
+        });
+    }
+    parents.into_iter().filter(|&(_, k)| k > 1).map(|(p, _)| p).collect()
 }
 
 fn internal(what: String) -> VerifyError {
@@ -85,12 +129,21 @@ impl<M: BddManager> Sets<M> {
             all_vars: (0..perm.len() as u32).collect(),
             env_now: Compiled::new(&Formula::tt()),
             env_mixed: Vec::new(),
+            residuals: RefCell::default(),
+            reads_now: Vec::new(),
             shared: NodeSet::default(),
         };
-        sets.init_env = sets.conjoin_free(&lowered(spec, Section::EnvInit), 0)?;
-        sets.init_sys = sets.conjoin_free(&lowered(spec, Section::SysInit), 0)?;
+        let (init_env, init_sys, env_trans) =
+            (lowered(spec, Section::EnvInit), lowered(spec, Section::SysInit), lowered(spec, Section::EnvTrans));
+        sets.shared = shared_nodes(init_env.iter().chain(&init_sys).chain(&env_trans));
+        sets.init_env = sets.conjoin_free(&init_env, 0)?;
+        sets.init_sys = sets.conjoin_free(&init_sys, 0)?;
         let (mut now, mut next) = (Vec::new(), Vec::new());
-        for f in lowered(spec, Section::EnvTrans) {
+        let mut reads_now = vec![false; perm.len()];
+        // Conjuncts, not whole formulas: each reads less of the state, so
+        // its translations are reused more often.
+        let conjuncts: Vec<Formula> = env_trans.iter().flat_map(|f| conjuncts(f, &sets.shared)).collect();
+        for f in conjuncts {
             let lits = f.lits(&spec.vars);
             if let Some(l) =
                 lits.iter().find(|l| l.primes > 1 || (l.primes == 1 && spec.vars.kind(l.var) != VarKind::Input))
@@ -101,21 +154,21 @@ impl<M: BddManager> Sets<M> {
                     l.primes
                 )));
             }
+            for l in lits.iter().filter(|l| l.primes == 0) {
+                if let Some(p) = sets.var[l.var.0 as usize] {
+                    reads_now[p as usize] = true;
+                }
+            }
             match (lits.iter().any(|l| l.primes == 0), lits.iter().any(|l| l.primes == 1)) {
-                (true, true) => sets.env_mixed.push(f),
+                (true, true) => {
+                    let reads = lits.iter().copied().filter(|l| l.primes == 0).collect();
+                    sets.env_mixed.push((f, reads))
+                }
                 (true, false) => now.push(f),
                 _ => next.push(f),
             }
         }
-        let mut parents: NodeMap<usize> = NodeMap::default();
-        for f in &sets.env_mixed {
-            f.visit_dag(|n| {
-                for c in n.children() {
-                    *parents.entry(c.ptr()).or_default() += 1;
-                }
-            });
-        }
-        sets.shared = parents.into_iter().filter(|&(_, k)| k > 1).map(|(p, _)| p).collect();
+        sets.reads_now = (0..perm.len()).filter(|&p| reads_now[p]).collect();
         sets.env_now = Compiled::new(&Formula::and_all(now));
         sets.env_next = sets.conjoin_free(&next, 1)?;
         Ok(sets)
@@ -134,7 +187,7 @@ impl<M: BddManager> Sets<M> {
         let mut memo = NodeMap::default();
         let mut parts = Vec::with_capacity(formulas.len());
         for f in formulas {
-            match self.translate(f, &|l| self.free(l, primes).map(Value::Bdd), &|_| true, &mut memo)? {
+            match self.translate(f, &|l| self.free(l, primes).map(Value::Bdd), &mut memo)? {
                 Value::Const(true) => {}
                 Value::Const(false) => return Ok(self.mgr.ff()),
                 Value::Bdd(b) => parts.push(b),
@@ -149,11 +202,20 @@ impl<M: BddManager> Sets<M> {
             return Ok(self.mgr.ff());
         }
         let leaf = |l: Lit| if l.primes == 0 { Ok(Value::Const(a.get(l))) } else { self.free(l, 1).map(Value::Bdd) };
-        let shared = |f: &Formula| self.shared.contains(&f.ptr());
         let mut memo = NodeMap::default();
         let mut parts = Vec::new();
-        for f in &self.env_mixed {
-            match self.translate(f, &leaf, &shared, &mut memo)? {
+        let mut residuals = self.residuals.borrow_mut();
+        for (i, (f, reads)) in self.env_mixed.iter().enumerate() {
+            let key = (i, reads.iter().map(|&l| a.get(l)).collect());
+            let v = match residuals.get(&key) {
+                Some(v) => v.clone(),
+                None => {
+                    let v = self.translate(f, &leaf, &mut memo)?;
+                    residuals.insert(key, v.clone());
+                    v
+                }
+            };
+            match v {
                 Value::Const(true) => {}
                 Value::Const(false) => return Ok(self.mgr.ff()),
                 Value::Bdd(b) => parts.push(b),
@@ -215,46 +277,79 @@ impl<M: BddManager> Sets<M> {
         Ok(parts.pop().unwrap_or_else(|| m.constant(!or)))
     }
 
-    /// A chain of `&` or `|` (`f`'s top operator, through any grouping):
-    /// its operands translated left to right until one decides the chain,
-    /// the rest combined as a balanced tree (parsers keep chains of up to
-    /// 256 operands left-nested, and translating those as written is
-    /// quadratic).
+    /// A chain of `&` or `|` (`f`'s top operator, through any unshared
+    /// grouping): its operands translated left to right until one decides
+    /// the chain, the rest combined as a balanced tree (parsers keep chains
+    /// of up to 256 operands left-nested, and translating those as written
+    /// is quadratic).
     fn chain(
         &self,
         op: BinOp,
         f: &Formula,
         leaf: &impl Fn(Lit) -> Result<Value<M::Bdd>, VerifyError>,
-        remember: &impl Fn(&Formula) -> bool,
         memo: &mut NodeMap<Value<M::Bdd>>,
     ) -> Result<Value<M::Bdd>, VerifyError> {
-        let decisive = op == BinOp::Or;
         let mut parts = Vec::new();
-        for g in f.chain_operands(op, usize::MAX) {
-            match self.translate(&g, leaf, remember, memo)? {
-                Value::Const(b) if b == decisive => return Ok(Value::Const(decisive)),
-                Value::Const(_) => {}
-                Value::Bdd(b) => parts.push(b),
-            }
+        if self.gather(op, f, leaf, memo, &mut parts)? {
+            return Ok(Value::Const(op == BinOp::Or));
         }
         if parts.is_empty() {
-            return Ok(Value::Const(!decisive));
+            return Ok(Value::Const(op == BinOp::And));
         }
         Ok(Value::Bdd(self.balanced(op, parts)?))
     }
 
+    /// Translates the operands of the chain of `op` under `f` into
+    /// `parts`; true as soon as one decides the chain (false for `&`, true
+    /// for `|`). Constants that do not decide it are left out.
+    fn gather(
+        &self,
+        op: BinOp,
+        f: &Formula,
+        leaf: &impl Fn(Lit) -> Result<Value<M::Bdd>, VerifyError>,
+        memo: &mut NodeMap<Value<M::Bdd>>,
+        parts: &mut Vec<M::Bdd>,
+    ) -> Result<bool, VerifyError> {
+        if let Node::Bin(o, a, c) = f.node() {
+            if *o == op {
+                return Ok(self.operand(op, a, leaf, memo, parts)? || self.operand(op, c, leaf, memo, parts)?);
+            }
+        }
+        Err(internal("a chain without its operator".into()))
+    }
+
+    /// One operand of a chain of `op` ([`Sets::gather`]).
+    fn operand(
+        &self,
+        op: BinOp,
+        g: &Formula,
+        leaf: &impl Fn(Lit) -> Result<Value<M::Bdd>, VerifyError>,
+        memo: &mut NodeMap<Value<M::Bdd>>,
+        parts: &mut Vec<M::Bdd>,
+    ) -> Result<bool, VerifyError> {
+        if matches!(g.node(), Node::Bin(o, ..) if *o == op) && !self.shared.contains(&g.ptr()) {
+            return self.gather(op, g, leaf, memo, parts);
+        }
+        Ok(match self.translate(g, leaf, memo)? {
+            Value::Const(b) => b == (op == BinOp::Or),
+            Value::Bdd(b) => {
+                parts.push(b);
+                false
+            }
+        })
+    }
+
     /// Translates a lowered formula, `leaf` giving each literal's value;
     /// constants fold, so a side that cannot matter is never translated.
-    /// Sub-formulas that `remember` accepts are translated once per `memo`.
+    /// Shared sub-formulas are translated once per `memo`.
     fn translate(
         &self,
         f: &Formula,
         leaf: &impl Fn(Lit) -> Result<Value<M::Bdd>, VerifyError>,
-        remember: &impl Fn(&Formula) -> bool,
         memo: &mut NodeMap<Value<M::Bdd>>,
     ) -> Result<Value<M::Bdd>, VerifyError> {
-        let remembered = remember(f);
-        if remembered {
+        let shared = self.shared.contains(&f.ptr());
+        if shared {
             if let Some(v) = memo.get(&f.ptr()) {
                 return Ok(v.clone());
             }
@@ -263,22 +358,22 @@ impl<M: BddManager> Sets<M> {
         let v = match f.node() {
             Node::Const(b) => Value::Const(*b),
             Node::Var(l) => return leaf(*l),
-            Node::Not(a) => match self.translate(a, leaf, remember, memo)? {
+            Node::Not(a) => match self.translate(a, leaf, memo)? {
                 Value::Const(b) => Value::Const(!b),
                 Value::Bdd(b) => Value::Bdd(m.not(&b)?),
             },
-            Node::Bin(op @ (BinOp::And | BinOp::Or), ..) => self.chain(*op, f, leaf, remember, memo)?,
+            Node::Bin(op @ (BinOp::And | BinOp::Or), ..) => self.chain(*op, f, leaf, memo)?,
             Node::Bin(op, a, c) => {
-                let a = self.translate(a, leaf, remember, memo)?;
+                let a = self.translate(a, leaf, memo)?;
                 match (&a, op) {
                     // A false premise decides an implication alone.
                     (Value::Const(false), BinOp::Implies) => Value::Const(true),
-                    _ => self.combine(*op, a, self.translate(c, leaf, remember, memo)?)?,
+                    _ => self.combine(*op, a, self.translate(c, leaf, memo)?)?,
                 }
             }
             Node::Cmp(..) => return Err(internal("an integer comparison reached the checker unlowered".into())),
         };
-        if remembered {
+        if shared {
             memo.insert(f.ptr(), v.clone());
         }
         Ok(v)

@@ -24,6 +24,10 @@ enum Value<B> {
     Bdd(B),
 }
 
+/// Translations of ρe's mixed conjuncts, by conjunct and the values of the
+/// current-state literals it reads.
+type Residuals<B> = HashMap<(usize, Vec<bool>), Value<B>>;
+
 pub(super) struct Sets<M: BddManager> {
     pub(super) mgr: M,
     /// BDD variable of each Boolean spec variable (by [`VarId`] index): its
@@ -42,7 +46,7 @@ pub(super) struct Sets<M: BddManager> {
     env_mixed: Vec<(Formula, Vec<Lit>)>,
     /// Each mixed conjunct's translation by the values of what it reads:
     /// most conjuncts read a few variables, so most states reuse them.
-    residuals: RefCell<HashMap<(usize, Vec<bool>), Value<M::Bdd>>>,
+    residuals: RefCell<Residuals<M::Bdd>>,
     /// The strategy positions of the variables ρe reads in the current
     /// state: states that agree on them admit the same next inputs.
     pub(super) reads_now: Vec<usize>,

@@ -8,10 +8,17 @@
 //! admissible next inputs are ρe with the node's state substituted, and
 //! the substitution happens while the formulas are translated (constant
 //! folding, so an implication whose premise the state falsifies costs
-//! nothing). ρe's formulas that read only next inputs are the same at every
-//! node and are translated once; its formulas over the current state alone
-//! are evaluated ([`Compiled`]). None of this is the solver's encoding: its
-//! binary location codes, primed copies and fixpoint relations play no part.
+//! nothing). ρe is split into its conjuncts: those that read only next
+//! inputs are the same at every node and are translated once, those over
+//! the current state alone are evaluated ([`Compiled`]), and each of the
+//! others is translated once per valuation of the current-state variables
+//! it reads (a static obstacle's "stays" reads one), so that states reuse
+//! most of each other's work. None of this is the solver's encoding: its
+//! binary location codes, primed copies and fixpoint relations play no
+//! part; only the lowering of integer comparisons to bits
+//! ([`Formula::lower`]) is the one the solver's encoding uses too, and
+//! every edge is also judged by direct evaluation of the unlowered formulas,
+//! so a wrong lowering shows as a disagreement.
 
 use super::*;
 use mend_logic::{BinOp, Formula, Lit, Node, NodeMap, NodeSet};

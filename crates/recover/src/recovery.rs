@@ -332,10 +332,9 @@ impl Recovery {
                 cooperative: self.config.synth.cooperative,
                 ..Default::default()
             };
-            // The checker is independent of the fixpoints; the encoding of
-            // the spec into BDDs is the same either way, so it reuses the
-            // resynthesis' manager instead of building another.
-            solved.enc.deadline = None;
+            // The checker builds BDDs of its own, independent of the
+            // solver's encoding; handing it the resynthesis' encoding frees
+            // that store before the checker makes its own.
             mend_synth::verify::verify_encoded(next, &strategy, &vopts, solved.enc)
                 .map_err(|e| RecoveryError::Verify(e.to_string()))?;
             timings.verify = t.elapsed();

@@ -363,8 +363,10 @@ impl GridWorkspace {
 }
 
 /// Seconds after the robot is ready to leave an end that a blockage
-/// happens: it is driving by then.
-const DRIVE_OFF_DELAY: f64 = 0.5;
+/// happens: it is driving by then, still in the end's cell at the
+/// generator's 1 m/s (with 0.5 s it had reached the next cell, where a
+/// 5-wide grid's first blockage lands).
+const DRIVE_OFF_DELAY: f64 = 0.2;
 
 fn cell_box(x: f64, y: f64) -> String {
     format!("[[{x:.1}, {:.1}], [{y:.1}, {:.1}]]", x + 1.0, y + 1.0)

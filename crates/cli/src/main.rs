@@ -24,11 +24,18 @@ use mend_logic::Format;
 use miette::IntoDiagnostic;
 use std::path::PathBuf;
 
+/// Exit code of a command line mend cannot parse (sysexits' EX_USAGE):
+/// apart from 2, which `mend run` uses for "unrecoverable", so a script
+/// can tell the two apart.
+const USAGE_EXIT: i32 = 64;
+
 #[derive(Parser)]
 #[command(
     name = "mend",
     version,
-    about = "Keep a robot's GR(1) controller correct when the world breaks its assumptions"
+    about = "Keep a robot's GR(1) controller correct when the world breaks its assumptions",
+    after_help = "Exit codes: 0 done (for `mend synth`, realizable or not); 1 an error (a bad file, an \
+                  internal failure); 2 `mend run`: unrecoverable; 64 a command line mend cannot parse."
 )]
 struct Cli {
     /// The most memory a BDD store may take, e.g. `2G` or `512M` (powers of
@@ -109,7 +116,15 @@ fn main() -> miette::Result<()> {
     // Unwrapped messages keep `file:line:column: message` on one line for
     // editors and scripts.
     miette::set_hook(Box::new(|_| Box::new(miette::MietteHandlerOpts::new().wrap_lines(false).build())))?;
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        // Help and version go to stdout with exit 0, as clap does.
+        Err(e) if !e.use_stderr() => e.exit(),
+        Err(e) => {
+            let _ = e.print();
+            std::process::exit(USAGE_EXIT);
+        }
+    };
     mend_bdd::set_process_memory_limit(cli.max_memory);
     dispatch(cli).map_err(diag::without_repeated_causes)
 }

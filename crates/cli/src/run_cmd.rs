@@ -89,6 +89,9 @@ pub fn run(args: RunArgs) -> miette::Result<i32> {
     }
     let summary = result.map_err(|e| crate::memory::library_error(e, "running"))?;
     print_summary(&summary);
+    if let Some(note) = short_of_cycles(&args, &options, &summary) {
+        eprintln!("{note}");
+    }
     Ok(match summary.status {
         RunStatus::Done | RunStatus::TimeLimit => 0,
         RunStatus::Unrecoverable(_) => 2,
@@ -198,6 +201,20 @@ fn drive(
             Ok(r)
         }
     }
+}
+
+/// What to say when `--cycles N` ended at the time limit before N cycles
+/// (the scenario's `max_time` bounds every run).
+fn short_of_cycles(args: &RunArgs, options: &RunOptions, summary: &RunSummary) -> Option<String> {
+    let wanted = args.cycles?;
+    if summary.status != RunStatus::TimeLimit || summary.cycles >= wanted {
+        return None;
+    }
+    Some(format!(
+        "note: stopped at the time limit, {} s of simulated time ([simulator] max_time), after {} of the {wanted} \
+         cycles asked for; raise max_time in the scenario for more",
+        options.until_time, summary.cycles
+    ))
 }
 
 fn print_summary(summary: &RunSummary) {

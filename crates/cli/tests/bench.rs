@@ -46,9 +46,9 @@ fn the_subcommands_have_their_own_help_and_refuse_the_folder_options() {
     let o = mend(&["bench", "recovery", "--help"]);
     assert!(o.status.success() && stdout(&o).contains("Usage: mend bench recovery"), "{}", stdout(&o));
     let o = mend(&["bench", "monitor", "--timeout", "5"]);
-    assert_eq!(o.status.code(), Some(2), "clap's usage error: {}", stdout(&o));
+    assert_eq!(o.status.code(), Some(64), "a usage error: {}", stdout(&o));
     let o = mend(&["bench"]);
-    assert_eq!(o.status.code(), Some(2), "a folder or a subcommand is required");
+    assert_eq!(o.status.code(), Some(64), "a folder or a subcommand is required");
 }
 
 #[test]

@@ -58,7 +58,7 @@ fn max_memory_bounds_the_store_and_ends_with_the_limit_named() {
 fn bad_max_memory_values_are_refused() {
     for (bad, why) in [("2X", "is not a memory size"), ("0.5K", "out of range"), ("inf", "is not a memory size")] {
         let o = mend(&["synth", &small(), "--max-memory", bad]);
-        assert_eq!(o.status.code(), Some(2), "{bad}");
+        assert_eq!(o.status.code(), Some(64), "{bad}");
         let e = stderr(&o);
         assert!(e.contains("--max-memory") && e.contains(why), "{bad}: {e}");
     }

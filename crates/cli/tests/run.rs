@@ -170,3 +170,26 @@ fn a_robot_on_stdio_drives_example1_to_its_goal() {
     assert_eq!(at, "load");
     assert!(err.contains("run finished: ok"), "{err}");
 }
+
+#[test]
+fn cycles_cut_short_by_the_time_limit_say_so() {
+    let o = mend_at_root(&["run", "examples/example1.toml", "--cycles", "1000"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("note: stopped at the time limit, 120 s of simulated time"), "{err}");
+    assert!(err.contains("of the 1000 cycles asked for"), "{err}");
+    // A run that completes its cycles says nothing of the kind.
+    let o = mend_at_root(&["run", "examples/example1.toml", "--cycles", "1"]);
+    assert!(!String::from_utf8_lossy(&o.stderr).contains("note: stopped"));
+}
+
+#[test]
+fn a_wrong_command_line_has_its_own_exit_code() {
+    let o = mend_at_root(&["run", "examples/example1.toml", "--no-such-flag"]);
+    assert_eq!(o.status.code(), Some(64), "usage errors are not 2, which means unrecoverable");
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--no-such-flag"));
+    let o = mend_at_root(&["--help"]);
+    assert!(o.status.success());
+    let help = String::from_utf8_lossy(&o.stdout);
+    assert!(help.contains("Exit codes") && help.contains("64"), "{help}");
+}

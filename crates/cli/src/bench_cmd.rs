@@ -87,7 +87,7 @@ fn solve_all(args: &SolveBench) -> miette::Result<()> {
     if let Some(f) = &args.filter {
         specs.retain(|p| p.display().to_string().contains(f.as_str()));
     }
-    println!("{:<60} {:>6} {:>13} {:>9} {:>11}", "spec", "vars", "verdict", "seconds", "peak nodes");
+    outln!("{:<60} {:>6} {:>13} {:>9} {:>11}", "spec", "vars", "verdict", "seconds", "peak nodes");
     let exe = std::env::current_exe().into_diagnostic().wrap_err("cannot find the mend binary")?;
     for p in specs {
         let name = p.display().to_string();
@@ -95,12 +95,12 @@ fn solve_all(args: &SolveBench) -> miette::Result<()> {
         let spec = match diag::load_spec(&p, None) {
             Ok(s) => s,
             Err(_) => {
-                println!("{short:<60} {:>6} {:>13} {:>9} {:>11}", "-", "parse error", "-", "-");
+                outln!("{short:<60} {:>6} {:>13} {:>9} {:>11}", "-", "parse error", "-", "-");
                 continue;
             }
         };
         let run = solve_one(&exe, &p, args)?;
-        println!("{short:<60} {:>6} {:>13} {:>9.3} {:>11}", spec.vars.len(), run.verdict, run.seconds, run.peak);
+        outln!("{short:<60} {:>6} {:>13} {:>9.3} {:>11}", spec.vars.len(), run.verdict, run.seconds, run.peak);
         let _ = std::io::stdout().flush();
     }
     Ok(())

@@ -18,8 +18,8 @@ pub const DEFAULT_SPEC: &str = "tests/data/fixtures/env_repair/three_violations/
 pub fn run(path: &Path) -> miette::Result<()> {
     let spec = crate::diag::load_spec(path, None)?;
     let r = monitor_bench(&spec, &BenchOptions::default());
-    println!("spec: {}", path.display());
-    println!(
+    outln!("spec: {}", path.display());
+    outln!(
         "{} inputs, {} outputs; {} skill + {} hard assumptions; compiled in {:.1} us",
         r.inputs,
         r.outputs,
@@ -27,9 +27,9 @@ pub fn run(path: &Path) -> miette::Result<()> {
         r.hard_assumptions,
         r.compile_time.as_secs_f64() * 1e6
     );
-    println!("{:<20} {:>9} {:>12} {:>14} {:>12}", "workload", "triplets", "ns/check", "checks/s", "violated/check");
+    outln!("{:<20} {:>9} {:>12} {:>14} {:>12}", "workload", "triplets", "ns/check", "checks/s", "violated/check");
     for w in &r.workloads {
-        println!(
+        outln!(
             "{:<20} {:>9} {:>12.1} {:>14.0} {:>12.2}",
             w.name,
             w.triplets,

@@ -38,9 +38,16 @@ const CASES: [Case; 4] = [
 /// The paper's cases, each from the strategy node running the paper's
 /// skill; the factory's violations in sequence on the accumulated spec.
 pub fn run() -> miette::Result<()> {
-    println!(
+    outln!(
         "{:<12} {:>10} {:>10} {:>10} {:>12} {:>10} {:>10} {:>7}  new skills",
-        "case", "monitor", "relax", "realiz.", "repair", "resynth", "total", "checks"
+        "case",
+        "monitor",
+        "relax",
+        "realiz.",
+        "repair",
+        "resynth",
+        "total",
+        "checks"
     );
     let mut current: Option<(String, Spec)> = None;
     for case in &CASES {
@@ -95,7 +102,7 @@ fn print_row(case: &Case, out: &Recovered) {
         RecoveryOutcome::Relaxed => "(relaxed only)".into(),
         RecoveryOutcome::Unrecoverable { reason, .. } => format!("unrecoverable: {reason}"),
     };
-    println!(
+    outln!(
         "{:<12} {:>10} {:>10} {:>10} {:>12} {:>10} {:>10} {checks:>7}  {skills}",
         case.label,
         ms(tm.monitor),

@@ -178,15 +178,23 @@ pub fn run(args: &ScaleArgs) -> miette::Result<()> {
     };
     std::fs::create_dir_all(&dir).into_diagnostic().wrap_err_with(|| format!("cannot create {}", dir.display()))?;
     let limit = Duration::from_secs_f64(args.timeout.max(0.0));
-    println!(
+    outln!(
         "{:>6} {:>8} {:>8} {:>10} {:>10} {:>11} {:>10} {:>11} {:>9}  note",
-        "N", "regions", "inputs", "compile s", "synth s", "peak nodes", "run s", "recoveries", "max ms"
+        "N",
+        "regions",
+        "inputs",
+        "compile s",
+        "synth s",
+        "peak nodes",
+        "run s",
+        "recoveries",
+        "max ms"
     );
     let mut rows = Vec::new();
     for &n in &args.sizes {
         let row = measure(&exe, &dir, args, args.family.workspace(n), limit)?;
         let slowest = row.recoveries.iter().map(RecoveryFigures::total_ms).reduce(f64::max);
-        println!(
+        outln!(
             "{n:>6} {:>8} {:>8} {:>10} {:>10} {:>11} {:>10} {:>11} {:>9}  {}",
             row.regions,
             row.inputs,
@@ -201,10 +209,10 @@ pub fn run(args: &ScaleArgs) -> miette::Result<()> {
         rows.push(row);
     }
     print_recoveries(&args.sizes, &rows);
-    println!("(scenarios, specs and logs in {})", dir.display());
+    outln!("(scenarios, specs and logs in {})", dir.display());
     if let Some(path) = &args.chart {
         files::write_atomically(path, &chart(args.family, &rows))?;
-        println!("chart written to {}", path.display());
+        outln!("chart written to {}", path.display());
     }
     Ok(())
 }
@@ -270,14 +278,20 @@ fn print_recoveries(sizes: &[usize], rows: &[Row]) {
     if rows.iter().all(|r| r.recoveries.is_empty()) {
         return;
     }
-    println!();
-    println!(
+    outln!();
+    outln!(
         "{:>6} {:>3} {:>9} {:>9} {:>9} {:>9} {:>9}  new skills",
-        "N", "#", "relax ms", "check ms", "repair ms", "synth ms", "verify ms"
+        "N",
+        "#",
+        "relax ms",
+        "check ms",
+        "repair ms",
+        "synth ms",
+        "verify ms"
     );
     for (n, row) in sizes.iter().zip(rows) {
         for (i, r) in row.recoveries.iter().enumerate() {
-            println!(
+            outln!(
                 "{n:>6} {:>3} {:>9} {:>9} {:>9} {:>9} {:>9}  {}",
                 i + 1,
                 ms_cell(r.relax),

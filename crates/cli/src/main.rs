@@ -1,5 +1,19 @@
 //! The `mend` command line.
 
+/// `print!` that ends the command quietly when stdout is closed (the
+/// reader went away: `mend check big.structuredslugs | head`) instead of
+/// panicking. `mend run` prints its timeline with [`run_cmd`]'s own
+/// writer, which goes on running.
+macro_rules! out {
+    ($($arg:tt)*) => { $crate::stdout::write(format_args!($($arg)*)) };
+}
+
+/// [`out!`] with a newline.
+macro_rules! outln {
+    () => { out!("\n") };
+    ($($arg:tt)*) => { $crate::stdout::write(format_args!("{}\n", format_args!($($arg)*))) };
+}
+
 mod bench_cmd;
 mod bench_monitor;
 mod bench_recovery;
@@ -14,6 +28,7 @@ mod relax_cmd;
 mod repair_cmd;
 mod replay_cmd;
 mod run_cmd;
+mod stdout;
 mod step_args;
 mod synth_cmd;
 mod verify_cmd;
@@ -133,7 +148,7 @@ fn dispatch(cli: Cli) -> miette::Result<()> {
     match cli.command {
         Command::Check { file, format } => {
             let spec = diag::load_spec(&file, format.map(Into::into))?;
-            print!("{}", spec.summary());
+            out!("{}", spec.summary());
             Ok(())
         }
         Command::Synth(args) => synth_cmd::run(args),
@@ -160,7 +175,7 @@ fn dispatch(cli: Cli) -> miette::Result<()> {
             match output {
                 Some(path) => files::write_atomically(&path, &text),
                 None => {
-                    print!("{text}");
+                    out!("{text}");
                     Ok(())
                 }
             }

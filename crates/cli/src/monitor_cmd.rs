@@ -49,7 +49,7 @@ fn describe_controllable(c: &Controllable, spec: &Spec) -> String {
 fn print_assumptions(monitor: &Monitor, ids: &[AssumptionId]) {
     for id in ids {
         if let Some(a) = monitor.assumption(*id) {
-            println!("  {}: {}", location(a), a.text);
+            outln!("  {}: {}", location(a), a.text);
         }
     }
 }
@@ -60,22 +60,22 @@ pub fn run(args: MonitorArgs) -> miette::Result<()> {
     let monitor = Monitor::with_controllable(&spec, args.step.controllable(&spec)?);
     let mut violated = Vec::new();
     let scope = monitor.check_into(&triplet, args.finished.scope(), &mut violated).into_diagnostic()?;
-    println!("{}", describe_controllable(monitor.controllable(), &spec));
+    outln!("{}", describe_controllable(monitor.controllable(), &spec));
     match scope {
-        Scope::Full => println!("checked: all {} assumptions", monitor.assumptions().len()),
-        Scope::HardOnly => println!(
+        Scope::Full => outln!("checked: all {} assumptions", monitor.assumptions().len()),
+        Scope::HardOnly => outln!(
             "checked: the hard assumptions only (no controllable input changed, so the skill is still running; --skill-finished checks all)"
         ),
     }
     if violated.is_empty() {
-        println!("violated: none");
+        outln!("violated: none");
     } else {
-        println!("violated: {}", violated.len());
+        outln!("violated: {}", violated.len());
         print_assumptions(&monitor, &violated);
     }
     let impossible = monitor.impossible(&triplet.x_next).into_diagnostic()?;
     if !impossible.is_empty() {
-        println!("X' is impossible on its own (it breaks {} state invariants):", impossible.len());
+        outln!("X' is impossible on its own (it breaks {} state invariants):", impossible.len());
         print_assumptions(&monitor, &impossible);
     }
     if let (Some(path), Some(node)) = (&args.strategy, args.node) {
@@ -93,11 +93,11 @@ fn follow_strategy(spec: &Spec, triplet: &Triplet, path: &Path, node: usize) -> 
     let x = tracker.inputs(node).into_diagnostic()?;
     let y = tracker.outputs(node).into_diagnostic()?;
     if x != triplet.x || y != triplet.y {
-        println!("note: the triplet's X and Y differ from node {node}'s state");
+        outln!("note: the triplet's X and Y differ from node {node}'s state");
     }
     match tracker.successor(node, &triplet.x_next).into_diagnostic()? {
-        Some(next) => println!("strategy: node {node} -> node {next}"),
-        None => println!("strategy: X' leaves the strategy (node {node} has no successor for it)"),
+        Some(next) => outln!("strategy: node {node} -> node {next}"),
+        None => outln!("strategy: X' leaves the strategy (node {node} has no successor for it)"),
     }
     Ok(())
 }

@@ -73,27 +73,27 @@ pub fn run(args: RecoverArgs) -> miette::Result<()> {
 
 fn print_summary(out: &Recovered, timings: bool) {
     for v in &out.violated_text {
-        println!("violated: {v}");
+        outln!("violated: {v}");
     }
     let t = &out.timings;
-    println!("relaxed in {} ({} assumption(s))", ms(t.relax), out.relaxation.relaxed.len());
+    outln!("relaxed in {} ({} assumption(s))", ms(t.relax), out.relaxation.relaxed.len());
     match &out.outcome {
-        RecoveryOutcome::Relaxed => println!("realizable after relaxation: no repair needed"),
+        RecoveryOutcome::Relaxed => outln!("realizable after relaxation: no repair needed"),
         RecoveryOutcome::Repaired { skills, .. } => {
-            println!("repaired in {}:", ms(t.repair));
+            outln!("repaired in {}:", ms(t.repair));
             for s in skills {
-                println!("  new skill {}: {}", s.name, s.path().join("; "));
+                outln!("  new skill {}: {}", s.name, s.path().join("; "));
             }
         }
         RecoveryOutcome::Unrecoverable { reason, .. } => {
-            println!("unrecoverable: {reason}");
+            outln!("unrecoverable: {reason}");
         }
     }
     if out.spec.is_some() {
-        println!("resynthesized in {}", ms(t.resynthesis));
+        outln!("resynthesized in {}", ms(t.resynthesis));
     }
     if timings {
-        println!(
+        outln!(
             "timings: monitor {}, relax {}, realizability {}, repair {}, resynthesis {}, verify {}, total {}",
             ms(t.monitor),
             ms(t.relax),

@@ -47,7 +47,7 @@ pub fn run(args: RelaxArgs) -> miette::Result<()> {
     let text = mend_logic::print(&r.spec, to).into_diagnostic()?;
     match &args.output {
         Some(p) => files::write_atomically(p, &text)?,
-        None => print!("{text}"),
+        None => out!("{text}"),
     }
     if r.relaxed.is_empty() {
         eprintln!("no assumption is violated: only [ENV_INIT] (and the goal order) changed");

@@ -188,14 +188,14 @@ pub fn run(args: RepairArgs) -> miette::Result<()> {
         RepairOutcome::Repaired { skills, spec: repaired, stats } => {
             if args.json {
                 let text = serde_json::to_string_pretty(&skills).into_diagnostic()?;
-                println!("{text}");
+                outln!("{text}");
             } else if skills.is_empty() {
-                println!("the spec is realizable already: no new skill needed");
+                outln!("the spec is realizable already: no new skill needed");
             } else {
                 for s in &skills {
-                    println!("{} ({} {}, derived from {})", s.name, s.skill_type, s.primitive, s.derived_from);
+                    outln!("{} ({} {}, derived from {})", s.name, s.skill_type, s.primitive, s.derived_from);
                     for step in s.path() {
-                        println!("  {step}");
+                        outln!("  {step}");
                     }
                 }
             }

@@ -47,7 +47,7 @@ pub fn run(args: ReplayArgs) -> miette::Result<()> {
         );
     }
     let options = mend_run::TimelineOptions { steps: args.verbose, poses: args.verbose };
-    print!("{}", mend_run::format_timeline_with(&contents.events, options));
+    out!("{}", mend_run::format_timeline_with(&contents.events, options));
     let Some(out) = args.report else { return Ok(()) };
     let scenario_path = match args.scenario {
         Some(p) => p,

@@ -64,6 +64,7 @@ pub fn run(args: RunArgs) -> miette::Result<i32> {
         shown: TimelineOptions { steps: args.verbose, poses: false },
         // A robot on stdout owns it: the timeline moves to stderr.
         to_stderr: args.robot == "stdio",
+        printing: true,
         t0,
     };
     if args.resume.is_none() {
@@ -142,6 +143,8 @@ struct Timeline {
     events: Vec<Event>,
     shown: TimelineOptions,
     to_stderr: bool,
+    /// Whether the timeline's stream still takes writes.
+    printing: bool,
     t0: f64,
 }
 
@@ -149,10 +152,10 @@ impl Timeline {
     fn emit(&mut self, t: f64, kind: EventKind) {
         let e = Event::new(t + self.t0, kind);
         let line = mend_run::format_timeline_with(std::slice::from_ref(&e), self.shown);
-        if self.to_stderr {
-            eprint!("{line}");
-        } else {
-            print!("{line}");
+        // A closed stdout (`mend run ... | head`) stops the printing, not
+        // the run: the robot still gets its `bye` and the log its end.
+        if self.printing {
+            self.printing = crate::stdout::try_write(&line, self.to_stderr);
         }
         if let Some(l) = self.log.as_mut() {
             if let Err(err) = l.write(&e) {

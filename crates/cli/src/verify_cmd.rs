@@ -36,6 +36,6 @@ pub fn run(args: VerifyArgs) -> miette::Result<()> {
         initial: InitialNodes::Inferred,
     };
     let report = verify(&spec, &strategy, &opts).into_diagnostic().wrap_err("strategy rejected")?;
-    println!("strategy wins: {report}");
+    outln!("strategy wins: {report}");
     Ok(())
 }

@@ -82,7 +82,7 @@ pub fn generate(args: GenArgs) -> miette::Result<()> {
     match args.output {
         Some(path) => files::write_atomically(&path, &text),
         None => {
-            print!("{text}");
+            out!("{text}");
             Ok(())
         }
     }
@@ -126,7 +126,7 @@ pub fn compile(args: CompileArgs) -> miette::Result<()> {
             let s = compiled.spec.summary();
             eprintln!("wrote {}: {} inputs, {} skills", path.display(), s.inputs, s.outputs);
         }
-        None => print!("{}", compiled.text),
+        None => out!("{}", compiled.text),
     }
     Ok(())
 }
@@ -144,12 +144,12 @@ pub fn ground(args: GroundArgs) -> miette::Result<()> {
     })?;
     if args.json {
         let v = serde_json::json!({ "true_inputs": state.true_inputs });
-        println!("{v}");
+        outln!("{v}");
     } else {
         // In [INPUT] order, so the output reads like the spec.
         for p in scen.propositions() {
             if state.is_true(&p.name) {
-                println!("{}", p.name);
+                outln!("{}", p.name);
             }
         }
     }

@@ -48,7 +48,7 @@ pub struct SolveBench {
     #[arg(long)]
     pub filter: Option<String>,
     /// Stop a spec after this many seconds (each spec runs in its own process, killed at the limit).
-    #[arg(long, default_value_t = 60.0)]
+    #[arg(long, default_value_t = 60.0, value_parser = crate::numbers::seconds)]
     pub timeout: f64,
 }
 

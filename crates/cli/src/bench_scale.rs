@@ -59,7 +59,7 @@ pub struct ScaleArgs {
     #[arg(long, default_value_t = 3)]
     pub cycles: usize,
     /// Seconds each stage of each size may take (each runs in its own process, killed at the limit).
-    #[arg(long, default_value_t = 60.0)]
+    #[arg(long, default_value_t = 60.0, value_parser = crate::numbers::seconds)]
     pub timeout: f64,
     /// Folder for the generated scenarios, specs and logs (default: a fresh one under the system's temp folder).
     #[arg(long, value_name = "DIR")]

@@ -23,6 +23,7 @@ mod diag;
 mod files;
 mod memory;
 mod monitor_cmd;
+mod numbers;
 mod recover_cmd;
 mod relax_cmd;
 mod repair_cmd;

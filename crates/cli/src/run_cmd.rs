@@ -27,7 +27,7 @@ pub struct RunArgs {
     #[arg(long)]
     pub report: Option<PathBuf>,
     /// Stop after this much simulated time, seconds (default: the scenario's `max_time`).
-    #[arg(long, conflicts_with = "cycles")]
+    #[arg(long, conflicts_with = "cycles", value_parser = crate::numbers::seconds)]
     pub until_time: Option<f64>,
     /// Stop after this many completed task cycles.
     #[arg(long)]

@@ -81,3 +81,20 @@ fn plus_holds_integers() {
     assert!(o.status.success(), "{}", stderr(&o));
     std::fs::remove_file(&out).ok();
 }
+
+/// Durations on the command line are finite and above 0 (`--timeout inf`
+/// panicked, `nan` meant 0, a NaN `--until-time` never ended).
+#[test]
+fn durations_on_the_command_line_are_checked() {
+    for (args, flag) in [
+        (vec!["bench", "--timeout", "inf", "."], "--timeout"),
+        (vec!["bench", "--timeout", "nan", "."], "--timeout"),
+        (vec!["bench", "scale", "--timeout=-1"], "--timeout"),
+        (vec!["run", "x.toml", "--until-time", "nan"], "--until-time"),
+        (vec!["run", "x.toml", "--until-time=-3"], "--until-time"),
+    ] {
+        let o = mend(&args);
+        assert_eq!(o.status.code(), Some(64), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(flag) && stderr(&o).contains("expected seconds above 0"), "{}", stderr(&o));
+    }
+}

@@ -188,3 +188,41 @@ fn env_repair_json_syntax_and_types() {
         )
     );
 }
+
+/// Example 1 with one line replaced, parsed: the error's text, or `None`.
+fn example1_with(from: &str, to: &str) -> Option<String> {
+    let text = std::fs::read_to_string(mend_test_support::repo("examples/example1.toml")).expect("example 1");
+    assert!(text.contains(from), "{from}");
+    mend_world::parse_scenario("e1.toml", &text.replacen(from, to, 1)).err().map(|e| e.to_string())
+}
+
+/// Numbers in a scenario are finite and in range, refused with their line
+/// (`dt = 1e-320` hung while the log grew, a NaN pose failed at run time).
+#[test]
+fn numbers_out_of_range_are_refused_with_their_line() {
+    let line = |needle: &str| {
+        let text = std::fs::read_to_string(mend_test_support::repo("examples/example1.toml")).unwrap();
+        text.lines().position(|l| l.contains(needle)).expect("the line") + 1
+    };
+    let cases = [
+        ("dt = 0.1", "dt = 1e-320", "simulator.dt", line("dt = 0.1")),
+        ("dt = 0.1", "dt = nan", "simulator.dt", line("dt = 0.1")),
+        ("dt = 0.1", "dt = -0.1", "simulator.dt", line("dt = 0.1")),
+        ("base_speed = 0.5", "base_speed = inf", "simulator.base_speed", line("base_speed = 0.5")),
+        ("max_time = 120.0", "max_time = -5.0", "simulator.max_time", line("max_time = 120.0")),
+        ("max_time = 120.0", "max_time = 9e6", "max_time / dt", line("max_time = 120.0")),
+        (
+            "max_time = 120.0",
+            "max_time = 120.0\nee_offset = [0.0, nan]",
+            "simulator.ee_offset",
+            line("max_time = 120.0") + 1,
+        ),
+        ("move = { obs = \"aisle\" }", "move = { obs = [1.0, nan] }", "move.obs", line("[[disturbances]]")),
+    ];
+    for (from, to, what, at) in cases {
+        let e = example1_with(from, to).unwrap_or_else(|| panic!("{to} is refused"));
+        assert!(e.starts_with(&format!("e1.toml:{at}:")), "{to}: {e}");
+        assert!(e.contains(what), "{to}: {e}");
+    }
+    assert!(example1_with("dt = 0.1", "dt = 0.05").is_none(), "a sound dt is accepted");
+}

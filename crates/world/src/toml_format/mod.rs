@@ -254,7 +254,7 @@ pub fn parse_scenario(file: &str, text: &str) -> Result<Scenario, WorldError> {
         let skill = skills::skill(&cx, &scen, k, v)?;
         scen.skills.push(skill);
     }
-    scen.simulator = script::sim(file, raw.simulator)?;
+    scen.simulator = script::sim(&cx, raw.simulator)?;
     for d in raw.disturbances {
         let d = script::disturbance(&cx, &scen, d)?;
         scen.disturbances.push(d);
@@ -353,6 +353,7 @@ fn objects(cx: &Ctx, raw: Entries<RawObject>, scen: &mut Scenario) -> Result<(),
                 Some(Placement::Location(a))
             }
             (a, Some(p)) => {
+                let p = script::coordinates(&src, &format!("{}.pose", src.entry), p)?;
                 let ground = locate_object(scen, &obj, &p, None).map_err(|e| {
                     let kind = match e {
                         crate::grounding::GroundingProblem::Ambiguous { .. } => ErrorKind::TwoPlaces,

@@ -1,7 +1,7 @@
 //! `[simulator]` and `[[disturbances]]` of the scenario format.
 
 use super::Ctx;
-use crate::error::{ErrorKind, WorldError};
+use crate::error::{ErrorKind, SourceRef, WorldError};
 use crate::model::Scenario;
 use crate::script::{Disturbance, Effect, SimSettings, Target, Trigger};
 use serde::Deserialize;
@@ -11,13 +11,25 @@ use toml::Spanned;
 #[derive(Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 pub(super) struct RawSim {
-    dt: Option<f64>,
-    base_speed: Option<f64>,
-    arm_duration: Option<f64>,
-    max_time: Option<f64>,
+    dt: Option<Spanned<f64>>,
+    base_speed: Option<Spanned<f64>>,
+    arm_duration: Option<Spanned<f64>>,
+    max_time: Option<Spanned<f64>>,
     seed: Option<u64>,
-    ee_offset: Option<Vec<f64>>,
+    ee_offset: Option<Spanned<Vec<f64>>>,
 }
+
+/// The ranges the simulator's settings must lie in: outside them a run
+/// never ends (`dt = 1e-320` took forever while the log grew 2 MB/s) or
+/// means nothing.
+const SIM_RANGES: [(&str, f64, f64); 4] =
+    [("dt", 1e-3, 10.0), ("base_speed", 1e-6, 100.0), ("arm_duration", 1e-6, 3600.0), ("max_time", 1e-3, 1e7)];
+
+/// Most steps a run may take (`max_time / dt`).
+const MAX_STEPS: f64 = 1e7;
+
+/// Largest coordinate of a pose or an offset, metres.
+pub(super) const MAX_COORDINATE: f64 = 1e6;
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -53,25 +65,51 @@ enum RawTarget {
     Pose(Vec<f64>),
 }
 
-pub(super) fn sim(file: &str, raw: RawSim) -> Result<SimSettings, WorldError> {
+pub(super) fn sim(cx: &Ctx, raw: RawSim) -> Result<SimSettings, WorldError> {
     let d = SimSettings::default();
-    let positive = |v: Option<f64>, default: f64, name: &str| -> Result<f64, WorldError> {
-        match v {
-            None => Ok(default),
-            Some(x) if x.is_finite() && x > 0.0 => Ok(x),
-            Some(_) => Err(WorldError::new(ErrorKind::Invalid, "must be a positive number")
-                .in_file(file)
-                .with_entry(format!("simulator.{name}"))),
+    let value = |v: Option<Spanned<f64>>, default: f64, name: &str| -> Result<f64, WorldError> {
+        let Some(v) = v else { return Ok(default) };
+        let (_, lo, hi) = SIM_RANGES.iter().find(|(n, ..)| *n == name).copied().unwrap_or((name, 0.0, f64::MAX));
+        let span = v.span();
+        let x = v.into_inner();
+        if x.is_finite() && (lo..=hi).contains(&x) {
+            return Ok(x);
         }
+        let msg = format!("simulator.{name} = {x}: expected a number from {lo} to {hi}");
+        Err(WorldError::at(ErrorKind::Invalid, &cx.at(span, format!("simulator.{name}")), msg))
     };
-    Ok(SimSettings {
-        dt: positive(raw.dt, d.dt, "dt")?,
-        base_speed: positive(raw.base_speed, d.base_speed, "base_speed")?,
-        arm_duration: positive(raw.arm_duration, d.arm_duration, "arm_duration")?,
-        max_time: positive(raw.max_time, d.max_time, "max_time")?,
+    let max_time_span = raw.max_time.as_ref().map(|m| m.span());
+    let s = SimSettings {
+        dt: value(raw.dt, d.dt, "dt")?,
+        base_speed: value(raw.base_speed, d.base_speed, "base_speed")?,
+        arm_duration: value(raw.arm_duration, d.arm_duration, "arm_duration")?,
+        max_time: value(raw.max_time, d.max_time, "max_time")?,
         seed: raw.seed.unwrap_or(d.seed),
-        ee_offset: raw.ee_offset.unwrap_or(d.ee_offset),
-    })
+        ee_offset: match raw.ee_offset {
+            None => d.ee_offset,
+            Some(o) => {
+                let src = cx.at(o.span(), "simulator.ee_offset");
+                coordinates(&src, "simulator.ee_offset", o.into_inner())?
+            }
+        },
+    };
+    if s.max_time / s.dt > MAX_STEPS {
+        let msg = format!("max_time / dt = {:e} steps: at most {MAX_STEPS:e}", s.max_time / s.dt);
+        let src = cx.at(max_time_span.unwrap_or(0..0), "simulator.max_time");
+        return Err(WorldError::at(ErrorKind::Invalid, &src, msg));
+    }
+    Ok(s)
+}
+
+/// A pose or an offset: finite coordinates no larger than
+/// [`MAX_COORDINATE`] (a NaN pose was accepted and failed only at run time).
+pub(super) fn coordinates(src: &SourceRef, entry: &str, xs: Vec<f64>) -> Result<Vec<f64>, WorldError> {
+    if xs.iter().all(|x| x.is_finite() && x.abs() <= MAX_COORDINATE) {
+        return Ok(xs);
+    }
+    let msg =
+        format!("{entry} = {xs:?}: every coordinate must be a finite number of metres (at most {MAX_COORDINATE:e})");
+    Err(WorldError::at(ErrorKind::Invalid, src, msg))
 }
 
 pub(super) fn disturbance(cx: &Ctx, scen: &Scenario, raw: Spanned<RawDisturbance>) -> Result<Disturbance, WorldError> {
@@ -110,17 +148,14 @@ pub(super) fn disturbance(cx: &Ctx, scen: &Scenario, raw: Spanned<RawDisturbance
     if occurrence == 0 {
         return Err(WorldError::at(ErrorKind::Invalid, &src, "when.occurrence counts from 1"));
     }
-    let mut effects: Vec<Effect> = raw
-        .moves
-        .into_iter()
-        .map(|(object, to)| Effect::Move {
-            object,
-            to: match to {
-                RawTarget::Region(r) => Target::Region(r),
-                RawTarget::Pose(p) => Target::Pose(p),
-            },
-        })
-        .collect();
+    let mut effects = Vec::with_capacity(raw.moves.len() + raw.set.len());
+    for (object, to) in raw.moves {
+        let to = match to {
+            RawTarget::Region(r) => Target::Region(r),
+            RawTarget::Pose(p) => Target::Pose(coordinates(&src, &format!("move.{object}"), p)?),
+        };
+        effects.push(Effect::Move { object, to });
+    }
     effects.extend(raw.set.into_iter().map(|(input, value)| Effect::Set { input, value }));
     Ok(Disturbance {
         name,

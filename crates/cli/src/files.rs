@@ -15,15 +15,10 @@ pub fn read_bytes(path: &Path) -> miette::Result<Vec<u8>> {
     std::fs::read(path).into_diagnostic().wrap_err_with(|| format!("cannot read {}", path.display()))
 }
 
-/// Writes a whole file, replacing what was there.
-pub fn write(path: &Path, text: &str) -> miette::Result<()> {
-    std::fs::write(path, text).into_diagnostic().wrap_err_with(|| format!("cannot write {}", path.display()))
-}
-
-/// Writes via a temporary file and a rename, so a failed run never leaves a
-/// half-written spec behind.
+/// Writes a whole file atomically (`mend_run::atomic`): a failed run never
+/// leaves a half-written spec behind.
 pub fn write_atomically(path: &Path, text: &str) -> miette::Result<()> {
-    let tmp = path.with_extension("mend-tmp");
-    write(&tmp, text)?;
-    std::fs::rename(&tmp, path).into_diagnostic().wrap_err_with(|| format!("cannot write {}", path.display()))
+    mend_run::atomic::write_file_atomically(path, text.as_bytes())
+        .into_diagnostic()
+        .wrap_err_with(|| format!("cannot write {}", path.display()))
 }

@@ -6,7 +6,6 @@ use mend_bdd::{BddManager, OxiddManager};
 use mend_logic::Spec;
 use mend_synth::{solve, OrderChoice, Semantics, Solved, SynthError, SynthOptions};
 use miette::{IntoDiagnostic, WrapErr};
-use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
@@ -130,7 +129,7 @@ fn dump_order(path: &Path, spec: &Spec, order: &OrderChoice) -> miette::Result<(
         text.push_str(spec.vars.name(v));
         text.push('\n');
     }
-    files::write(path, &text)
+    files::write_atomically(path, &text)
 }
 
 /// An order error names the `--order` file it came from.
@@ -166,17 +165,16 @@ fn strategy_output(args: &SynthArgs, spec: &Spec, solved: &mut Solved<OxiddManag
     Ok(output)
 }
 
-/// To the trailing OUTFILE if given, else to stdout (as Slugs does).
+/// To the trailing OUTFILE if given (atomically), else to stdout (as
+/// Slugs does).
 fn write_output(file: Option<&Path>, output: &str) -> miette::Result<()> {
     match file {
-        Some(out) => std::fs::write(out, output)
-            .into_diagnostic()
+        Some(out) => files::write_atomically(out, output)
             .wrap_err_with(|| format!("could not open output file {}", out.display())),
-        None => std::io::stdout()
-            .lock()
-            .write_all(output.as_bytes())
-            .into_diagnostic()
-            .wrap_err("writing the strategy failed"),
+        None => {
+            out!("{output}");
+            Ok(())
+        }
     }
 }
 

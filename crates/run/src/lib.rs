@@ -16,6 +16,7 @@
 
 #![warn(missing_docs)]
 
+pub mod atomic;
 pub mod events;
 pub mod feasible;
 pub mod log;

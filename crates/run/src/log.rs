@@ -172,24 +172,10 @@ pub fn read_log(path: &Path) -> Result<LogContents, LogError> {
     parse_log(&text).map_err(|e| LogError::Malformed { path: path.into(), line: e.line, message: e.message })
 }
 
-/// Writes `text` to `path` through a temporary file in the same folder and a
-/// rename, so `path` holds either its old content or all of `text`, never
-/// part of it (a rename within one file system is atomic).
+/// Writes `text` to `path` atomically ([`crate::atomic`]).
 pub fn write_atomically(path: &Path, text: &str) -> Result<(), LogError> {
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "spec".into());
-    let tmp = path.with_file_name(format!(".{name}.{}.tmp", std::process::id()));
-    let result = (|| {
-        let mut f = File::create(&tmp)?;
-        f.write_all(text.as_bytes())?;
-        // Data on disk before the rename, so a power cut cannot leave the
-        // new name pointing at an empty file.
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    result.map_err(|source| {
-        let _ = std::fs::remove_file(&tmp);
-        LogError::Io { path: path.into(), source }
-    })
+    crate::atomic::write_file_atomically(path, text.as_bytes())
+        .map_err(|source| LogError::Io { path: path.into(), source })
 }
 
 /// The last observed step.

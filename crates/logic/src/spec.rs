@@ -275,9 +275,12 @@ impl Spec {
         self.sections[s.index()].push(Entry::Formula(SpecFormula { formula, origin }));
     }
 
-    /// Appends a comment line to a section.
+    /// Appends a comment line to a section. Control characters become
+    /// spaces, so the comment stays one line when written (a newline
+    /// would let the text after it be read as the spec's own).
     pub fn push_comment(&mut self, s: Section, text: impl Into<String>) {
-        self.sections[s.index()].push(Entry::Comment(text.into()));
+        let text: String = text.into().chars().map(|c| if c.is_control() { ' ' } else { c }).collect();
+        self.sections[s.index()].push(Entry::Comment(text));
     }
 
     /// The formulas Slugs would see in one of its six sections: the plus

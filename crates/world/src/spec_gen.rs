@@ -29,10 +29,13 @@ pub fn compile(scenario: &Scenario) -> Result<CompiledSpec, WorldError> {
 /// The spec of a scenario with `[ENV_INIT]` set to any input state (the
 /// current one, when resuming after a violation).
 pub fn compile_at(scenario: &Scenario, init: &InputState) -> Result<CompiledSpec, WorldError> {
-    let (text, origins) = spec_text(scenario, init)?;
+    let (text, origins, meant) = spec_text(scenario, init)?;
     let file = spec_file_name(scenario);
     match mend_logic::parse_str(&file, &text, Format::StructuredSlugsPlus) {
-        Ok(spec) => Ok(CompiledSpec { spec, text }),
+        Ok(spec) => {
+            check_sections(&spec, &meant)?;
+            Ok(CompiledSpec { spec, text })
+        }
         Err(e) => Err(match origins.get(e.line).and_then(|o| o.as_ref()) {
             Some((src, formula)) => WorldError::at(
                 ErrorKind::Formula,
@@ -57,6 +60,43 @@ fn spec_file_name(s: &Scenario) -> String {
 /// Per output line (index = 1-based line number), the user formula it came from.
 type Origins = Vec<Option<(SourceRef, String)>>;
 
+/// Per section header, the number of lines (declarations or formulas)
+/// the generator wrote there.
+type Meant = Vec<(&'static str, usize)>;
+
+/// The spec read back has, section by section, as many declarations and
+/// formulas as were written: text that slipped into the spec from a name
+/// (a newline and a section header in a constraint's name once made the
+/// safety constraints after it vanish) is caught here at the latest.
+fn check_sections(spec: &mend_logic::Spec, meant: &Meant) -> Result<(), WorldError> {
+    for (header, wrote) in meant {
+        let read = match *header {
+            "[INPUT]" => spec.vars.of_kind(mend_logic::VarKind::Input).len(),
+            "[OUTPUT]" => spec.vars.of_kind(mend_logic::VarKind::Output).len(),
+            h => match mend_logic::Section::from_header(h) {
+                Some(sec) => spec.formulas(sec).count(),
+                None => continue,
+            },
+        };
+        if read != *wrote {
+            return Err(WorldError::new(
+                ErrorKind::Invalid,
+                format!(
+                    "internal error: the generated spec's {header} reads back with {read} lines, {wrote} were written"
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// A comment as one line: control characters (a newline above all, which
+/// would start a line of its own) become spaces.
+fn comment_line(text: &str) -> String {
+    let one: String = text.chars().map(|c| if c.is_control() { ' ' } else { c }).collect();
+    format!("# {one}")
+}
+
 enum Line {
     Comment(String),
     Formula(String),
@@ -80,8 +120,9 @@ struct Gen<'a> {
     compact: HashMap<String, (usize, usize)>,
 }
 
-/// The spec as structuredslugsplus text, and which lines hold user formulas.
-pub fn spec_text(scenario: &Scenario, init: &InputState) -> Result<(String, Origins), WorldError> {
+/// The spec as structuredslugsplus text, which lines hold user formulas,
+/// and how many lines each section was given.
+fn spec_text(scenario: &Scenario, init: &InputState) -> Result<(String, Origins, Meant), WorldError> {
     spec_text_with(scenario, init, COMPACT_GROUP)
 }
 
@@ -91,7 +132,7 @@ fn spec_text_with(
     scenario: &Scenario,
     init: &InputState,
     compact_from: usize,
-) -> Result<(String, Origins), WorldError> {
+) -> Result<(String, Origins, Meant), WorldError> {
     let props = scenario.propositions();
     let index = props.iter().enumerate().map(|(i, p)| (p.name.clone(), i)).collect::<HashMap<_, _>>();
     for name in &init.true_inputs {
@@ -119,6 +160,7 @@ fn spec_text_with(
     ];
     let mut text = String::new();
     let mut origins: Origins = vec![None];
+    let mut meant: Meant = Vec::with_capacity(sections.len());
     let push = |text: &mut String, origins: &mut Origins, line: &str, origin: Option<(SourceRef, String)>| {
         text.push_str(line);
         text.push('\n');
@@ -126,9 +168,10 @@ fn spec_text_with(
     };
     for (header, lines) in sections {
         push(&mut text, &mut origins, header, None);
+        meant.push((header, lines.iter().filter(|l| !matches!(l, Line::Comment(_))).count()));
         for l in lines {
             match l {
-                Line::Comment(c) => push(&mut text, &mut origins, &format!("# {c}"), None),
+                Line::Comment(c) => push(&mut text, &mut origins, &comment_line(&c), None),
                 Line::Formula(f) => push(&mut text, &mut origins, &f, None),
                 Line::User(f, src) => {
                     // A formula spanning lines or starting a comment would
@@ -149,7 +192,7 @@ fn spec_text_with(
         }
         push(&mut text, &mut origins, "", None);
     }
-    Ok((text, origins))
+    Ok((text, origins, meant))
 }
 
 fn user_lines(fs: &[UserFormula]) -> Vec<Line> {

@@ -226,3 +226,33 @@ fn numbers_out_of_range_are_refused_with_their_line() {
     }
     assert!(example1_with("dt = 0.1", "dt = 0.05").is_none(), "a sound dt is accepted");
 }
+
+/// A name cannot inject a section into the generated spec: a newline and a
+/// header in a constraint's name once made the constraints after it
+/// vanish, and the robot was commanded into an occupied region.
+#[test]
+fn a_name_with_a_newline_cannot_inject_a_section() {
+    let text = std::fs::read_to_string(mend_test_support::repo("examples/example1.toml")).expect("example 1");
+    let hostile = "name = \"note\\n[CHANGE_CONS]\\n# \"";
+    let edited = text.replacen(
+        "static = [\"obs\"]",
+        &format!(
+            "static = [\"obs\"]\nconstraints = [{{ {hostile}, formula = \"!p_robot_load\" }}, \"!(p_robot_aisle & p_obs_aisle')\"]"
+        ),
+        1,
+    );
+    let scenario = mend_world::parse_scenario("e1.toml", &edited).expect("the scenario loads");
+    let compiled = mend_world::compile(&scenario).expect("compiles");
+    let sys_hard: Vec<String> = compiled
+        .spec
+        .formulas(mend_logic::Section::SysTransHard)
+        .map(|f| mend_logic::print::formula_to_structured(&f.formula, &compiled.spec.vars))
+        .collect();
+    assert!(sys_hard.iter().any(|f| f == "!p_robot_load"), "{sys_hard:?}");
+    assert!(sys_hard.iter().any(|f| f.contains("p_obs_aisle'")), "{sys_hard:?}");
+    assert!(compiled.text.contains("# note [CHANGE_CONS] # "), "the name is one comment line");
+    assert_eq!(compiled.spec.formulas(mend_logic::Section::ChangeCons).count(), {
+        let plain = mend_world::compile(&mend_world::parse_scenario("e1.toml", &text).unwrap()).unwrap();
+        plain.spec.formulas(mend_logic::Section::ChangeCons).count()
+    });
+}

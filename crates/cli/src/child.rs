@@ -6,7 +6,39 @@
 use miette::{IntoDiagnostic, WrapErr};
 use std::io::Read;
 use std::process::{Command, ExitStatus, Stdio};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, OnceLock};
 use std::time::{Duration, Instant};
+
+/// Set when mend is asked to stop (SIGTERM, SIGINT, SIGHUP) while it runs
+/// children: the child is killed and mend exits, so that no `mend synth`
+/// outlives the `mend bench` that started it (a child is a process of its
+/// own, and a signal to the parent alone used to leave it running).
+static STOP: OnceLock<Arc<AtomicBool>> = OnceLock::new();
+
+/// Exit code after a stop signal (128 + SIGTERM, as a shell reports it).
+const STOPPED_EXIT: i32 = 143;
+
+/// The stop flag, its signal handlers installed on first use.
+fn stop_flag() -> &'static Arc<AtomicBool> {
+    STOP.get_or_init(|| {
+        let flag = Arc::new(AtomicBool::new(false));
+        for sig in [signal_hook::consts::SIGTERM, signal_hook::consts::SIGINT, signal_hook::consts::SIGHUP] {
+            // Without the handler the signal still ends mend, only the
+            // child may outlive it.
+            let _ = signal_hook::flag::register(sig, Arc::clone(&flag));
+        }
+        flag
+    })
+}
+
+/// Ends mend after a stop signal, once no child runs.
+fn exit_if_stopped() {
+    if stop_flag().load(Ordering::Relaxed) {
+        eprintln!("stopped: a signal asked mend to end");
+        std::process::exit(STOPPED_EXIT);
+    }
+}
 
 /// What a child did.
 pub struct Finished {
@@ -33,6 +65,8 @@ impl Finished {
 pub fn run(mut cmd: Command, limit: Duration) -> miette::Result<Finished> {
     cmd.stdin(Stdio::null()).stdout(Stdio::piped()).stderr(Stdio::piped());
     let what = format!("{:?}", cmd.get_program());
+    exit_if_stopped();
+    let stop = stop_flag();
     let start = Instant::now();
     let mut child = cmd.spawn().into_diagnostic().wrap_err_with(|| format!("cannot run {what}"))?;
     // Read both pipes while waiting: a child that writes more than a pipe
@@ -43,9 +77,11 @@ pub fn run(mut cmd: Command, limit: Duration) -> miette::Result<Finished> {
         if let Some(status) = child.try_wait().into_diagnostic().wrap_err_with(|| format!("waiting for {what}"))? {
             break Some(status);
         }
-        if start.elapsed() > limit {
+        let stopped = stop.load(Ordering::Relaxed);
+        if stopped || start.elapsed() > limit {
             let _ = child.kill();
             let _ = child.wait();
+            exit_if_stopped();
             break None;
         }
         std::thread::sleep(Duration::from_millis(2));

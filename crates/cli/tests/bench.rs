@@ -103,3 +103,53 @@ fn gen_writes_a_scenario_that_compiles_and_refuses_impossible_shapes() {
     assert!(stderr(&o).contains("3 blockages need as many obstacles"), "{}", stderr(&o));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// The children of `pid` (Linux), with their command lines.
+#[cfg(target_os = "linux")]
+fn children(pid: u32) -> Vec<(u32, String)> {
+    let list = std::fs::read_to_string(format!("/proc/{pid}/task/{pid}/children")).unwrap_or_default();
+    list.split_whitespace()
+        .filter_map(|c| c.parse::<u32>().ok())
+        .map(|c| (c, std::fs::read_to_string(format!("/proc/{c}/cmdline")).unwrap_or_default().replace('\0', " ")))
+        .collect()
+}
+
+/// `mend bench` stopped by SIGTERM takes the case it runs down with it
+/// (a `mend run` child used to go on alone).
+#[cfg(target_os = "linux")]
+#[test]
+fn a_stopped_bench_leaves_no_child_running() {
+    let dir = common::temp_dir("bench-sigterm");
+    let mut bench = common::command()
+        .args(["bench", "scale", "--family", "warehouse", "--sizes", "20", "--cycles", "50", "--timeout", "300"])
+        .arg("--keep")
+        .arg(&dir)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("bench starts");
+    let start = std::time::Instant::now();
+    let run_child = loop {
+        if let Some((pid, _)) = children(bench.id()).into_iter().find(|(_, cmd)| cmd.contains(" run ")) {
+            break pid;
+        }
+        assert!(start.elapsed().as_secs() < 240, "the bench never started its run");
+        assert!(bench.try_wait().unwrap().is_none(), "the bench ended before its run");
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    };
+    let kill = std::process::Command::new("kill").args(["-TERM", &bench.id().to_string()]).status().expect("kill runs");
+    assert!(kill.success());
+    let out = bench.wait_with_output().expect("bench ends");
+    assert_eq!(out.status.code(), Some(143), "{}", String::from_utf8_lossy(&out.stderr));
+    let gone = std::time::Instant::now();
+    while std::path::Path::new(&format!("/proc/{run_child}")).exists() {
+        // A zombie still has its entry until reaped by init; it no longer runs.
+        let stat = std::fs::read_to_string(format!("/proc/{run_child}/stat")).unwrap_or_default();
+        if stat.split_whitespace().nth(2) == Some("Z") {
+            break;
+        }
+        assert!(gone.elapsed().as_secs() < 10, "the run child outlived the bench");
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

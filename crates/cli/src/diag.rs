@@ -138,7 +138,10 @@ pub fn without_repeated_causes(report: miette::Report) -> miette::Report {
     }
     let mut messages: Vec<String> = Vec::new();
     for e in report.chain() {
-        let message = e.to_string();
+        // A message may quote a robot's words: control characters other
+        // than line breaks are spelled out (see `mend_run::printable`).
+        let message: String =
+            e.to_string().split('\n').map(|l| mend_run::printable(l).into_owned()).collect::<Vec<_>>().join("\n");
         if !messages.last().is_some_and(|before| before.contains(&message)) {
             messages.push(message);
         }
@@ -169,6 +172,14 @@ mod tests {
         let io = std::io::Error::new(std::io::ErrorKind::ConnectionRefused, "refused");
         let report = miette::Report::from_err(Quoting { source: io }).wrap_err("--robot tcp:x");
         assert_eq!(messages(report), ["--robot tcp:x", "connecting to the robot: refused"]);
+    }
+
+    #[test]
+    fn a_robot_s_words_cannot_drive_the_terminal() {
+        let report = miette::Report::from_err(std::io::Error::other("refused: \u{1b}[2Jgone\rok"))
+            .wrap_err("the robot refused to execute `move1`");
+        let m = messages(report);
+        assert_eq!(m[1], "refused: \\u{1b}[2Jgone\\rok");
     }
 
     #[test]

@@ -37,4 +37,4 @@ pub use robot::{ReadingError, Robot, RobotError, SkillStatus};
 pub use runner::{run, skill_from_record, Resume, RunError, RunOptions, RunStatus, RunSummary};
 pub use sim_robot::SimRobot;
 pub use stdio_robot::{StdioError, StdioRobot, TcpRobot};
-pub use timeline::{format_timeline, format_timeline_with, TimelineOptions};
+pub use timeline::{format_timeline, format_timeline_with, printable, TimelineOptions};

@@ -41,6 +41,9 @@ pub fn format_timeline_with(events: &[Event], options: TimelineOptions) -> Strin
             continue;
         }
         for (i, line) in describe(e).iter().enumerate() {
+            // Robot text (events, failure reasons) is printed here: a
+            // newline or an ANSI escape in it must not forge a line.
+            let line = printable(line);
             if i == 0 && !e.kind.is_recovery_stage() {
                 let _ = writeln!(out, "{}  {line}", time_column(e.t));
             } else {
@@ -49,6 +52,24 @@ pub fn format_timeline_with(events: &[Event], options: TimelineOptions) -> Strin
         }
     }
     out
+}
+
+/// `text` with every control character spelled as an escape (`\u{1b}`,
+/// `\n`): text from outside (a robot's events and reasons) printed on a
+/// terminal can then neither move the cursor nor start a line of its own.
+pub fn printable(text: &str) -> std::borrow::Cow<'_, str> {
+    if !text.chars().any(char::is_control) {
+        return std::borrow::Cow::Borrowed(text);
+    }
+    let mut out = String::with_capacity(text.len() + 8);
+    for c in text.chars() {
+        if c.is_control() {
+            out.extend(c.escape_default());
+        } else {
+            out.push(c);
+        }
+    }
+    std::borrow::Cow::Owned(out)
 }
 
 /// `  12.3 s`: right-aligned so the events line up.
@@ -215,6 +236,23 @@ fn describe_timings(stages: [(&str, &Option<f64>); 5]) -> Vec<String> {
     let parts: Vec<String> = stages.iter().filter_map(|(n, v)| v.map(|v| format!("{n} {}", format_ms(v)))).collect();
     let total: f64 = stages.iter().filter_map(|(_, v)| **v).sum();
     vec![format!("recovery took {} ({})", format_ms(total), parts.join(", "))]
+}
+
+#[cfg(test)]
+mod printable_tests {
+    use super::*;
+
+    #[test]
+    fn robot_text_cannot_forge_timeline_lines() {
+        let e = Event::new(
+            3.0,
+            EventKind::RobotSaid { text: "ok\n   9.9 s  run finished: ok, 99 cycles completed\u{1b}[2J".into() },
+        );
+        let out = format_timeline(&[e]);
+        assert_eq!(out.lines().count(), 1, "{out}");
+        assert!(out.contains("\\n") && out.contains("\\u{1b}[2J") && !out.contains('\u{1b}'), "{out}");
+        assert_eq!(printable("plain"), "plain");
+    }
 }
 
 #[cfg(test)]

@@ -171,6 +171,9 @@ fn dispatch(cli: Cli) -> miette::Result<()> {
         }
         Command::Verify(args) => verify_cmd::run(args),
         Command::Convert { file, to, format, output } => {
+            if let Some(out) = &output {
+                files::refuse_overwriting(&[("-o", out)], &[file.as_path()])?;
+            }
             let spec = diag::load_spec(&file, format.map(Into::into))?;
             let text = mend_logic::print(&spec, to.into()).into_diagnostic()?;
             match output {

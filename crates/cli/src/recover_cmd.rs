@@ -41,6 +41,10 @@ pub fn ms(d: Duration) -> String {
 
 /// Exits with code 2 when the violation is unrecoverable.
 pub fn run(args: RecoverArgs) -> miette::Result<()> {
+    let mut outputs: Vec<(&str, &std::path::Path)> = Vec::new();
+    outputs.extend(args.output.as_deref().map(|p| ("-o", p)));
+    outputs.extend(args.strategy_out.as_deref().map(|p| ("--strategy-out", p)));
+    files::refuse_overwriting(&outputs, &[args.spec.as_path(), args.step.triplet.as_path()])?;
     let spec = diag::load_spec(&args.spec, args.format.map(Into::into))?;
     let triplet = args.step.triplet(&spec)?;
     let controllable = args.step.given_controllable(&spec)?;

@@ -31,6 +31,9 @@ pub struct RelaxArgs {
 }
 
 pub fn run(args: RelaxArgs) -> miette::Result<()> {
+    if let Some(out) = &args.output {
+        files::refuse_overwriting(&[("-o", out)], &[args.spec.as_path(), args.step.triplet.as_path()])?;
+    }
     let spec = diag::load_spec(&args.spec, args.format.map(Into::into))?;
     let triplet = args.step.triplet(&spec)?;
     let controllable = args.step.controllable(&spec)?;

@@ -168,6 +168,9 @@ impl Progress for Bar {
 }
 
 pub fn run(args: RepairArgs) -> miette::Result<()> {
+    if let Some(out) = &args.output {
+        files::refuse_overwriting(&[("-o", out)], &[args.spec.as_path()])?;
+    }
     let spec = diag::load_spec(&args.spec, args.format.map(Into::into))?;
     let (mut feasible, moves) = args.moves.load()?;
     let opts = RepairOptions {

@@ -38,6 +38,17 @@ fn recorded_scenario(log: &Path, events: &[mend_run::Event]) -> Option<PathBuf> 
 
 pub fn run(args: ReplayArgs) -> miette::Result<()> {
     let contents = mend_run::read_log(&args.log).into_diagnostic()?;
+    if let Some(bad) = &contents.damaged {
+        eprintln!(
+            "warning: {}:{}: not an event ({}); the events from there on are left out",
+            args.log.display(),
+            bad.line,
+            bad.message
+        );
+    }
+    if contents.events.is_empty() {
+        return Err(miette::miette!("{}: the log holds no events", args.log.display()));
+    }
     if let Some(t) = &contents.truncated {
         // A crash mid-write leaves this; everything before it is intact.
         eprintln!(

@@ -2,6 +2,7 @@
 //! printing a readable timeline, with an optional event log and report.
 
 use crate::diag;
+use crate::files;
 use clap::Args;
 use mend_run::{
     Event, EventKind, EventLog, LogError, Resume, ResumePoint, RunError, RunOptions, RunStatus, RunSummary, SimRobot,
@@ -57,6 +58,11 @@ pub fn run(args: RunArgs) -> miette::Result<i32> {
     // A resumed run's clock goes on from the log's last event.
     let t0 = resumed.as_ref().map_or(0.0, |(p, _)| p.t);
     let options = run_options(&args, &scenario, resumed.map(|(_, r)| r));
+    let mut outputs: Vec<(&str, &Path)> = Vec::new();
+    outputs.extend(args.log.as_deref().map(|p| ("--log", p)));
+    outputs.extend(args.report.as_deref().map(|p| ("--report", p)));
+    outputs.extend(options.spec_out.as_deref().map(|p| ("--spec-out", p)));
+    files::refuse_overwriting(&outputs, &[scenario_path.as_path()])?;
     let mut timeline = Timeline {
         log: open_log(&args)?,
         log_error: None,
@@ -237,6 +243,15 @@ fn resume_point(log: &Path) -> miette::Result<(ResumePoint, Resume)> {
     let contents = mend_run::read_log(log).into_diagnostic()?;
     if let Some(cut) = &contents.truncated {
         eprintln!("warning: {}: the last line was cut short ({cut}); resuming from the line before", log.display());
+    }
+    if let Some(bad) = &contents.damaged {
+        eprintln!(
+            "warning: {}:{}: not an event ({}); resuming from the events before it (the whole log is kept as {}.damaged)",
+            log.display(),
+            bad.line,
+            bad.message,
+            log.display()
+        );
     }
     let point =
         ResumePoint::from_events(&contents.events).into_diagnostic().wrap_err_with(|| log.display().to_string())?;

@@ -122,6 +122,7 @@ pub fn compile(args: CompileArgs) -> miette::Result<()> {
     let compiled = mend_world::compile_at(&scen, &init).map_err(world_error)?;
     match &args.output {
         Some(path) => {
+            files::refuse_overwriting(&[("-o", path)], &[args.input.as_path()])?;
             files::write_atomically(path, &compiled.text)?;
             let s = compiled.spec.summary();
             eprintln!("wrote {}: {} inputs, {} skills", path.display(), s.inputs, s.outputs);

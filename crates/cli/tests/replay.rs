@@ -65,12 +65,24 @@ fn a_truncated_log_replays_with_a_warning() {
 }
 
 #[test]
-fn a_malformed_log_is_an_error_naming_the_line() {
+fn a_damaged_log_replays_what_comes_before_the_damage_and_names_the_line() {
     let o = mend_at_root(&["replay", "tests/data/run/malformed.jsonl"]);
-    assert_eq!(o.status.code(), Some(1));
-    assert!(stderr(&o).contains("tests/data/run/malformed.jsonl:4: "), "{}", stderr(&o));
-    assert!(stdout(&o).is_empty(), "nothing printed from a broken log: {}", stdout(&o));
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("tests/data/run/malformed.jsonl:4: not an event"), "{}", stderr(&o));
+    assert!(stdout(&o).contains("run started"), "the events before the damage: {}", stdout(&o));
+    assert!(!stdout(&o).contains("skill pick3 started"), "nothing after it: {}", stdout(&o));
     let o = mend_at_root(&["replay", "tests/data/run/no-such.jsonl"]);
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("no-such.jsonl"), "{}", stderr(&o));
+}
+
+#[test]
+fn an_empty_log_is_an_error() {
+    let dir = common::temp_dir("replay-empty");
+    let log = dir.join("empty.jsonl");
+    std::fs::write(&log, "").unwrap();
+    let o = mend_at_root(&["replay", log.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("the log holds no events"), "{}", stderr(&o));
+    let _ = std::fs::remove_dir_all(&dir);
 }

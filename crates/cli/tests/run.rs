@@ -193,3 +193,49 @@ fn a_wrong_command_line_has_its_own_exit_code() {
     let help = String::from_utf8_lossy(&o.stdout);
     assert!(help.contains("Exit codes") && help.contains("64"), "{help}");
 }
+
+#[test]
+fn outputs_never_overwrite_the_inputs() {
+    let dir = common::temp_dir("no-overwrite");
+    let scenario = dir.join("e1.toml");
+    std::fs::copy(repo("examples/example1.toml"), &scenario).unwrap();
+    let before = std::fs::read_to_string(&scenario).unwrap();
+    let s = scenario.to_str().unwrap();
+    for args in [vec!["run", s, "--log", s], vec!["run", s, "--report", s], vec!["compile", s, "-o", s]] {
+        let o = common::mend(&args);
+        assert_eq!(o.status.code(), Some(1), "{args:?}");
+        assert!(String::from_utf8_lossy(&o.stderr).contains("that is an input of this command"), "{args:?}");
+    }
+    let log = dir.join("run.jsonl");
+    let o = common::mend(&["run", s, "--log", log.to_str().unwrap(), "--report", log.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("both name"), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(std::fs::read_to_string(&scenario).unwrap(), before, "the scenario is intact");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn two_runs_given_one_log_refuse_the_second() {
+    let dir = common::temp_dir("one-log");
+    let log = dir.join("run.jsonl");
+    let l = log.to_str().unwrap();
+    let mut first = command()
+        .args(["run", "examples/factory.toml", "--log", l])
+        .current_dir(repo(""))
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let start = std::time::Instant::now();
+    while std::fs::metadata(&log).map_or(true, |m| m.len() == 0) {
+        assert!(start.elapsed().as_secs() < 60, "the first run never wrote its log");
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    let second = mend_at_root(&["run", "examples/factory.toml", "--log", l]);
+    let _ = first.kill();
+    let _ = first.wait();
+    assert_eq!(second.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&second.stderr).contains("another mend run is writing this log"));
+    assert!(mend_run::read_log(&log).unwrap().damaged.is_none(), "the first run's log stays readable");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -42,16 +42,38 @@ pub enum LogError {
     /// An event could not be encoded as JSON.
     #[error("cannot encode event: {0}")]
     Encode(#[source] serde_json::Error),
-    /// A line of a log, other than an incomplete last one, is not an event.
-    #[error("{}:{line}: {message}", path.display())]
-    Malformed {
+    /// Another run holds the log (two runs given the same `--log`).
+    #[error("{}: another mend run is writing this log", path.display())]
+    Locked {
         /// The log.
         path: PathBuf,
-        /// The line, from 1.
-        line: usize,
-        /// Why it is not an event.
-        message: String,
     },
+}
+
+/// Takes the exclusive lock on an open log, or says who holds it.
+fn lock(file: &File, path: &Path) -> Result<(), LogError> {
+    match file.try_lock() {
+        Ok(()) => Ok(()),
+        Err(std::fs::TryLockError::WouldBlock) => Err(LogError::Locked { path: path.into() }),
+        Err(std::fs::TryLockError::Error(source)) => Err(LogError::Io { path: path.into(), source }),
+    }
+}
+
+/// The length of the log's complete, readable lines from its start, and
+/// whether a damaged line (one that is not an event, with lines after it)
+/// ends them rather than an incomplete last line.
+fn readable_prefix(bytes: &[u8]) -> (usize, bool) {
+    let mut at = 0;
+    while at < bytes.len() {
+        let Some(n) = bytes[at..].iter().position(|&b| b == b'\n') else { return (at, false) };
+        let line = String::from_utf8_lossy(&bytes[at..at + n]);
+        let line = line.trim_end_matches('\r');
+        if !line.trim().is_empty() && serde_json::from_str::<Event>(line).is_err() {
+            return (at, true);
+        }
+        at += n + 1;
+    }
+    (at, false)
 }
 
 /// A line of a log that is not an event.
@@ -72,21 +94,35 @@ pub struct EventLog<W: Write = File> {
 }
 
 impl EventLog<File> {
-    /// Creates (or empties) the log file.
+    /// Creates (or empties) the log file, locked for this run alone: a
+    /// second run given the same `--log` fails before it writes (two runs
+    /// interleaving their events corrupted the log).
     pub fn create(path: &Path) -> Result<Self, LogError> {
-        let file = File::create(path).map_err(|source| LogError::Io { path: path.into(), source })?;
+        let io = |source| LogError::Io { path: path.into(), source };
+        let file = OpenOptions::new().write(true).create(true).truncate(false).open(path).map_err(io)?;
+        lock(&file, path)?;
+        file.set_len(0).map_err(io)?;
         Ok(EventLog::new(file))
     }
 
-    /// Opens an existing log to append to, first cutting off a last line
-    /// that has no newline (an event cut short by a crash), so that the
-    /// next event starts on a line of its own.
+    /// Opens an existing log to append to, locked (see
+    /// [`EventLog::create`]). What follows the readable events is cut off
+    /// first, so that the next event starts on a line of its own and a
+    /// reader reaches it: a last line a crash left incomplete, or
+    /// everything from a damaged line on, which is kept beside the log as
+    /// `<log>.damaged` (nothing is lost).
     pub fn resume(path: &Path) -> Result<Self, LogError> {
         let io = |source| LogError::Io { path: path.into(), source };
         let mut file = OpenOptions::new().read(true).write(true).open(path).map_err(io)?;
+        lock(&file, path)?;
         let mut bytes = Vec::new();
         file.read_to_end(&mut bytes).map_err(io)?;
-        let keep = bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+        let (keep, damaged) = readable_prefix(&bytes);
+        if damaged {
+            let mut backup = path.as_os_str().to_owned();
+            backup.push(".damaged");
+            crate::atomic::write_file_atomically(Path::new(&backup), &bytes).map_err(io)?;
+        }
         file.set_len(keep as u64).map_err(io)?;
         file.seek(SeekFrom::End(0)).map_err(io)?;
         Ok(EventLog::new(file))
@@ -135,12 +171,16 @@ pub struct LogContents {
     /// A last line without a newline that is not an event: the run was cut
     /// off while writing it. It is left out of `events`.
     pub truncated: Option<ParseError>,
+    /// A line that is not an event, with lines after it: `events` are
+    /// those before it (what follows cannot be trusted to continue them).
+    pub damaged: Option<ParseError>,
 }
 
-/// Parses a log's text. Blank lines are skipped. A malformed line is an
-/// error, except for a last line with no newline, which a crash leaves
-/// behind and which is reported in [`LogContents::truncated`].
-pub fn parse_log(text: &str) -> Result<LogContents, ParseError> {
+/// Parses a log's text. Blank lines are skipped. Reading stops at the
+/// first line that is not an event: a last line with no newline, which a
+/// crash leaves behind ([`LogContents::truncated`]), or a damaged line
+/// ([`LogContents::damaged`]); the events before it are kept.
+pub fn parse_log(text: &str) -> LogContents {
     let mut out = LogContents::default();
     let ends_with_newline = text.ends_with('\n');
     let lines: Vec<&str> = text.split('\n').collect();
@@ -158,18 +198,19 @@ pub fn parse_log(text: &str) -> Result<LogContents, ParseError> {
                 if i + 1 == count && !ends_with_newline {
                     out.truncated = Some(err);
                 } else {
-                    return Err(err);
+                    out.damaged = Some(err);
                 }
+                break;
             }
         }
     }
-    Ok(out)
+    out
 }
 
 /// Reads and parses a log file.
 pub fn read_log(path: &Path) -> Result<LogContents, LogError> {
     let text = std::fs::read_to_string(path).map_err(|source| LogError::Io { path: path.into(), source })?;
-    parse_log(&text).map_err(|e| LogError::Malformed { path: path.into(), line: e.line, message: e.message })
+    Ok(parse_log(&text))
 }
 
 /// Writes `text` to `path` atomically ([`crate::atomic`]).
@@ -394,20 +435,47 @@ mod tests {
     }
 
     #[test]
-    fn a_malformed_line_is_an_error_with_its_line_number() {
+    fn a_damaged_line_keeps_the_events_before_it_and_says_where_it_is() {
         let good = serde_json::to_string(&sample()[1]).unwrap();
         let text = format!("{good}\n\n{{\"t\":1,\"event\":\"nope\"}}\n{good}\n");
-        let err = parse_log(&text).unwrap_err();
+        let c = parse_log(&text);
+        assert_eq!(c.events.len(), 1);
+        let err = c.damaged.expect("the damaged line is reported");
         assert_eq!(err.line, 3);
         assert!(err.message.contains("nope"), "{}", err.message);
-        // A bad last line that does end with a newline was written whole: not a crash.
-        let err = parse_log(&format!("{good}\nnot json\n")).unwrap_err();
-        assert_eq!(err.line, 2);
-        let dir = tmp_dir("malformed");
-        let path = dir.join("bad.jsonl");
-        std::fs::write(&path, format!("{good}\n{{\"t\":\n{good}\n")).unwrap();
-        let e = read_log(&path).unwrap_err().to_string();
-        assert!(e.starts_with(&format!("{}:2: ", path.display())), "{e}");
+        // A bad last line that does end with a newline was written whole: damage, not a crash.
+        let c = parse_log(&format!("{good}\nnot json\n"));
+        assert_eq!((c.events.len(), c.damaged.map(|d| d.line), c.truncated), (1, Some(2), None));
+    }
+
+    #[test]
+    fn resuming_a_damaged_log_keeps_the_damage_beside_it_and_appends_after_the_readable_part() {
+        let good = serde_json::to_string(&sample()[1]).unwrap();
+        let dir = tmp_dir("damaged");
+        let path = dir.join("run.jsonl");
+        let original = format!("{good}\n{{\"t\":\n{good}\n");
+        std::fs::write(&path, &original).unwrap();
+        let mut log = EventLog::resume(&path).expect("resumes");
+        log.write(&sample()[1]).unwrap();
+        drop(log);
+        let c = read_log(&path).unwrap();
+        assert_eq!((c.events.len(), c.damaged, c.truncated), (2, None, None));
+        let backup = std::fs::read_to_string(dir.join("run.jsonl.damaged")).expect("the damaged log is kept");
+        assert_eq!(backup, original);
+    }
+
+    #[test]
+    fn two_runs_cannot_write_one_log() {
+        let dir = tmp_dir("locked");
+        let path = dir.join("run.jsonl");
+        let mut first = EventLog::create(&path).expect("the first run");
+        first.write(&sample()[1]).unwrap();
+        let second = EventLog::create(&path);
+        assert!(matches!(second, Err(LogError::Locked { .. })), "the second run is refused");
+        assert!(matches!(EventLog::resume(&path), Err(LogError::Locked { .. })));
+        assert_eq!(read_log(&path).unwrap().events.len(), 1, "the first run's log is untouched");
+        drop(first);
+        assert!(EventLog::resume(&path).is_ok(), "free again once the first run ends");
     }
 
     #[test]
@@ -415,14 +483,14 @@ mod tests {
         let lines: Vec<String> = sample().iter().map(|e| serde_json::to_string(e).unwrap()).collect();
         let cut = &lines[3][..lines[3].len() / 2];
         let text = format!("{}\n{}\n{cut}", lines[0], lines[1]);
-        let got = parse_log(&text).unwrap();
+        let got = parse_log(&text);
         assert_eq!(got.events, sample()[..2].to_vec());
         assert_eq!(got.truncated.map(|t| t.line), Some(3));
         // A complete last event without its newline is kept.
-        let got = parse_log(&format!("{}\n{}", lines[0], lines[1])).unwrap();
+        let got = parse_log(&format!("{}\n{}", lines[0], lines[1]));
         assert_eq!(got.events.len(), 2);
         assert_eq!(got.truncated, None);
-        assert_eq!(parse_log("").unwrap(), LogContents::default());
+        assert_eq!(parse_log(""), LogContents::default());
     }
 
     #[test]

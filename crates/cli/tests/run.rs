@@ -239,3 +239,25 @@ fn two_runs_given_one_log_refuse_the_second() {
     assert!(mend_run::read_log(&log).unwrap().damaged.is_none(), "the first run's log stays readable");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A task that cannot be guaranteed from the start says why, as `mend
+/// synth --explain` does: which goal, from which state.
+#[test]
+fn a_task_unrealizable_from_the_start_is_explained() {
+    let dir = common::temp_dir("unrealizable-start");
+    let scenario = dir.join("blocked.toml");
+    let text = std::fs::read_to_string(repo("examples/example1.toml")).unwrap();
+    let blocked = text.replace(
+        "obs = { category = \"uncontrollable\", type = \"mobile\", pose = [3.8, 0.5] }",
+        "obs = { category = \"uncontrollable\", type = \"mobile\", at = \"aisle\" }",
+    );
+    assert_ne!(blocked, text);
+    std::fs::write(&scenario, blocked).unwrap();
+    let o = common::mend(&["run", scenario.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("unrealizable"), "{err}");
+    assert!(err.contains("cannot be sure to reach its goal") && err.contains("`p_robot_load`"), "{err}");
+    assert!(err.contains("p_obs_aisle=1"), "the state it happens from: {err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

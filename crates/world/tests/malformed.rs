@@ -256,3 +256,13 @@ fn a_name_with_a_newline_cannot_inject_a_section() {
         plain.spec.formulas(mend_logic::Section::ChangeCons).count()
     });
 }
+
+/// A scenario without a goal is refused at load time (a run of one idled
+/// to its time limit), with the line of its `[task]`.
+#[test]
+fn a_task_without_goals_is_refused() {
+    let text = std::fs::read_to_string(mend_test_support::repo("examples/example1.toml")).unwrap();
+    let task_line = text.lines().position(|l| l.starts_with("[task]")).unwrap() + 1;
+    let e = example1_with("goals = [\"p_robot_load\"]", "goals = []").expect("refused");
+    assert!(e.starts_with(&format!("e1.toml:{task_line}: task.goals: the task has no goal")), "{e}");
+}

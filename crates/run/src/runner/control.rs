@@ -88,7 +88,10 @@ pub(super) fn starting_at(spec: &Spec, state: &InputState) -> Spec {
 pub(super) fn synthesize(spec: &Spec, config: &RecoveryConfig) -> Result<Strategy, RunError> {
     let mut solved = mend_recover::recovery::synthesize(spec, config)?;
     if !solved.realizable {
-        return Err(RunError::Unrealizable);
+        // Which goal cannot be reached, from where, because of what: the
+        // explanation the solver computes for `mend synth --explain`.
+        let why = solved.enc.explain(spec, config.synth.semantics).ok().flatten();
+        return Err(RunError::Unrealizable(why.map(|w| w.to_string()).unwrap_or_default()));
     }
     Ok(solved.strategy()?)
 }

@@ -33,9 +33,11 @@ pub enum RunError {
     /// Synthesizing the strategy failed.
     #[error("synthesis: {0}")]
     Synth(#[from] mend_synth::SynthError),
-    /// The scenario's spec has no strategy even before anything went wrong.
-    #[error("the scenario's spec is unrealizable: its task cannot be guaranteed even before anything goes wrong")]
-    Unrealizable,
+    /// The scenario's spec has no strategy even before anything went wrong;
+    /// the payload says why, as `mend synth --explain` does (empty when no
+    /// explanation could be found).
+    #[error("the scenario's spec is unrealizable: its task cannot be guaranteed even before anything goes wrong{}", if .0.is_empty() { String::new() } else { format!("\n{}", .0) })]
+    Unrealizable(String),
     /// The first reading matches no initial node of the strategy; the
     /// payload lists its true inputs.
     #[error("no strategy node starts in the observed state {0}")]

@@ -444,6 +444,15 @@ fn task(cx: &Ctx, raw: RawTask, scen: &Scenario) -> Result<Task, WorldError> {
             });
         }
     }
+    if raw.goals.is_empty() {
+        // A run without a goal has nothing to do and idled to its time limit.
+        let line = cx.text.lines().position(|l| l.trim_start().starts_with("[task]")).map_or(1, |i| i + 1);
+        return Err(WorldError::at(
+            ErrorKind::Invalid,
+            &SourceRef::new(cx.file, line, "task.goals"),
+            "the task has no goal: give at least one in `goals = [...]` (a run without one has nothing to do)",
+        ));
+    }
     Ok(Task {
         goals: formulas(cx, raw.goals, "task.goals"),
         env_goals: formulas(cx, raw.env_goals, "task.env_goals"),

@@ -25,6 +25,8 @@ fn example1_runs_recovers_and_writes_log_report_and_spec() {
     assert!(out.contains("VIOLATION: p_obs_wlkwy -> p_obs_wlkwy'"), "{out}");
     assert!(out.contains("new skill move2: robot: assm -> wlkwy, robot: wlkwy -> load"), "{out}");
     assert!(out.contains("run finished: ok, 1 cycle completed"), "{out}");
+    // A skill mend stops at its goal has not failed.
+    assert!(out.contains("skill move2 stopped") && !out.contains("FAILED: stopped"), "{out}");
     let contents = mend_run::read_log(&log).unwrap();
     assert!(contents.truncated.is_none());
     let spec = contents

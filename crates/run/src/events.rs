@@ -148,6 +148,12 @@ pub enum EventKind {
         /// The skill's name.
         skill: String,
     },
+    /// mend stopped a skill on purpose (to start another, or for a
+    /// recovery): not a failure.
+    SkillStopped {
+        /// The skill's name.
+        skill: String,
+    },
     /// The robot could not carry a skill out.
     SkillFailed {
         /// The skill's name.
@@ -282,6 +288,7 @@ impl EventKind {
             EventKind::StepObserved { .. } => "step_observed",
             EventKind::SkillStarted { .. } => "skill_started",
             EventKind::SkillFinished { .. } => "skill_finished",
+            EventKind::SkillStopped { .. } => "skill_stopped",
             EventKind::SkillFailed { .. } => "skill_failed",
             EventKind::Pose { .. } => "pose",
             EventKind::Disturbance { .. } => "disturbance",

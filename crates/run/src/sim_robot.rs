@@ -68,9 +68,7 @@ impl SimRobot {
                 mend_sim::SimEventKind::SkillFailed { skill, reason } => {
                     out.push(EventKind::SkillFailed { skill, reason: reason.to_string() })
                 }
-                mend_sim::SimEventKind::SkillStopped { skill } => {
-                    out.push(EventKind::SkillFailed { skill, reason: "stopped".into() })
-                }
+                mend_sim::SimEventKind::SkillStopped { skill } => out.push(EventKind::SkillStopped { skill }),
                 mend_sim::SimEventKind::BaseEntered { .. } => {
                     self.since_pose = 0;
                     out.extend(self.base_pose());

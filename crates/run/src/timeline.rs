@@ -135,6 +135,7 @@ pub fn describe(e: &Event) -> Vec<String> {
             vec![format!("skill {skill} started{}", skill_target(primitive, path, object, target))]
         }
         EventKind::SkillFinished { skill } => vec![format!("skill {skill} finished")],
+        EventKind::SkillStopped { skill } => vec![format!("skill {skill} stopped")],
         EventKind::SkillFailed { skill, reason } => vec![format!("skill {skill} FAILED: {reason}")],
         EventKind::Pose { object, position, region } => {
             let p: Vec<String> = position.iter().map(|v| format!("{v:.2}")).collect();

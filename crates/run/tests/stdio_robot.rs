@@ -229,8 +229,7 @@ fn check_example1_story(summary: &mend_run::RunSummary, events: &[Event], comman
         if inputs.iter().any(|i| i == "p_robot_load"))));
     assert!(events.iter().any(|e| matches!(&e.kind, EventKind::SkillStarted { skill, path, .. }
         if skill == "move2" && path == &["assm", "wlkwy", "load"])));
-    assert!(events.iter().any(|e| matches!(&e.kind, EventKind::SkillFailed { skill, reason }
-        if skill == "move1" && reason == "stopped")));
+    assert!(events.iter().any(|e| matches!(&e.kind, EventKind::SkillStopped { skill } if skill == "move1")));
     assert!(events.iter().any(|e| matches!(&e.kind, EventKind::SkillFinished { skill } if skill == "move2")));
     assert!(events.iter().any(|e| matches!(&e.kind, EventKind::RobotSaid { text }
         if text == "the obstacle moved into the aisle")));

@@ -232,6 +232,9 @@ impl Model {
                         s.finished = !failed;
                     }
                 }
+                EventKind::SkillStopped { skill } => {
+                    self.close_skill(&mut open, skill, e.t);
+                }
                 EventKind::Disturbance { name, .. } => self.disturbances.push((e.t, name.clone())),
                 EventKind::Violation { x, x_next, violated, interrupted, .. } => {
                     if let Some(skill) = interrupted {

@@ -315,7 +315,7 @@ impl<R: BufRead, W: Write> Robot for StdioRobot<R, W> {
             Err(e) => return Err(RobotError(e.to_string())),
         }
         if let SkillStatus::Running(old) = &self.status {
-            self.pending.push(EventKind::SkillFailed { skill: old.clone(), reason: "stopped".into() });
+            self.pending.push(EventKind::SkillStopped { skill: old.clone() });
         }
         let (primitive, path, object, target) = match action {
             Action::Drive { regions } => ("move_base", regions, None, None),
@@ -344,7 +344,7 @@ impl<R: BufRead, W: Write> Robot for StdioRobot<R, W> {
         match self.acknowledge(&Command::Stop, "stop") {
             Ok(Ok(())) => {
                 if let SkillStatus::Running(skill) = &self.status {
-                    self.pending.push(EventKind::SkillFailed { skill: skill.clone(), reason: "stopped".into() });
+                    self.pending.push(EventKind::SkillStopped { skill: skill.clone() });
                 }
                 self.stopped = self.executing.clone();
                 self.status = SkillStatus::Idle;

@@ -13,6 +13,10 @@ use crate::monitor::{AssumptionId, Kind};
 use crate::triplet::{has_skill_assumptions, Controllable, Triplet, TripletError};
 use mend_logic::{Assignment, CmpOp, Entry, Formula, IntExpr, Origin, Section, Spec, Symbol, VarId, VarKind, VarTable};
 
+/// How a relaxed formula's origin starts: the formula is then
+/// `original | disjunct` (the monitor prints the original).
+pub(crate) const RELAXED_BY: &str = "relaxed by Formula ";
+
 /// How a relaxation reorders the goals.
 #[derive(Clone, Debug, Default)]
 pub struct RelaxOptions {
@@ -120,7 +124,7 @@ pub fn relax(
         };
         let formula_no = if kind == Kind::Hard { 2 } else { 3 };
         f.formula = Formula::or(f.formula.clone(), disjunct.clone());
-        f.origin = Origin::Generated(format!("relaxed by Formula {formula_no} ({was})"));
+        f.origin = Origin::Generated(format!("{RELAXED_BY}{formula_no} ({was})"));
         entries.insert(pos, Entry::Comment(format!("# relaxed (Formula {formula_no}): admits the observed step")));
         relaxed.push(Relaxed { id, kind, disjunct });
     }

@@ -239,3 +239,15 @@ fn violation_1_on_the_env_repair_fixture_makes_the_spec_unrealizable() {
     let r = relax(&start.spec, &i, &t, &c.controllable, &RelaxOptions::default()).unwrap();
     assert!(!cooperative_realizable(&r.spec), "the plate in k3 blocks the block's place skill");
 }
+
+/// A relaxed assumption is named by what was assumed, not by the disjunct
+/// that spells a whole observed state (a kilobyte on a grid).
+#[test]
+fn a_relaxed_assumption_reads_as_the_original() {
+    let c = case(EXAMPLE1);
+    let t = example1_violation(&c.spec);
+    let r = relax_with(c, &c.spec, &t, Scope::HardOnly, None);
+    let texts: Vec<String> = mend_recover::monitor::env_safety(&r.spec).into_iter().map(|a| a.text).collect();
+    assert!(texts.iter().any(|t| t == "p_obs_wlkwy -> p_obs_wlkwy' (relaxed)"), "{texts:?}");
+    assert!(texts.iter().all(|t| t.len() < 200), "{texts:?}");
+}

@@ -80,9 +80,18 @@ pub fn env_safety(spec: &Spec) -> Vec<Assumption> {
     let mut out = Vec::new();
     for (section, kind) in [(Section::EnvTrans, skill_kind), (Section::EnvTransHard, Kind::Hard)] {
         for (index, f) in spec.formulas(section).enumerate() {
-            let text = match &f.origin {
-                Origin::Source { text, .. } => text.clone(),
-                _ => mend_logic::print::formula_to_structured(&f.formula, &spec.vars),
+            let print = |g: &Formula| mend_logic::print::formula_to_structured(g, &spec.vars);
+            let text = match (&f.origin, f.formula.node()) {
+                (Origin::Source { text, .. }, _) => text.clone(),
+                // A relaxed assumption is its original or a disjunct that
+                // spells a whole observed state (a kilobyte on a grid): the
+                // original says what was assumed.
+                (Origin::Generated(why), mend_logic::Node::Bin(mend_logic::BinOp::Or, original, _))
+                    if why.starts_with(crate::relax::RELAXED_BY) =>
+                {
+                    format!("{} (relaxed)", print(original))
+                }
+                _ => print(&f.formula),
             };
             out.push(Assumption {
                 id: AssumptionId { section, index },

@@ -213,8 +213,13 @@ fn describe_violation(
     let changes = input_changes(x, x_next);
     let changes = if changes.is_empty() { "no input change".into() } else { changes.join(" ") };
     lines.push(format!("    observed: {changes} during {}", set(y)));
-    if let Some(s) = interrupted {
-        lines.push(format!("    interrupted {s}"));
+    match interrupted {
+        // The step was observed while another skill ran: the one stopped
+        // started after it (a "during {put_l}" beside "interrupted
+        // go_load" read as a contradiction).
+        Some(s) if !y.iter().any(|o| o == s) => lines.push(format!("    interrupted {s} (started after that step)")),
+        Some(s) => lines.push(format!("    interrupted {s}")),
+        None => {}
     }
     lines
 }
@@ -242,6 +247,13 @@ fn describe_timings(stages: [(&str, &Option<f64>); 5]) -> Vec<String> {
 #[cfg(test)]
 mod printable_tests {
     use super::*;
+
+    #[test]
+    fn an_interrupted_skill_that_started_after_the_step_says_so() {
+        let v = |y: &str| describe_violation(&["a".into()], &[y.into()], &["b".into()], &[], Some("go_load"));
+        assert_eq!(v("put_l")[2], "    interrupted go_load (started after that step)");
+        assert_eq!(v("go_load")[2], "    interrupted go_load");
+    }
 
     #[test]
     fn robot_text_cannot_forge_timeline_lines() {

@@ -484,7 +484,12 @@ impl Gen<'_> {
         }
         if !all.is_empty() {
             let every: Vec<&Skill> = self.scen.skills.iter().collect();
-            out.push(Line::Formula(Self::without(&every, stay(&all))));
+            let line = Self::without(&every, stay(&all));
+            // With one kind of object only, this is the line before it
+            // word for word (Example 1 had it twice).
+            if !out.iter().any(|l| matches!(l, Line::Formula(f) if *f == line)) {
+                out.push(Line::Formula(line));
+            }
         }
         if !self.scen.skills.is_empty() {
             out.push(Line::Comment("Skills mutual exclusion".into()));

@@ -88,6 +88,7 @@
 //! is broken for good: a late reply would be taken for the answer to the
 //! next command, so every later command fails at once with the first error.
 
+mod chatter;
 mod protocol;
 mod reading;
 mod transport;
@@ -211,6 +212,8 @@ pub struct StdioRobot<R, W> {
     /// Events of `execute`, `stop` and `transition_feasible` (which cannot
     /// return events), reported with the next `advance`.
     pending: Vec<EventKind>,
+    /// The robot's own events kept so far (bounded).
+    chatter: chatter::Chatter,
 }
 
 impl<R: BufRead, W: Write> StdioRobot<R, W> {
@@ -233,6 +236,7 @@ impl<R: BufRead, W: Write> StdioRobot<R, W> {
             regions: BTreeMap::new(),
             since_pose: 0,
             pending: Vec::new(),
+            chatter: chatter::Chatter::default(),
         }
     }
 

@@ -74,7 +74,7 @@ impl<R: BufRead, W: Write> StdioRobot<R, W> {
         }
         let running = matches!(status, SkillStatus::Running(_));
         self.status = status;
-        events.extend(reading.events.into_iter().map(|text| EventKind::RobotSaid { text }));
+        self.chatter.keep(reading.events, events);
         let inputs = grounded.map_err(|e| match e {
             ReadingError::Missing(m) => ReadingError::Missing(m),
             ReadingError::Ungroundable(m) => ReadingError::Ungroundable(format!("robot line {line}: {m}")),

@@ -109,6 +109,9 @@ pub enum Holder {
     },
 }
 
+/// Apply cache entries at most for an encoding with binary groups.
+const CODED_MAX_CACHE_ENTRIES: usize = 1 << 18;
+
 /// Largest `sys_now` (in nodes) that is folded into `sys_step`.
 const SMALL_NOW_NODES: usize = 16;
 
@@ -172,6 +175,14 @@ impl<M: BddManager> Encoding<M> {
         let codec = Codec::binary(spec, &order, &kinds, groups);
         let n = codec.slots();
         let mut opts = opts.clone();
+        if !codec.is_plain() {
+            // A workspace whose location groups are codes has few BDD
+            // variables and small BDDs whatever its number of propositions
+            // (a 10 x 10 warehouse spent 0.25 s of a 0.35 s synthesis
+            // initialising 2^22 entries). Decided here, where the groups
+            // are known, so they are found once.
+            opts.apply_cache_capacity = opts.apply_cache_capacity.min(CODED_MAX_CACHE_ENTRIES);
+        }
         if n > 0 {
             opts.initial_order = Some(Self::level_order(spec, levels, &position, &codec)?);
         }

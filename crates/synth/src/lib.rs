@@ -154,21 +154,13 @@ pub struct Solved<M: BddManager> {
 
 /// BDD settings sized for a spec: the apply cache grows with the number of
 /// variables up to 2^22 entries (initialising a big cache costs more than a
-/// small spec's whole synthesis). A workspace whose location groups
-/// become binary codes has few BDD variables and small BDDs whatever its
-/// number of propositions: 2^18 entries at most (a 10 x 10 warehouse
-/// spent 0.25 s of a 0.35 s synthesis initialising 2^22).
+/// small spec's whole synthesis; an encoding with binary groups caps it
+/// further, see `Encoding::with_binary_groups`).
 pub fn bdd_options_for(spec: &Spec) -> BddOptions {
     let n = spec.vars.len() as u32;
-    let mut log = (12 + n / 3).clamp(14, 22);
-    if n as usize >= one_hot::MIN_PLACES && !binary_groups(spec).is_empty() {
-        log = log.min(CODED_MAX_CACHE_LOG);
-    }
+    let log = (12 + n / 3).clamp(14, 22);
     BddOptions::default().with_apply_cache(1 << log)
 }
-
-/// Apply cache entries (log 2) at most for a spec with binary groups.
-const CODED_MAX_CACHE_LOG: u32 = 18;
 
 /// The exactly-one location groups (each object's places, found from the
 /// spec's constraints) that [`Encoding::compact`] encodes as binary codes:

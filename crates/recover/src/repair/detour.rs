@@ -143,7 +143,8 @@ impl Detours<'_, '_> {
 
     /// Paths of each type from `ctx.sources` to goal `ctx.j`'s attractor,
     /// shortest first: the first that makes the spec realizable, else the
-    /// shortest that lets more reachable states force the goal.
+    /// one that lets the most reachable states force the goal (the
+    /// shortest of those).
     fn search_sources<M: BddManager>(
         &mut self,
         game: &mut Game<M>,

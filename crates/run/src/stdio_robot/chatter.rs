@@ -24,7 +24,7 @@ impl Chatter {
     /// more event saying what was dropped.
     pub(super) fn keep(&mut self, texts: Vec<String>, events: &mut Vec<EventKind>) {
         let offered = texts.len();
-        let room = PER_READING.min(PER_RUN - self.kept.min(PER_RUN));
+        let room = PER_READING.min(PER_RUN.saturating_sub(self.kept));
         for text in texts.into_iter().take(room) {
             events.push(EventKind::RobotSaid { text: cut(text) });
         }

@@ -48,6 +48,11 @@ pub struct RunArgs {
     /// stderr) or `tcp:HOST:PORT` (mend connects to a robot listening there).
     #[arg(long, default_value = "sim", value_name = "ROBOT")]
     pub robot: String,
+    /// How long a robot on `stdio` or `tcp` may take to reply, seconds: a
+    /// `read` waits for its sensors, so this must exceed their period. A
+    /// reply that takes longer ends the run with an error.
+    #[arg(long, default_value = "30", value_name = "SECONDS", value_parser = crate::numbers::seconds)]
+    pub robot_timeout: f64,
 }
 
 /// Exit code 0: done; 2: unrecoverable; errors are 1 (through miette).
@@ -193,7 +198,7 @@ fn drive(
             Ok(mend_run::run(scenario, &mut robot, options, emit))
         }
         "stdio" => {
-            let mut robot = mend_run::StdioRobot::stdio(scenario);
+            let mut robot = mend_run::StdioRobot::stdio(scenario, Some(reply_timeout(args)));
             let r = mend_run::run(scenario, &mut robot, options, emit);
             let _ = robot.bye(status_name(&r));
             Ok(r)
@@ -202,7 +207,7 @@ fn drive(
             let Some(addr) = other.strip_prefix("tcp:") else {
                 return Err(miette::miette!("--robot {other}: expected `sim`, `stdio` or `tcp:HOST:PORT`"));
             };
-            let mut robot = mend_run::TcpRobot::connect(scenario, addr, Some(std::time::Duration::from_secs(30)))
+            let mut robot = mend_run::TcpRobot::connect(scenario, addr, Some(reply_timeout(args)))
                 .into_diagnostic()
                 .wrap_err_with(|| format!("--robot {other}"))?;
             let r = mend_run::run(scenario, &mut robot, options, emit);
@@ -210,6 +215,10 @@ fn drive(
             Ok(r)
         }
     }
+}
+
+fn reply_timeout(args: &RunArgs) -> std::time::Duration {
+    std::time::Duration::from_secs_f64(args.robot_timeout)
 }
 
 /// What to say when `--cycles N` ended at the time limit before N cycles

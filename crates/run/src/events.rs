@@ -274,6 +274,20 @@ pub enum EventKind {
         /// Completed cycles of the task (every system goal met once).
         cycles: u64,
     },
+    /// A line from a JSON-lines robot that answers no command sent (a
+    /// repeated or late reply), passed over.
+    ReplyIgnored {
+        /// The robot's line, numbered from 1.
+        line: u64,
+        /// Why it answers no command.
+        reason: String,
+    },
+    /// The run stopped on an error (the robot gone, a strategy that broke);
+    /// `run_finished` with status `error` follows.
+    RunFailed {
+        /// The error.
+        reason: String,
+    },
 }
 
 fn default_format() -> u32 {
@@ -303,6 +317,8 @@ impl EventKind {
             EventKind::RobotSaid { .. } => "robot_said",
             EventKind::SpecWritten { .. } => "spec_written",
             EventKind::RunFinished { .. } => "run_finished",
+            EventKind::ReplyIgnored { .. } => "reply_ignored",
+            EventKind::RunFailed { .. } => "run_failed",
         }
     }
 

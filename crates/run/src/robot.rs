@@ -34,6 +34,10 @@ pub enum ReadingError {
     /// or in two).
     #[error("{0}")]
     Ungroundable(String),
+    /// The sensors are gone for good (the robot's connection broke): no
+    /// later reading can succeed.
+    #[error("{0}")]
+    Lost(String),
 }
 
 /// The robot could not be asked to do something (not a physical failure:

@@ -182,6 +182,8 @@ pub fn describe(e: &Event) -> Vec<String> {
             let status = if status == "timeout" { "time limit reached" } else { status.as_str() };
             vec![format!("run finished: {status}, {cycles} cycle{} completed", if *cycles == 1 { "" } else { "s" })]
         }
+        EventKind::ReplyIgnored { line, reason } => vec![format!("robot line {line} passed over: {reason}")],
+        EventKind::RunFailed { reason } => vec![format!("RUN FAILED: {reason}")],
     }
 }
 

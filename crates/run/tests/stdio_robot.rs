@@ -11,159 +11,11 @@ use std::net::TcpListener;
 use std::os::unix::net::UnixStream;
 use std::time::Duration;
 
+mod fake_example1;
+use fake_example1::{FakeExample1, Report, DT};
+
 fn example1() -> Scenario {
     mend_world::load(&mend_test_support::example("example1.toml"), None).unwrap()
-}
-
-/// How the fake robot reports where things are.
-#[derive(Clone, Copy, PartialEq)]
-enum Report {
-    Poses,
-    Inputs,
-}
-
-/// Example 1 as a robot outside mend knows it: its own map of the floor,
-/// a base that drives at 0.6 m/s between region centres, an obstacle that
-/// moves from the walkway into the aisle as soon as move1 starts (the
-/// paper's violation), a motion planner that refuses the obstacle's region.
-struct FakeExample1 {
-    report: Report,
-    time: f64,
-    base: [f64; 2],
-    obs: [f64; 2],
-    route: Vec<[f64; 2]>,
-    goal: Option<String>,
-    skill: Option<String>,
-    status: &'static str,
-    disturbed: bool,
-    said: Vec<String>,
-}
-
-const REGIONS: [(&str, [f64; 4]); 4] = [
-    ("assm", [4.0, 6.0, 0.0, 2.0]),
-    ("aisle", [2.0, 4.0, 1.0, 2.0]),
-    ("wlkwy", [2.0, 4.0, 0.0, 1.0]),
-    ("load", [0.0, 2.0, 0.0, 2.0]),
-];
-const DT: f64 = 0.5;
-const SPEED: f64 = 0.6;
-
-fn centre(region: &str) -> Option<[f64; 2]> {
-    REGIONS.iter().find(|(n, _)| *n == region).map(|(_, b)| [(b[0] + b[1]) / 2.0, (b[2] + b[3]) / 2.0])
-}
-
-fn region_of(p: [f64; 2]) -> &'static str {
-    REGIONS.iter().find(|(_, b)| p[0] > b[0] && p[0] < b[1] && p[1] > b[2] && p[1] < b[3]).map_or("nowhere", |(n, _)| n)
-}
-
-impl FakeExample1 {
-    fn new(report: Report) -> Self {
-        FakeExample1 {
-            report,
-            time: 0.0,
-            base: [5.0, 1.0],
-            obs: [3.8, 0.5],
-            route: Vec::new(),
-            goal: None,
-            skill: None,
-            status: "idle",
-            disturbed: false,
-            said: Vec::new(),
-        }
-    }
-
-    fn step(&mut self) {
-        self.time += DT;
-        if self.status == "running" {
-            let mut budget = SPEED * DT;
-            while budget > 0.0 && !self.route.is_empty() {
-                let to = self.route[0];
-                let (dx, dy) = (to[0] - self.base[0], to[1] - self.base[1]);
-                let d = (dx * dx + dy * dy).sqrt();
-                if d <= budget {
-                    self.base = to;
-                    self.route.remove(0);
-                    budget -= d;
-                } else {
-                    self.base = [self.base[0] + dx / d * budget, self.base[1] + dy / d * budget];
-                    budget = 0.0;
-                }
-            }
-            // A move is done on arrival in its last region; the rest of
-            // the way to the centre is the robot's own business.
-            if self.goal.as_deref().is_some_and(|g| g == region_of(self.base)) {
-                self.route.clear();
-                self.status = "finished";
-            }
-        }
-        if !self.disturbed && self.skill.as_deref() == Some("move1") && region_of(self.base) == "assm" {
-            self.obs = centre("aisle").unwrap();
-            self.disturbed = true;
-            self.said.push("the obstacle moved into the aisle".into());
-        }
-    }
-
-    fn reading(&mut self) -> Value {
-        let mut r = json!({
-            "time": self.time,
-            "skill": {"name": self.skill, "status": self.status},
-            "events": std::mem::take(&mut self.said),
-        });
-        match self.report {
-            Report::Poses => r["poses"] = json!({"objects": {"robot": self.base, "obs": self.obs}}),
-            Report::Inputs => {
-                r["inputs"] =
-                    json!([format!("p_robot_{}", region_of(self.base)), format!("p_obs_{}", region_of(self.obs))])
-            }
-        }
-        r
-    }
-
-    fn reply(&mut self, command: &Value) -> Option<Value> {
-        match command["cmd"].as_str() {
-            Some("read") => {
-                self.step();
-                Some(self.reading())
-            }
-            Some("execute") => {
-                let regions: Vec<&str> = command["regions"].as_array()?.iter().filter_map(Value::as_str).collect();
-                if regions.first() != Some(&region_of(self.base)) {
-                    return Some(json!({"ok": false, "error": "the route does not start where I am"}));
-                }
-                self.route = regions[1..].iter().filter_map(|r| centre(r)).collect();
-                self.goal = regions.last().map(|r| r.to_string());
-                self.skill = command["skill"].as_str().map(str::to_string);
-                self.status = "running";
-                Some(json!({"ok": true}))
-            }
-            Some("stop") => {
-                self.route.clear();
-                self.status = "idle";
-                Some(json!({"ok": true}))
-            }
-            Some("feasible") => Some(json!({"feasible": command["to"].as_str() != Some(region_of(self.obs))})),
-            Some("bye") => None,
-            _ => Some(json!({"ok": false, "error": "unknown command"})),
-        }
-    }
-
-    /// Answers until `bye` or the end of the connection; every command received.
-    fn serve(mut self, reader: impl BufRead, mut writer: impl Write) -> Vec<Value> {
-        let mut received = Vec::new();
-        for line in reader.lines() {
-            let Ok(line) = line else { break };
-            let command: Value = serde_json::from_str(&line).unwrap();
-            let reply = self.reply(&command);
-            received.push(command);
-            let Some(reply) = reply else { break };
-            // One write per reply: a line split over two TCP segments
-            // would wait for a delayed ACK.
-            if writer.write_all(format!("{reply}\n").as_bytes()).is_err() {
-                break;
-            }
-        }
-        received
-    }
 }
 
 fn run_example1<R: BufRead, W: Write>(robot: &mut StdioRobot<R, W>) -> (mend_run::RunSummary, Vec<Event>) {
@@ -214,7 +66,11 @@ fn check_example1_story(summary: &mend_run::RunSummary, events: &[Event], comman
     let first = |cmd: &str| commands.iter().position(|c| c["cmd"] == cmd);
     let move2_at = commands.iter().position(|c| c["skill"] == "move2").unwrap();
     assert!(first("stop").unwrap() < move2_at);
-    assert_eq!(commands.last(), Some(&json!({"cmd": "bye", "status": "ok"})));
+    let last = commands.last().unwrap();
+    assert_eq!((&last["cmd"], &last["status"]), (&json!("bye"), &json!("ok")));
+    // Every command carries the next id, for the robot to echo.
+    let ids: Vec<u64> = commands.iter().filter_map(|c| c["id"].as_u64()).collect();
+    assert_eq!(ids, (1..=commands.len() as u64).collect::<Vec<_>>());
 
     let violated: Vec<&str> = events
         .iter()
@@ -323,6 +179,14 @@ fn reading_error(robot: &mut Scripted) -> String {
     }
 }
 
+/// A reading that failed because the connection is gone for good.
+fn lost_error(robot: &mut Scripted) -> String {
+    match robot.inputs() {
+        Err(ReadingError::Lost(m)) => m,
+        other => panic!("expected a lost connection, got {other:?}"),
+    }
+}
+
 fn move1() -> mend_world::Skill {
     example1().skill("move1").unwrap().clone()
 }
@@ -338,7 +202,7 @@ fn a_reading_is_grounded_from_poses_and_timed_by_the_robot() {
     robot.advance();
     assert_eq!(robot.now(), 2.5);
     assert_eq!(robot.finished(), SkillStatus::Running("move1".into()));
-    assert_eq!(sent(robot), vec![json!({"cmd": "read"}), json!({"cmd": "read"})]);
+    assert_eq!(sent(robot), vec![json!({"cmd": "read", "id": 1}), json!({"cmd": "read", "id": 2})]);
 }
 
 #[test]
@@ -505,7 +369,7 @@ fn eof_breaks_the_connection_for_good() {
     let e = robot.execute(&move1()).unwrap_err().to_string();
     assert_eq!(e, "the robot closed the connection after 1 lines, while mend waited for the reply to `execute move1`");
     robot.advance();
-    let e = reading_error(&mut robot);
+    let e = lost_error(&mut robot);
     assert!(e.starts_with("the connection to the robot is unusable after an earlier error: the robot closed"), "{e}");
     robot.stop();
     assert!(robot.bye("error").is_err());
@@ -514,16 +378,16 @@ fn eof_breaks_the_connection_for_good() {
     assert_eq!(cmds, ["read", "execute"]);
 
     let mut robot = scripted("");
-    let e = reading_error(&mut robot);
+    let e = lost_error(&mut robot);
     assert_eq!(e, "the robot closed the connection after 0 lines, while mend waited for the reply to `read`");
 }
 
 #[test]
 fn a_line_cut_short_too_long_or_not_utf8_is_named() {
     let mut robot = scripted(r#"{"time": 1"#);
-    assert!(reading_error(&mut robot).contains("in the middle of line 1"));
+    assert!(lost_error(&mut robot).contains("in the middle of line 1"));
     let mut robot = scripted(vec![b'x'; MAX_LINE + 10]);
-    let e = reading_error(&mut robot);
+    let e = lost_error(&mut robot);
     assert!(e.contains("robot line 1") && e.contains("longer than"), "{e}");
     let mut bytes = b"\n\n{\"time\": \xff}\n".to_vec();
     bytes.extend(good(1.0, "idle").into_bytes());
@@ -588,6 +452,198 @@ fn feasibility_answers_and_non_answers() {
     assert_eq!(
         commands[0],
         json!({"cmd": "feasible", "object": "robot", "from": "assm", "to": "wlkwy",
-               "pre": ["p_robot_assm"], "post": ["p_robot_wlkwy"]})
+               "pre": ["p_robot_assm"], "post": ["p_robot_wlkwy"], "id": 1})
     );
+}
+
+// ---- replies matched to their commands (ids), timeouts, holding ----
+
+fn feasible_states(to: &str) -> (State, State) {
+    let regions = ["assm", "wlkwy", "aisle", "load"];
+    let at = |r: &str| {
+        state(
+            &regions
+                .map(|q| (["p_robot_", q].concat(), q == r))
+                .iter()
+                .map(|(p, v)| (p.as_str(), *v))
+                .collect::<Vec<_>>(),
+        )
+    };
+    (at("assm"), at(to))
+}
+
+fn ignored_lines(events: &[EventKind]) -> Vec<u64> {
+    events
+        .iter()
+        .filter_map(|e| if let EventKind::ReplyIgnored { line, .. } = e { Some(*line) } else { None })
+        .collect()
+}
+
+#[test]
+fn a_repeated_reply_with_an_id_goes_to_no_other_question() {
+    // The robot answers question 1 twice; the second copy must not be
+    // taken for the answer to question 2 (the shift the ids prevent).
+    let script = [
+        r#"{"feasible": false, "id": 1}"#,
+        r#"{"feasible": false, "id": 1}"#,
+        r#"{"feasible": true, "id": 2}"#,
+        r#"{"feasible": false, "id": 3}"#,
+    ]
+    .join("\n")
+        + "\n"
+        + r#"{"time": 1.0, "inputs": ["p_robot_assm", "p_obs_wlkwy"], "skill": {"status": "idle"}, "id": 4}"#
+        + "\n";
+    let mut robot = scripted(script);
+    let (pre, aisle) = feasible_states("aisle");
+    let (_, wlkwy) = feasible_states("wlkwy");
+    assert_eq!(robot.transition_feasible(&pre, &aisle), Some(false));
+    assert_eq!(robot.transition_feasible(&pre, &wlkwy), Some(true));
+    assert_eq!(robot.transition_feasible(&pre, &aisle), Some(false));
+    robot.inputs().unwrap();
+    let events = robot.advance();
+    assert_eq!(ignored_lines(&events), [2], "{events:?}");
+    let said = mend_run::format_timeline(&events.into_iter().map(|k| Event::new(0.0, k)).collect::<Vec<_>>());
+    assert!(said.contains("robot line 2 passed over: it answers command 1, which was answered already"), "{said}");
+}
+
+#[test]
+fn ids_from_the_future_or_missing_after_echoing_are_errors() {
+    let mut robot = scripted(good(0.0, "idle").replace("}}\n", "}, \"id\": 5}\n"));
+    let e = reading_error(&mut robot);
+    assert!(e.contains("robot line 1") && e.contains("it answers command 5, which was not sent (this is 1)"), "{e}");
+    let with_id = good(0.0, "idle").replacen("{", "{\"id\": 1, ", 1);
+    let mut robot = scripted(with_id + &good(0.5, "idle"));
+    robot.inputs().unwrap();
+    robot.advance();
+    let e = reading_error(&mut robot);
+    assert!(
+        e.contains("robot line 2") && e.contains("it has no `id`, which this robot echoes since its line 1"),
+        "{e}"
+    );
+    let mut robot = scripted(good(0.0, "idle").replacen("{", "{\"id\": \"one\", ", 1));
+    assert!(reading_error(&mut robot).contains(r#"`id` is "one""#));
+}
+
+#[test]
+fn without_ids_a_reply_of_the_wrong_kind_is_passed_over_and_a_repeated_reading_confirms_nothing() {
+    // A repeated `{"ok": true}` cannot answer `read`; a repeated reading
+    // (same time) is not a new reading.
+    let script = [
+        good(0.0, "idle"),
+        r#"{"ok": true}"#.to_string() + "\n",
+        r#"{"ok": true}"#.to_string() + "\n",
+        good(0.5, "running"),
+        good(0.5, "running"),
+        good(1.0, "running"),
+    ]
+    .concat();
+    let mut robot = scripted(script);
+    robot.inputs().unwrap();
+    robot.execute(&move1()).unwrap();
+    let events = robot.advance();
+    assert_eq!(ignored_lines(&events), [3], "{events:?}");
+    assert!(robot.inputs().is_ok());
+    assert_eq!(robot.now(), 0.5);
+    robot.advance();
+    let e = reading_error(&mut robot);
+    assert!(e.contains("robot line 5") && e.contains("a reading must be a new one, with a later time"), "{e}");
+    robot.advance();
+    assert!(robot.inputs().is_ok());
+    assert_eq!(robot.now(), 1.0);
+}
+
+#[test]
+fn a_flood_of_stale_lines_gives_the_connection_up() {
+    let stale = r#"{"feasible": true, "id": 0}"#.to_string() + "\n";
+    let mut robot = scripted(stale.repeat(150) + &good(1.0, "idle"));
+    let e = lost_error(&mut robot);
+    assert!(e.contains("robot line 101") && e.contains("more than 100 lines in a row answer no command sent"), "{e}");
+    // Each line passed over is logged, up to a bound.
+    let events = robot.advance();
+    assert!(lost_error(&mut robot).contains("unusable after an earlier error"));
+    assert!(ignored_lines(&events).len() <= 50, "{}", events.len());
+}
+
+#[test]
+fn a_silent_robot_on_a_pipe_times_out_and_ends_the_run_with_one_event() {
+    let (ours, theirs) = UnixStream::pair().unwrap();
+    let mut robot = StdioRobot::timed(&example1(), ours.try_clone().unwrap(), ours, Some(Duration::from_millis(200)));
+    let options = RunOptions { cycles: Some(1), until_time: 60.0, ..RunOptions::default() };
+    let started = std::time::Instant::now();
+    let mut events = Vec::new();
+    let e = run(&example1(), &mut robot, &options, &mut |_, k| events.push(k)).unwrap_err().to_string();
+    assert!(started.elapsed() < Duration::from_secs(10));
+    assert!(e.contains("no reply from the robot within 0.2 s, while mend waited for the reply to `read`"), "{e}");
+    assert!(!events.iter().any(|k| matches!(k, EventKind::ReadingSkipped { .. })), "{events:?}");
+    assert!(
+        matches!(&events[..], [.., EventKind::RunFailed { .. }, EventKind::RunFinished { status, .. }] if status == "error")
+    );
+    drop(theirs);
+}
+
+#[test]
+fn run_ends_with_one_event_when_the_connection_breaks_mid_run() {
+    let mut robot = scripted(good(0.0, "idle") + &good(0.5, "idle") + r#"{"ok": true}"# + "\n" + &good(1.0, "running"));
+    let options = RunOptions { cycles: Some(1), until_time: 60.0, ..RunOptions::default() };
+    let mut events = Vec::new();
+    let e = run(&example1(), &mut robot, &options, &mut |_, k| events.push(k)).unwrap_err().to_string();
+    assert!(e.contains("the robot closed the connection after 4 lines"), "{e}");
+    let skipped = events.iter().filter(|k| matches!(k, EventKind::ReadingSkipped { .. })).count();
+    assert_eq!(skipped, 0, "{events:?}");
+    let failed: Vec<&EventKind> = events.iter().filter(|k| matches!(k, EventKind::RunFailed { .. })).collect();
+    assert_eq!(failed.len(), 1, "{events:?}");
+    assert!(matches!(events.last(), Some(EventKind::RunFinished { status, .. }) if status == "error"));
+}
+
+/// Example 1 over a socket with a fake robot set up by `setup`.
+fn example1_over_a_socket(
+    setup: impl FnOnce(&mut FakeExample1) + Send + 'static,
+) -> (mend_run::RunSummary, Vec<Event>, Vec<Value>) {
+    let (ours, theirs) = UnixStream::pair().unwrap();
+    let fake = std::thread::spawn(move || {
+        let mut fake = FakeExample1::new(Report::Poses);
+        setup(&mut fake);
+        let reader = BufReader::new(theirs.try_clone().unwrap());
+        fake.serve(reader, theirs)
+    });
+    let mut robot = StdioRobot::timed(&example1(), ours.try_clone().unwrap(), ours, Some(Duration::from_secs(10)));
+    let (summary, events) = run_example1(&mut robot);
+    drop(robot);
+    (summary, events, fake.join().unwrap())
+}
+
+#[test]
+fn a_first_reading_that_fails_is_read_again() {
+    let (summary, events, commands) = example1_over_a_socket(|f| f.dropouts_first = 3);
+    check_example1_story(&summary, &events, &commands);
+    let skipped = events
+        .iter()
+        .filter(|e| matches!(&e.kind, EventKind::ReadingSkipped { reason } if reason.contains("camera warming up")))
+        .count();
+    assert_eq!(skipped, 3);
+}
+
+#[test]
+fn a_robot_that_echoes_ids_runs_example1() {
+    let (summary, events, commands) = example1_over_a_socket(|f| f.echo_ids = true);
+    check_example1_story(&summary, &events, &commands);
+}
+
+#[test]
+fn the_robot_is_held_while_a_violation_waits_for_its_confirming_reading() {
+    let (summary, events, commands) = example1_over_a_socket(|_| {});
+    check_example1_story(&summary, &events, &commands);
+    // The reading that showed the obstacle in the aisle came with the
+    // robot's note; the next command stops the robot, before the reading
+    // that confirms the change.
+    let noted = events.iter().position(|e| matches!(&e.kind, EventKind::RobotSaid { .. })).unwrap();
+    let t = events[noted].t;
+    let reads_until = (t / DT).round() as usize;
+    let reads: Vec<usize> = commands.iter().enumerate().filter(|(_, c)| c["cmd"] == "read").map(|(i, _)| i).collect();
+    let after = reads[reads_until - 1] + 1;
+    assert_eq!(commands[after]["cmd"], "stop", "{:?}", &commands[after - 1..after + 2]);
+    assert_eq!(commands[after + 1]["cmd"], "read");
+    // One stop: recovery does not stop a robot that is held already.
+    let first_move2 = commands.iter().position(|c| c["skill"] == "move2").unwrap();
+    assert_eq!(commands[..first_move2].iter().filter(|c| c["cmd"] == "stop").count(), 1);
 }

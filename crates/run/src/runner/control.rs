@@ -28,6 +28,9 @@ pub(super) struct Control {
     /// A violating reading waits one more reading to be confirmed, so a one
     /// step flicker of a sensor does not set off a recovery.
     pub(super) pending: Option<Vec<bool>>,
+    /// The started skill was stopped while `pending` waits for its
+    /// confirmation.
+    pub(super) held: bool,
     pub(super) goals_met: BTreeSet<String>,
     /// Goals that held on the last step: a goal that keeps holding (the
     /// robot waiting at its goal) is met once, not on every step.
@@ -55,6 +58,7 @@ impl Control {
             started: None,
             retries: 0,
             pending: None,
+            held: false,
             goals_met: BTreeSet::new(),
             goals_holding: BTreeSet::new(),
             cycles: 0,

@@ -11,7 +11,7 @@ mod control;
 mod recovery;
 
 use crate::events::EventKind;
-use crate::robot::Robot;
+use crate::robot::{ReadingError, Robot, RobotError, SkillStatus};
 use control::{
     advance_node, bits, changed_controllable, goals_met, initial_node, observed, start_wanted_skill, starting_at,
     synthesize, tracker, wanted, Control, Started,
@@ -147,16 +147,61 @@ pub fn run<R: Robot>(
     options: &RunOptions,
     emit: &mut dyn FnMut(f64, EventKind),
 ) -> Result<RunSummary, RunError> {
-    let mut run = Loop::begin(scenario, robot, options, emit)?;
-    let status = loop {
-        if let Some(status) = run.limit_reached() {
-            break status;
-        }
-        if let Some(status) = run.cycle()? {
-            break status;
+    let mut run = match Loop::begin(scenario, robot, options, emit) {
+        Ok(run) => run,
+        Err(e) => {
+            let now = robot.now();
+            emit(now, EventKind::RunFailed { reason: e.to_string() });
+            emit(now, EventKind::RunFinished { status: "error".into(), cycles: 0 });
+            return Err(e);
         }
     };
-    Ok(run.finish(status))
+    let status = loop {
+        if let Some(status) = run.limit_reached() {
+            break Ok(status);
+        }
+        match run.cycle() {
+            Ok(Some(status)) => break Ok(status),
+            Ok(None) => {}
+            Err(e) => break Err(e),
+        }
+    };
+    match status {
+        Ok(status) => Ok(run.finish(status)),
+        // The log ends as every log does, saying how the run ended.
+        Err(e) => {
+            run.say(EventKind::RunFailed { reason: e.to_string() });
+            run.close("error");
+            Err(e)
+        }
+    }
+}
+
+/// The state of the first reading, tried as later ones are: a dropout or a
+/// robot that has no reading yet is read again, up to
+/// [`RunOptions::max_bad_readings`] in a row; a lost connection ends it.
+fn first_reading<R: Robot>(
+    robot: &mut R,
+    options: &RunOptions,
+    emit: &mut dyn FnMut(f64, EventKind),
+) -> Result<mend_world::InputState, RunError> {
+    let mut failed = 0;
+    loop {
+        match robot.inputs() {
+            Ok(state) => return Ok(state),
+            Err(e @ ReadingError::Lost(_)) => return Err(RunError::FirstReading(e)),
+            Err(e) => {
+                failed += 1;
+                emit(robot.now(), EventKind::ReadingSkipped { reason: e.to_string() });
+                if failed > options.max_bad_readings {
+                    return Err(RunError::FirstReading(e));
+                }
+                for event in robot.advance() {
+                    emit(robot.now(), event);
+                }
+            }
+        }
+    }
 }
 
 /// The loop of one run between its steps: the strategy's state and what
@@ -187,7 +232,7 @@ impl<'a, R: Robot> Loop<'a, R> {
         options: &'a RunOptions,
         emit: &'a mut dyn FnMut(f64, EventKind),
     ) -> Result<Self, RunError> {
-        let first = robot.inputs().map_err(RunError::FirstReading)?;
+        let first = first_reading(robot, options, emit)?;
         let mut skills: BTreeMap<String, Skill> = scenario.skills.iter().map(|s| (s.name.clone(), s.clone())).collect();
         let spec = match &options.resume {
             None => mend_world::compile_at(scenario, &first)?.spec,
@@ -221,6 +266,17 @@ impl<'a, R: Robot> Loop<'a, R> {
             last_reading,
             step: 0,
         })
+    }
+
+    /// Holds the robot while the reading `x_next`, which violates an
+    /// assumption, waits for the next one to confirm it: a skill that kept
+    /// going would carry the robot on into what the violation is about,
+    /// and the confirmed step would be judged from a state it left.
+    fn hold(&mut self) {
+        if matches!(self.robot.finished(), SkillStatus::Running(_)) {
+            self.robot.stop();
+            self.c.held = true;
+        }
     }
 
     /// Reports `event` at the robot's current time.
@@ -274,6 +330,7 @@ impl<'a, R: Robot> Loop<'a, R> {
                 self.bad_readings = 0;
                 r
             }
+            Err(ReadingError::Lost(why)) => return Err(RunError::Robot(RobotError(why))),
             Err(e) => {
                 self.bad_readings += 1;
                 self.say(EventKind::ReadingSkipped { reason: e.to_string() });
@@ -295,6 +352,10 @@ impl<'a, R: Robot> Loop<'a, R> {
         if let Some(p) = self.c.pending.take() {
             if x_next == self.c.x {
                 self.say(EventKind::ReadingSkipped { reason: "a one-step change reverted: ignored".into() });
+                if std::mem::take(&mut self.c.held) {
+                    // The skill held for the confirmation starts again.
+                    self.c.started = None;
+                }
                 return Ok(false);
             }
             if p != x_next {
@@ -305,8 +366,10 @@ impl<'a, R: Robot> Loop<'a, R> {
         } else if x_next != self.c.x {
             let t = tracker(&self.c);
             let obs = self.c.monitor.observe(&t, self.c.node, x_next, None)?;
+            drop(t);
             if !obs.violated.is_empty() {
                 self.c.pending = Some(x_next.to_vec());
+                self.hold();
                 return Ok(false);
             }
         }
@@ -387,18 +450,23 @@ impl<'a, R: Robot> Loop<'a, R> {
         }
     }
 
-    /// Stops the robot and reports how the run ended.
-    fn finish(self, status: RunStatus) -> RunSummary {
+    /// Stops the robot, takes a last reading for the log and says how the
+    /// run ended (`status`, as `run_finished` names it).
+    fn close(&mut self, status: &str) {
         self.robot.stop();
         for e in self.robot.advance() {
             (self.emit)(self.robot.now(), e);
         }
-        let name = match &status {
+        (self.emit)(self.robot.now(), EventKind::RunFinished { status: status.into(), cycles: self.c.cycles });
+    }
+
+    /// Closes the run and sums it up.
+    fn finish(mut self, status: RunStatus) -> RunSummary {
+        self.close(match &status {
             RunStatus::Done => "ok",
             RunStatus::TimeLimit => "timeout",
             RunStatus::Unrecoverable(_) => "unrecoverable",
-        };
-        (self.emit)(self.robot.now(), EventKind::RunFinished { status: name.into(), cycles: self.c.cycles });
+        });
         RunSummary {
             status,
             cycles: self.c.cycles,

@@ -29,7 +29,9 @@ impl<R: Robot> Loop<'_, R> {
         violated: &[AssumptionId],
     ) -> Result<Result<f64, String>, RunError> {
         let interrupted = self.c.started.clone();
-        self.robot.stop();
+        if !std::mem::take(&mut self.c.held) {
+            self.robot.stop();
+        }
         let now = self.robot.now();
         let violation = self.violation(triplet, violated, interrupted);
         (self.emit)(now, violation);

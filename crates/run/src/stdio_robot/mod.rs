@@ -91,15 +91,18 @@
 mod chatter;
 mod protocol;
 mod reading;
+mod timed;
 mod transport;
+
+pub use timed::TimedReader;
 
 use crate::events::EventKind;
 use crate::robot::{ReadingError, Robot, RobotError, SkillStatus};
 use mend_sim::Action;
 use mend_world::{InputState, Scenario, Skill, State};
-use protocol::{execute_command, feasible_reply, true_props, Command};
+use protocol::{execute_command, feasible_reply, true_props, Command, Expect, Numbered};
 use std::collections::BTreeMap;
-use std::io::{BufRead, BufReader, StdinLock, Stdout, Write};
+use std::io::{BufRead, BufReader, Stdout, Write};
 use std::net::TcpStream;
 use std::time::Duration;
 use transport::quote;
@@ -172,6 +175,21 @@ pub enum StdioError {
         /// The start of the line.
         quoted: String,
     },
+    /// Too many lines in a row answered no command sent: where the reply
+    /// is, if it comes, cannot be told.
+    #[error(
+        "robot line {line} ({waiting}): more than {limit} lines in a row answer no command sent; the last: {last}"
+    )]
+    Unmatched {
+        /// The last line read, from 1.
+        line: u64,
+        /// What mend waited for.
+        waiting: String,
+        /// Lines passed over before giving up.
+        limit: u32,
+        /// Why the last one answers no command.
+        last: String,
+    },
     /// An earlier error (the payload) left replies unmatched to commands.
     #[error("the connection to the robot is unusable after an earlier error: {0}")]
     Broken(String),
@@ -214,6 +232,14 @@ pub struct StdioRobot<R, W> {
     pending: Vec<EventKind>,
     /// The robot's own events kept so far (bounded).
     chatter: chatter::Chatter,
+    /// The id of the last command sent.
+    next_id: u64,
+    /// The first line that echoed an id: from then on every reply must.
+    echoes_ids: Option<u64>,
+    /// Lines passed over as answering no command sent.
+    ignored_lines: u64,
+    /// The time of the last reading, which the next must be later than.
+    last_time: Option<f64>,
 }
 
 impl<R: BufRead, W: Write> StdioRobot<R, W> {
@@ -237,6 +263,10 @@ impl<R: BufRead, W: Write> StdioRobot<R, W> {
             since_pose: 0,
             pending: Vec::new(),
             chatter: chatter::Chatter::default(),
+            next_id: 0,
+            echoes_ids: None,
+            ignored_lines: 0,
+            last_time: None,
         }
     }
 
@@ -245,7 +275,9 @@ impl<R: BufRead, W: Write> StdioRobot<R, W> {
     /// `unrecoverable`, `error`); the caller sends it after [`crate::run`]
     /// returns, because the [`Robot`] trait has no end of its own.
     pub fn bye(&mut self, status: &str) -> Result<(), RobotError> {
-        self.send(&Command::Bye { status }, "bye").map_err(|e| RobotError(e.to_string()))
+        self.next_id += 1;
+        let command = Numbered { command: &Command::Bye { status }, id: self.next_id };
+        self.send(&command, "bye").map_err(|e| RobotError(e.to_string()))
     }
 
     /// The reader and writer, e.g. to close a connection explicitly.
@@ -259,12 +291,28 @@ impl<R: BufRead, W: Write> StdioRobot<R, W> {
     }
 }
 
-impl StdioRobot<StdinLock<'static>, Stdout> {
+impl StdioRobot<BufReader<TimedReader>, Stdout> {
     /// The robot on mend's own stdin (replies) and stdout (commands), for a
     /// robot program that starts mend as its child. Nothing else may then
-    /// write to stdout.
-    pub fn stdio(scenario: &Scenario) -> Self {
-        StdioRobot::new(scenario, std::io::stdin().lock(), std::io::stdout())
+    /// write to stdout. With `reply_timeout`, a reply that takes longer
+    /// breaks the connection, as for [`TcpRobot::connect`].
+    pub fn stdio(scenario: &Scenario, reply_timeout: Option<Duration>) -> Self {
+        Self::timed(scenario, std::io::stdin(), std::io::stdout(), reply_timeout)
+    }
+}
+
+impl<W: Write> StdioRobot<BufReader<TimedReader>, W> {
+    /// The robot whose replies come from `reader` (a pipe, a socket without
+    /// a timeout of its own), each waited for at most `reply_timeout`.
+    pub fn timed(
+        scenario: &Scenario,
+        reader: impl std::io::Read + Send + 'static,
+        writer: W,
+        reply_timeout: Option<Duration>,
+    ) -> Self {
+        let mut robot = StdioRobot::new(scenario, BufReader::new(TimedReader::spawn(reader, reply_timeout)), writer);
+        robot.reply_timeout = reply_timeout;
+        robot
     }
 }
 
@@ -376,14 +424,14 @@ impl<R: BufRead, W: Write> Robot for StdioRobot<R, W> {
         let (pre, post) = (true_props(pre), true_props(post));
         let command = Command::Feasible { object: &object, from: &from, to: &to, pre, post };
         let name = "feasible";
-        let (line, text) = match self.request(&command, name) {
+        let (line, text, value) = match self.request(&command, name, Expect::Feasible) {
             Ok(r) => r,
             Err(e) => {
                 self.pending.push(EventKind::RobotSaid { text: format!("feasibility query failed: {e}") });
                 return None;
             }
         };
-        match feasible_reply(&text) {
+        match feasible_reply(&value) {
             Ok(answer) => answer,
             Err(message) => {
                 let e = StdioError::Malformed {

@@ -8,6 +8,15 @@ use mend_world::{Poses, Skill, State};
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
+/// A command as sent: its fields, then the `id` a reply may echo so that
+/// it can be matched to its command (`{"cmd": "read", "id": 7}`).
+#[derive(Serialize)]
+pub(super) struct Numbered<'a, 'b> {
+    #[serde(flatten)]
+    pub(super) command: &'b Command<'a>,
+    pub(super) id: u64,
+}
+
 /// A command, serialized with its `cmd` tag first.
 #[derive(Serialize)]
 #[serde(tag = "cmd", rename_all = "snake_case")]
@@ -92,13 +101,15 @@ pub(super) struct Ack {
 
 /// The answer to `feasible`: `{"ok": false, ...}` from a robot that does
 /// not implement the query means it cannot tell.
-pub(super) fn feasible_reply(text: &str) -> Result<Option<bool>, String> {
-    let value: Value = serde_json::from_str(text).map_err(|e| format!("it is not JSON: {e}"))?;
+pub(super) fn feasible_reply(value: &Value) -> Result<Option<bool>, String> {
     if let Some(answer) = value.get("feasible") {
-        return serde_json::from_value(answer.clone()).map_err(|e| format!("`feasible`: {e}"));
+        if let Some(extra) = value.as_object().and_then(|o| o.keys().find(|k| *k != "feasible")) {
+            return Err(format!("unknown field `{extra}`"));
+        }
+        return Option::<bool>::deserialize(answer).map_err(|e| format!("`feasible`: {e}"));
     }
     if value.get("ok").is_some() {
-        let _: Ack = serde_json::from_value(value).map_err(|e| e.to_string())?;
+        let _: Ack = parse(value)?;
         return Ok(None);
     }
     Err("no field `feasible`".into())
@@ -147,6 +158,59 @@ impl Reported {
     }
 }
 
-pub(super) fn parse<'a, T: Deserialize<'a>>(text: &'a str) -> Result<T, String> {
-    serde_json::from_str(text).map_err(|e| e.to_string())
+/// What kind of reply a line is, from its fields alone (`None` for a line
+/// that is none of them, which the parser of the expected reply reports).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum ReplyKind {
+    Reading,
+    Feasible,
+    Ack { ok: bool },
+}
+
+impl ReplyKind {
+    pub(super) fn of(value: &Value) -> Option<ReplyKind> {
+        let object = value.as_object()?;
+        if object.contains_key("time") {
+            Some(ReplyKind::Reading)
+        } else if object.contains_key("feasible") {
+            Some(ReplyKind::Feasible)
+        } else {
+            object.get("ok").and_then(Value::as_bool).map(|ok| ReplyKind::Ack { ok })
+        }
+    }
+
+    pub(super) fn name(self) -> &'static str {
+        match self {
+            ReplyKind::Reading => "a reading",
+            ReplyKind::Feasible => "a feasibility answer",
+            ReplyKind::Ack { ok: true } => "an {\"ok\": true}",
+            ReplyKind::Ack { ok: false } => "an {\"ok\": false}",
+        }
+    }
+}
+
+/// What a command's reply may be: `{"ok": false, ...}` answers every
+/// command (a robot that cannot read, or does not implement `feasible`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Expect {
+    Reading,
+    Feasible,
+    Ack,
+}
+
+impl Expect {
+    /// Whether a line of `kind` can answer the command; a line of another
+    /// kind is a late or repeated reply to an earlier one.
+    pub(super) fn fits(self, kind: Option<ReplyKind>) -> bool {
+        match (self, kind) {
+            (_, None) | (_, Some(ReplyKind::Ack { ok: false })) => true,
+            (Expect::Reading, Some(k)) => k == ReplyKind::Reading,
+            (Expect::Feasible, Some(k)) => k == ReplyKind::Feasible,
+            (Expect::Ack, Some(k)) => matches!(k, ReplyKind::Ack { .. }),
+        }
+    }
+}
+
+pub(super) fn parse<T: serde::de::DeserializeOwned>(value: &Value) -> Result<T, String> {
+    T::deserialize(value).map_err(|e| e.to_string())
 }

@@ -2,13 +2,12 @@
 //! poses grounded (or its propositions checked) into an input state, with
 //! the pose events the report draws the path from.
 
-use super::protocol::{parse, Ack, Command, ReadingMsg, Reported, SkillReport};
+use super::protocol::{parse, Ack, Command, Expect, ReadingMsg, Reported, SkillReport};
 use super::transport::quote;
 use super::{StdioError, StdioRobot, POSE_EVERY};
 use crate::events::EventKind;
 use crate::robot::{ReadingError, SkillStatus};
 use mend_world::{inverse_ground, GroundingProblem, InputState, Poses};
-use serde_json::Value;
 use std::collections::BTreeSet;
 use std::io::{BufRead, Write};
 
@@ -25,18 +24,20 @@ impl<R: BufRead, W: Write> StdioRobot<R, W> {
     }
 
     pub(super) fn take_reading(&mut self, events: &mut Vec<EventKind>) -> Result<InputState, ReadingError> {
-        // The connection errors are not groundings gone wrong, but
-        // `Ungroundable` is the variant whose message is shown as it is.
-        let bad = |e: StdioError| ReadingError::Ungroundable(e.to_string());
-        let (line, text) = self.request(&Command::Read, "read").map_err(bad)?;
+        // A bad line is a bad reading; a connection that failed gives no
+        // reading ever again.
+        let bad = |e: StdioError| match e {
+            StdioError::Malformed { .. } => ReadingError::Ungroundable(e.to_string()),
+            _ => ReadingError::Lost(e.to_string()),
+        };
+        let (line, text, value) = self.request(&Command::Read, "read", Expect::Reading).map_err(bad)?;
         let waiting = "the reply to `read`";
         let malformed = |message: String| {
             bad(StdioError::Malformed { line, waiting: waiting.into(), message, quoted: quote(&text) })
         };
-        let value: Value = serde_json::from_str(&text).map_err(|e| malformed(format!("it is not JSON: {e}")))?;
         if value.get("ok").is_some() && value.get("time").is_none() {
             let ack: Ack =
-                parse(&text).map_err(|m| malformed(format!("expected a reading or {{\"ok\": false, ...}}: {m}")))?;
+                parse(&value).map_err(|m| malformed(format!("expected a reading or {{\"ok\": false, ...}}: {m}")))?;
             let why = ack.error.unwrap_or_else(|| "no reason given".into());
             return Err(ReadingError::Ungroundable(format!("robot line {line}: the robot has no reading: {why}")));
         }
@@ -51,6 +52,15 @@ impl<R: BufRead, W: Write> StdioRobot<R, W> {
                 self.time, reading.time
             )));
         }
+        if self.last_time == Some(reading.time) {
+            // A repeated line, or a reading the robot had sent before: it
+            // must not count as the new reading that confirms a change.
+            return Err(malformed(format!(
+                "its time, {} s, is the last reading's: a reading must be a new one, with a later time",
+                reading.time
+            )));
+        }
+        self.last_time = Some(reading.time);
         let status = self.reported_status(&reading.skill).map_err(malformed)?;
         let grounded = match (&reading.poses, &reading.inputs) {
             (Some(_), Some(_)) => return Err(malformed("it has both `poses` and `inputs`; send one".into())),
@@ -78,6 +88,7 @@ impl<R: BufRead, W: Write> StdioRobot<R, W> {
         let inputs = grounded.map_err(|e| match e {
             ReadingError::Missing(m) => ReadingError::Missing(m),
             ReadingError::Ungroundable(m) => ReadingError::Ungroundable(format!("robot line {line}: {m}")),
+            lost @ ReadingError::Lost(_) => lost,
         })?;
         if let Some(poses) = &reading.poses {
             self.pose_events(poses, &inputs, running, events);

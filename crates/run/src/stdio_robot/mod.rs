@@ -10,6 +10,16 @@
 //! from the robot are skipped); the robot never speaks unasked. mend
 //! numbers the lines it receives from 1, and every error names the line.
 //!
+//! Every command carries an `"id"`, 1, 2, 3, ... in the order sent, which
+//! the robot should echo in its reply. A reply with an older id (sent
+//! twice, or late) is passed over and logged as
+//! [`EventKind::ReplyIgnored`]; one with an id not yet sent is an error.
+//! A robot that never echoes ids works one command at a time: a line that
+//! cannot answer the command (an acknowledgement where a reading is due,
+//! a reading where an acknowledgement or a feasibility answer is due) is
+//! passed over, but a repeated feasibility answer cannot be told from the
+//! next one. Once the robot has echoed an id, every reply must.
+//!
 //! ## Commands (mend -> robot)
 //!
 //! * `{"cmd": "read"}`: give the next sensor reading. The robot replies
@@ -58,8 +68,10 @@
 //!    "events": ["free text for the log"]}
 //!   ```
 //!
-//!   * `time` (required): seconds since the run started, never decreasing;
-//!     it is mend's clock ([`Robot::now`]).
+//!   * `time` (required): seconds since the run started, later in every
+//!     reading; it is mend's clock ([`Robot::now`]). A reading with the
+//!     last one's time is not new (a repeated line) and is a
+//!     [`ReadingError`], so it never confirms a change.
 //!   * `poses`: every object's position (`objects`; boxes ground the first
 //!     coordinates they have), the end effector's (`ee`, when the scenario
 //!     has one) and every user input's value. mend grounds them into
@@ -84,9 +96,10 @@
 //! loop logs it and reads again, giving up after
 //! [`crate::RunOptions::max_bad_readings`] in a row) or a [`RobotError`]
 //! (which ends the run). When the robot closes the connection, a read or
-//! write fails, a reply times out or a line exceeds 1 MiB, the connection
-//! is broken for good: a late reply would be taken for the answer to the
-//! next command, so every later command fails at once with the first error.
+//! write fails, a reply times out, a line exceeds 1 MiB or more than 100
+//! lines in a row answer no command, the connection is broken for good:
+//! every later command fails at once with the first error, and a reading
+//! fails with [`ReadingError::Lost`], which ends the run.
 
 mod chatter;
 mod protocol;

@@ -344,6 +344,8 @@ impl TcpRobot {
         // every command back waiting for the previous reply's ACK.
         stream.set_nodelay(true).map_err(io("configuring the connection to"))?;
         stream.set_read_timeout(reply_timeout).map_err(io("configuring the connection to"))?;
+        // A robot that stops reading must not block a command forever either.
+        stream.set_write_timeout(reply_timeout).map_err(io("configuring the connection to"))?;
         let reader = BufReader::new(stream.try_clone().map_err(io("configuring the connection to"))?);
         let mut robot = StdioRobot::new(scenario, reader, stream);
         robot.reply_timeout = reply_timeout;

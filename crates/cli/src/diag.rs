@@ -21,13 +21,24 @@ pub struct SourceError {
 /// readable width (blank lines before it keep miette's line number right);
 /// the message also carries `file:line:column` for editors and scripts.
 pub fn parse_error(e: &mend_logic::ParseError, bytes: &[u8]) -> miette::Report {
-    let text = String::from_utf8_lossy(bytes).into_owned();
-    let (src, span) = quoted(&e.file, text, e.line, e.offset, e.len);
-    miette::Report::new(SourceError {
-        message: format!("{}:{}:{}: {}", e.file, e.line, e.column, e.message),
-        src,
-        span,
-    })
+    let text = String::from_utf8_lossy(bytes);
+    source_error(&e.file, &text, e.line, e.column, e.offset, e.len, &e.message)
+}
+
+/// An error at `len` bytes from `offset` (line `line`, column `column`) of
+/// `text`, the file `file` given by path, shown as [`parse_error`] shows
+/// a spec's.
+pub fn source_error(
+    file: &str,
+    text: &str,
+    line: usize,
+    column: usize,
+    offset: usize,
+    len: usize,
+    message: &str,
+) -> miette::Report {
+    let (src, span) = quoted(file, text.to_string(), line, offset, len);
+    miette::Report::new(SourceError { message: format!("{file}:{line}:{column}: {message}"), src, span })
 }
 
 /// The source miette shows for `len` bytes at `offset` (on 1-based `line`)

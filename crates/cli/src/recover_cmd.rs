@@ -48,7 +48,7 @@ pub fn run(args: RecoverArgs) -> miette::Result<()> {
     let spec = diag::load_spec(&args.spec, args.format.map(Into::into))?;
     let triplet = args.step.triplet(&spec)?;
     let controllable = args.step.given_controllable(&spec)?;
-    let (mut feasible, moves) = args.moves.load()?;
+    let (mut feasible, moves) = args.moves.load(&spec)?;
     let mut config = RecoveryConfig { controllable, ..Default::default() };
     let cooperative = args.moves.mode == Mode::Cooperative;
     config.repair.moves = moves;

@@ -65,12 +65,16 @@ pub struct MoveArgs {
 
 impl MoveArgs {
     /// The feasibility hook and the allowed moves these arguments give
-    /// (with neither file: every move, no explicit moves).
-    pub(crate) fn load(&self) -> miette::Result<(Box<dyn Feasibility>, Option<AllowedMoves>)> {
+    /// (with neither file: every move, no explicit moves); a listed move
+    /// must name `spec`'s inputs.
+    pub(crate) fn load(&self, spec: &mend_logic::Spec) -> miette::Result<(Box<dyn Feasibility>, Option<AllowedMoves>)> {
         let listed = match &self.feasible_transitions {
             Some(path) => {
                 let text = files::read(path)?;
-                let moves = AllowedMoves::parse(&text).map_err(|e| miette::miette!("{}: {e}", path.display()))?;
+                let moves = AllowedMoves::parse_for(&text, spec).map_err(|e| {
+                    let file = path.display().to_string();
+                    diag::source_error(&file, &text, e.line, e.column, e.offset, e.len, &e.message)
+                })?;
                 Some((Listed(parse_moves(&text)), moves))
             }
             None => None,
@@ -172,7 +176,7 @@ pub fn run(args: RepairArgs) -> miette::Result<()> {
         files::refuse_overwriting(&[("-o", out)], &[args.spec.as_path()])?;
     }
     let spec = diag::load_spec(&args.spec, args.format.map(Into::into))?;
-    let (mut feasible, moves) = args.moves.load()?;
+    let (mut feasible, moves) = args.moves.load(&spec)?;
     let opts = RepairOptions {
         seed: args.seed,
         attempts: args.attempts,

@@ -174,7 +174,7 @@ go = "a -> b -> c"
 back = "c -> b -> a"
 pick = "pick cup from shelf"
 place = "place cup on desk"
-hop = {{ primitive = "move_base", steps = ["base in a -> base in c | base in b", "base in b -> base in c"] }}
+hop = {{ primitive = "move_base", steps = ["base in a -> base in b", "base in b -> base in c | base in a"], initial = ["base in a"] }}
 [task]
 goals = ["p_base_c"]
 "#
@@ -207,7 +207,7 @@ goals = ["p_base_c"]
         let s = scen();
         let hop = s.skill("hop").unwrap();
         let a = Action::from_skill(&s, hop, &state(&["p_base_a"])).unwrap();
-        assert_eq!(a, Action::Drive { regions: vec!["a".into(), "c".into()] });
+        assert_eq!(a, Action::Drive { regions: vec!["a".into(), "b".into(), "c".into()] });
         let base = s.object("base").unwrap();
         let at = |r: &str| {
             let mut st = State::new();

@@ -134,6 +134,14 @@ pub(crate) fn line_of(text: &str, offset: usize) -> usize {
     text.as_bytes()[..end].iter().filter(|b| **b == b'\n').count() + 1
 }
 
+/// The user's text `s` as a message quotes it: whole when it is of a
+/// readable width, else cut around the `len` bytes at byte `at` (a
+/// generated path or a formula can be a line of kilobytes, and messages
+/// also go to logs).
+pub(crate) fn quoted(s: &str, at: usize, len: usize) -> String {
+    mend_logic::excerpt(s, at, len).text
+}
+
 /// "a, b and c" for lists of names in messages.
 pub(crate) fn names_list<S: AsRef<str>>(names: &[S]) -> String {
     if names.is_empty() {

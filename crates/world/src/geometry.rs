@@ -12,8 +12,11 @@ pub struct Aabb {
 const EPS: f64 = 1e-9;
 
 impl Aabb {
-    /// A box, or why it is not one (no dimension, more than three, `lo > hi`,
-    /// or a coordinate that is not finite).
+    /// A box, or why it is not one (no dimension, more than three, `lo >= hi`,
+    /// or a coordinate that is not finite). A box of no extent along a
+    /// dimension holds no pose a sensor would report, touches everything
+    /// it borders at a single point and overlaps nothing, so it slipped
+    /// through every check and failed at run time.
     pub fn new(bounds: Vec<(f64, f64)>) -> Result<Aabb, String> {
         if bounds.is_empty() || bounds.len() > 3 {
             return Err(format!("a box has 1 to 3 dimensions, this one has {}", bounds.len()));
@@ -24,6 +27,9 @@ impl Aabb {
             }
             if lo > hi {
                 return Err(format!("dimension {i}: lower bound {lo} is above upper bound {hi}"));
+            }
+            if hi - lo <= EPS {
+                return Err(format!("dimension {i}: the box has no extent ({lo} to {hi}): give it a size above 0"));
             }
         }
         Ok(Aabb { bounds })
@@ -71,6 +77,13 @@ impl Aabb {
             }
         }
         degenerate <= 1
+    }
+
+    /// Whether both boxes have the same dimensions and bounds (two regions
+    /// drawn with one box cannot be told apart by a pose).
+    pub fn same_as(&self, other: &Aabb) -> bool {
+        self.dims() == other.dims()
+            && self.bounds.iter().zip(&other.bounds).all(|(a, b)| (a.0 - b.0).abs() <= EPS && (a.1 - b.1).abs() <= EPS)
     }
 
     /// Whether the interiors overlap (regions of one type must not).
@@ -122,6 +135,16 @@ mod tests {
         assert!(Aabb::new(vec![(1.0, 0.0)]).is_err());
         assert!(Aabb::new(vec![(0.0, f64::NAN)]).is_err());
         assert!(Aabb::new(vec![(0.0, 1.0); 4]).is_err());
+        let flat = Aabb::new(vec![(0.0, 1.0), (2.0, 2.0)]).unwrap_err();
+        assert_eq!(flat, "dimension 1: the box has no extent (2 to 2): give it a size above 0");
+    }
+
+    #[test]
+    fn same_box_is_within_the_slack() {
+        let a = b(&[(0.0, 1.0), (0.0, 1.0)]);
+        assert!(a.same_as(&b(&[(0.0, 1.0), (0.0, 1.0 + 1e-12)])));
+        assert!(!a.same_as(&b(&[(0.0, 1.0), (0.0, 1.5)])));
+        assert!(!a.same_as(&b(&[(0.0, 1.0)])), "a different number of dimensions");
     }
 
     #[test]

@@ -5,7 +5,7 @@
 //! effector and a table reachable from where the base stands; one
 //! controllable object moves per step.
 
-use crate::model::{ObjectType, Scenario};
+use crate::model::{Object, ObjectType, Scenario};
 
 impl Scenario {
     /// Whether the workspace allows a step from `pre` to `post`, two
@@ -26,22 +26,41 @@ impl Scenario {
                 continue;
             }
             moved += 1;
-            let allowed = match (self.region(from), self.region(to)) {
-                (Some(p), Some(q)) if o.kind == ObjectType::Mobile => match (p.aabb(), q.aabb()) {
-                    (Some(p), Some(q)) => p.adjacent(q),
-                    _ => false,
-                },
-                (Some(p), Some(q)) if p.is_end_effector() != q.is_end_effector() => {
-                    let table = if p.is_end_effector() { q } else { p };
-                    table.reach.iter().any(|r| r == base_at)
-                }
-                _ => false,
-            };
-            if !allowed {
+            if self.move_allowed(o, from, to, Some(base_at)).is_err() {
                 return false;
             }
         }
         moved == 1
+    }
+
+    /// Whether the workspace lets `object` go from location `from` to `to`
+    /// in one step, or why not: a floor object between regions whose boxes
+    /// share a face; a table object between a table and the end effector,
+    /// at a table reachable from `base_at` when the base's region is known.
+    pub(crate) fn move_allowed<'s>(
+        &'s self,
+        o: &Object,
+        from: &'s str,
+        to: &'s str,
+        base_at: Option<&'s str>,
+    ) -> Result<(), MoveProblem<'s>> {
+        let (Some(p), Some(q)) = (self.region(from), self.region(to)) else {
+            return Err(MoveProblem::NotRegions(from, to));
+        };
+        if o.kind == ObjectType::Mobile {
+            return match (p.aabb(), q.aabb()) {
+                (Some(a), Some(b)) if a.adjacent(b) => Ok(()),
+                _ => Err(MoveProblem::NotAdjacent(from, to)),
+            };
+        }
+        if p.is_end_effector() == q.is_end_effector() {
+            return Err(MoveProblem::NotThroughTheHand);
+        }
+        let table = if p.is_end_effector() { q } else { p };
+        match base_at {
+            Some(b) if !table.reach.iter().any(|r| r == b) => Err(MoveProblem::OutOfReach(table, b)),
+            _ => Ok(()),
+        }
     }
 
     /// Where `state` puts `object`, when it puts it in exactly one place.
@@ -59,6 +78,40 @@ impl Scenario {
         match (at.next(), at.next()) {
             (Some(l), None) => Some(l.as_str()),
             _ => None,
+        }
+    }
+}
+
+/// Why a single step is not possible (spelled out only when shown:
+/// repair asks about every pair of places and most are not possible).
+#[derive(Debug)]
+pub(crate) enum MoveProblem<'s> {
+    /// A name that is not a region.
+    NotRegions(&'s str, &'s str),
+    /// Floor regions whose boxes share no face.
+    NotAdjacent(&'s str, &'s str),
+    /// Table to table or hand to hand.
+    NotThroughTheHand,
+    /// A table the arm does not reach from where the base stands.
+    OutOfReach(&'s crate::model::Region, &'s str),
+}
+
+impl std::fmt::Display for MoveProblem<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            MoveProblem::NotRegions(a, b) => write!(f, "`{a}` or `{b}` is not a region"),
+            MoveProblem::NotAdjacent(a, b) => {
+                write!(f, "regions `{a}` and `{b}` are not adjacent (their boxes share no face)")
+            }
+            MoveProblem::NotThroughTheHand => {
+                f.write_str("a table object only goes into the end effector or out of it")
+            }
+            MoveProblem::OutOfReach(t, b) => write!(
+                f,
+                "the arm does not reach table `{}` from `{b}` (its `reach`: {})",
+                t.name,
+                crate::error::names_list(&t.reach)
+            ),
         }
     }
 }

@@ -40,7 +40,12 @@ pub fn compile_at(scenario: &Scenario, init: &InputState) -> Result<CompiledSpec
             Some((src, formula)) => WorldError::at(
                 ErrorKind::Formula,
                 src,
-                format!("`{formula}`: {} (column {} of the formula)", e.message, e.column),
+                format!(
+                    "`{}`: {} (column {} of the formula)",
+                    crate::error::quoted(formula, formula_offset(formula, e.column), e.len),
+                    e.message,
+                    e.column
+                ),
             ),
             None => WorldError::new(
                 ErrorKind::Invalid,
@@ -51,6 +56,11 @@ pub fn compile_at(scenario: &Scenario, init: &InputState) -> Result<CompiledSpec
             ),
         }),
     }
+}
+
+/// Byte offset of 1-based character `column` of `formula`.
+fn formula_offset(formula: &str, column: usize) -> usize {
+    formula.char_indices().nth(column.saturating_sub(1)).map_or(formula.len(), |(i, _)| i)
 }
 
 fn spec_file_name(s: &Scenario) -> String {

@@ -90,7 +90,11 @@ impl Scenario {
         Ok(state)
     }
 
-    fn check_names(&self) -> Result<(), WorldError> {
+    /// Names are valid and distinct. The loaders check them before reading
+    /// skills and disturbances, which are read against the propositions
+    /// the names make: a bad region name was blamed on the first
+    /// disturbance condition that used the propositions.
+    pub(crate) fn check_names(&self) -> Result<(), WorldError> {
         let mut seen: HashMap<String, &'static str> = HashMap::new();
         let mut claim = |name: &str, what: &'static str, src: Option<&SourceRef>| -> Result<(), WorldError> {
             if !is_identifier(name) {
@@ -169,20 +173,26 @@ impl Scenario {
         }
         for (i, a) in self.regions.iter().enumerate() {
             for b in &self.regions[i + 1..] {
-                if a.kind != b.kind {
-                    continue;
+                let (Some(ba), Some(bb)) = (a.aabb(), b.aabb()) else { continue };
+                if ba.same_as(bb) {
+                    return Err(WorldError::maybe_at(
+                        ErrorKind::Duplicate,
+                        b.source.as_ref(),
+                        format!(
+                            "region `{}` has the same box as region `{}`: a pose could not tell them apart",
+                            b.name, a.name
+                        ),
+                    ));
                 }
-                if let (Some(ba), Some(bb)) = (a.aabb(), b.aabb()) {
-                    if ba.overlaps(bb) {
-                        return Err(WorldError::maybe_at(
-                            ErrorKind::Invalid,
-                            b.source.as_ref(),
-                            format!(
-                                "region `{}` overlaps region `{}`: a pose in both could not be grounded",
-                                b.name, a.name
-                            ),
-                        ));
-                    }
+                if a.kind == b.kind && ba.overlaps(bb) {
+                    return Err(WorldError::maybe_at(
+                        ErrorKind::Invalid,
+                        b.source.as_ref(),
+                        format!(
+                            "region `{}` overlaps region `{}`: a pose in both could not be grounded",
+                            b.name, a.name
+                        ),
+                    ));
                 }
             }
         }
@@ -268,6 +278,7 @@ impl Scenario {
             }
             for post in &st.posts {
                 self.check_state(s, post, &format!("step {} postcondition", i + 1))?;
+                self.check_move(s, i, &st.pre, post)?;
                 if !s.is_pre(post) && !s.is_final(post) {
                     return err(format!(
                         "step {} of skill `{}` ends in {post}, which is neither a step's precondition nor a final postcondition",
@@ -285,6 +296,33 @@ impl Scenario {
         }
         for f in &s.finals {
             self.check_state(s, f, "final postcondition")?;
+        }
+        Ok(())
+    }
+
+    /// A step moves each object only where the workspace lets it go in one
+    /// step (an explicit `steps` entry between rooms that do not touch was
+    /// accepted and failed at run time).
+    fn check_move(&self, s: &Skill, i: usize, pre: &State, post: &State) -> Result<(), WorldError> {
+        let base_at = self.robot().and_then(|b| pre.location_of(b));
+        for o in self.objects.iter().filter(|o| o.controllable()) {
+            let (Some(from), Some(to)) = (pre.location_of(o), post.location_of(o)) else { continue };
+            if from == to {
+                continue;
+            }
+            if let Err(why) = self.move_allowed(o, from, to, base_at) {
+                let kind = match why {
+                    crate::moves::MoveProblem::NotAdjacent(..) => ErrorKind::NotAdjacent,
+                    // A table without `reach` (env_repair's have none) says nothing about it.
+                    crate::moves::MoveProblem::OutOfReach(t, _) if t.reach.is_empty() => continue,
+                    _ => ErrorKind::Invalid,
+                };
+                return Err(WorldError::maybe_at(
+                    kind,
+                    s.source.as_ref(),
+                    format!("step {} of skill `{}` moves `{}` from `{from}` to `{to}`: {why}", i + 1, s.name, o.name),
+                ));
+            }
         }
         Ok(())
     }

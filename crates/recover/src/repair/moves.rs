@@ -5,10 +5,14 @@
 //! change the spec's hard constraints allow, which in a one-hot location
 //! encoding lets a new skill jump between regions that do not touch.
 
+mod list;
+
+use super::context::SkillContext;
 use super::game::Game;
 use super::RepairError;
+pub use list::MovesError;
 use mend_bdd::BddManager;
-use mend_logic::{Symbol, VarId};
+use mend_logic::{Spec, Symbol, VarId};
 use std::collections::BTreeSet;
 
 /// One kind of step, as literals over input names: the step is allowed
@@ -36,7 +40,7 @@ impl Move {
 
     /// Symbols that are true before and after, as a plain (not one-hot)
     /// step: `x0 & y1 -> x1 & y1` sets `x0` false and `x1` true.
-    fn plain(before: &[&str], after: &[&str]) -> Move {
+    pub(crate) fn plain(before: &[&str], after: &[&str]) -> Move {
         let (b, a): (BTreeSet<&str>, BTreeSet<&str>) =
             (before.iter().copied().collect(), after.iter().copied().collect());
         let changed: Vec<&str> = b.symmetric_difference(&a).copied().collect();
@@ -59,41 +63,24 @@ impl AllowedMoves {
     /// The moves of a feasible-transitions list: one step per line as
     /// repair describes steps (`base: x2 -> x4`, several objects joined
     /// with `, `; `x0&y1 -> x1&y1` for inputs not named after objects, `-`
-    /// for none), `#` comments. A line that is neither is an error.
-    pub fn parse(text: &str) -> Result<AllowedMoves, String> {
-        let mut moves = Vec::new();
-        for (i, line) in text.lines().enumerate() {
-            let line = line.trim();
-            if line.is_empty() || line.starts_with('#') {
-                continue;
+    /// for none), `#` comments. A line that is neither is an error at its
+    /// line and column.
+    pub fn parse(text: &str) -> Result<AllowedMoves, MovesError> {
+        Ok(AllowedMoves { moves: list::parse(text)?.into_iter().map(|(m, _)| m).collect() })
+    }
+
+    /// [`AllowedMoves::parse`], and every name must be one of `spec`'s
+    /// inputs, every changed one controllable: a misspelt object or place
+    /// was left out of the relation, and repair then found no way to go.
+    pub fn parse_for(text: &str, spec: &Spec) -> Result<AllowedMoves, MovesError> {
+        let lines = list::parse(text)?;
+        let controllable = SkillContext::derive(spec).ok().map(|c| c.controllable);
+        for (_, names) in &lines {
+            for n in names {
+                list::check_name(text, spec, controllable.as_deref(), n)?;
             }
-            let mut m = Move::default();
-            for part in line.split(", ") {
-                let bad = || format!("line {}: `{line}` is not `object: from -> to`", i + 1);
-                let (obj, change) = match part.split_once(':') {
-                    Some((o, c)) => (Some(o.trim()), c),
-                    None => (None, part),
-                };
-                let (a, b) = change.split_once("->").ok_or_else(bad)?;
-                let names = |s: &str| -> Vec<String> {
-                    s.split('&').map(str::trim).filter(|n| !n.is_empty() && *n != "-").map(String::from).collect()
-                };
-                let (a, b) = (names(a), names(b));
-                let one = match obj {
-                    Some(o) if a.len() == 1 && b.len() == 1 => Move::one_hot(o, &a[0], &b[0], Vec::new()),
-                    Some(_) => return Err(bad()),
-                    None => Move::plain(
-                        &a.iter().map(String::as_str).collect::<Vec<_>>(),
-                        &b.iter().map(String::as_str).collect::<Vec<_>>(),
-                    ),
-                };
-                m.guard.extend(one.guard);
-                m.from.extend(one.from);
-                m.to.extend(one.to);
-            }
-            moves.push(m);
         }
-        Ok(AllowedMoves { moves })
+        Ok(AllowedMoves { moves: lines.into_iter().map(|(m, _)| m).collect() })
     }
 }
 

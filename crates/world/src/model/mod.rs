@@ -247,6 +247,16 @@ impl State {
         }
     }
 
+    /// The one location the state puts `object` in (none when it puts it
+    /// nowhere or in several).
+    pub fn location_of<'o>(&self, object: &'o Object) -> Option<&'o str> {
+        let mut it = object.locations.iter().filter(|l| self.get(&object.prop(l)) == Some(true));
+        match (it.next(), it.next()) {
+            (Some(l), None) => Some(l.as_str()),
+            _ => None,
+        }
+    }
+
     /// Whether a full input state agrees with every literal.
     pub fn holds_in(&self, inputs: &InputState) -> bool {
         self.0.iter().all(|(p, v)| inputs.is_true(p) == *v)

@@ -240,6 +240,7 @@ pub fn parse_scenario(file: &str, text: &str) -> Result<Scenario, WorldError> {
     regions(&cx, raw.regions, &mut scen)?;
     objects(&cx, raw.objects, &mut scen)?;
     inputs(&cx, raw.inputs, &mut scen)?;
+    scen.check_names()?;
     scen.task = task(&cx, raw.task, &scen)?;
     scen.repair = repair(&cx, raw.repair);
     if let Some(eps) = raw.grounding.ee_epsilon {
@@ -318,6 +319,14 @@ fn objects(cx: &Ctx, raw: Entries<RawObject>, scen: &mut Scenario) -> Result<(),
         list.push((k.into_inner(), src, category, kind, grasp, o.at, o.pose));
     }
     if needs_ee && !scen.regions.iter().any(|r| r.is_end_effector()) {
+        if let Some(taken) = scen.region("ee") {
+            // Else the end effector added here was the duplicate, with no line to show.
+            return Err(WorldError::maybe_at(
+                ErrorKind::Duplicate,
+                taken.source.as_ref(),
+                "`ee` is the name of the end effector, which objects the robot holds need: name this region otherwise, or declare the end effector with `type = \"end_effector\"`",
+            ));
+        }
         scen.regions.push(Region {
             name: "ee".into(),
             kind: RegionType::Manipulation,

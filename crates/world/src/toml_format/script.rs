@@ -28,6 +28,9 @@ const SIM_RANGES: [(&str, f64, f64); 4] =
 /// Most steps a run may take (`max_time / dt`).
 const MAX_STEPS: f64 = 1e7;
 
+/// Longest delay of a disturbance, seconds: the longest run (`max_time`).
+const MAX_DELAY: f64 = 1e7;
+
 /// Largest coordinate of a pose or an offset, metres.
 pub(super) const MAX_COORDINATE: f64 = 1e6;
 
@@ -136,13 +139,18 @@ pub(super) fn disturbance(cx: &Ctx, scen: &Scenario, raw: Spanned<RawDisturbance
         return Err(WorldError::at(ErrorKind::Invalid, &src, "`at = \"start\"` needs `skill`"));
     }
     if let Some(c) = &w.condition {
-        check_condition(scen, c)
-            .map_err(|m| WorldError::at(ErrorKind::Formula, &src, format!("when.condition `{c}`: {m}")))?;
+        check_condition(scen, c).map_err(|m| {
+            WorldError::at(ErrorKind::Formula, &src, format!("when.condition `{}`: {m}", crate::error::quoted(c, 0, 0)))
+        })?;
     }
     let delay = match w.delay {
         None => 0.0,
-        Some(d) if d.is_finite() && d >= 0.0 => d,
-        Some(_) => return Err(WorldError::at(ErrorKind::Invalid, &src, "when.delay must be a number of seconds >= 0")),
+        Some(d) if d.is_finite() && (0.0..=MAX_DELAY).contains(&d) => d,
+        Some(d) => {
+            let shown = if d.abs() > MAX_DELAY { format!("{d:e}") } else { d.to_string() };
+            let msg = format!("when.delay = {shown}: expected a number of seconds from 0 to {MAX_DELAY:e}");
+            return Err(WorldError::at(ErrorKind::Invalid, &src, msg));
+        }
     };
     let occurrence = w.occurrence.unwrap_or(1);
     if occurrence == 0 {

@@ -3,7 +3,7 @@
 //! or explicit states.
 
 use super::Ctx;
-use crate::error::{names_list, ErrorKind, SourceRef, WorldError};
+use crate::error::{names_list, quoted, ErrorKind, SourceRef, WorldError};
 use crate::model::{Primitive, RegionType, Scenario, Skill, State, Step};
 use serde::Deserialize;
 use toml::Spanned;
@@ -105,7 +105,7 @@ fn table(scen: &Scenario, name: &str, src: &SourceRef, raw: RawSkill) -> Result<
             return Err(WorldError::at(
                 ErrorKind::Syntax,
                 src,
-                format!("{what} `{t}`: expected `state -> state | state ...`"),
+                format!("{what} `{}`: expected `state -> state | state ...`", quoted(t, 0, 0)),
             ));
         };
         let pre = parse_state(pre, &what)?;
@@ -152,7 +152,11 @@ fn dedup(v: Vec<State>) -> Vec<State> {
 fn add_facts(scen: &Scenario, src: &SourceRef, state: &mut State, text: &str, what: &str) -> Result<(), WorldError> {
     for fact in text.split(',').map(str::trim) {
         if fact.is_empty() {
-            return Err(WorldError::at(ErrorKind::Syntax, src, format!("{what}: empty fact in `{text}`")));
+            return Err(WorldError::at(
+                ErrorKind::Syntax,
+                src,
+                format!("{what}: empty fact in `{}`", quoted(text, 0, 0)),
+            ));
         }
         let words: Vec<&str> = fact.split_whitespace().collect();
         if let [obj, "in", loc] = words.as_slice() {
@@ -178,7 +182,7 @@ fn add_facts(scen: &Scenario, src: &SourceRef, state: &mut State, text: &str, wh
             return Err(WorldError::at(
                 ErrorKind::UnknownName,
                 src,
-                format!("{what}: `{fact}` is neither `object in location` nor an input proposition"),
+                format!("{what}: `{}` is neither `object in location` nor an input proposition", quoted(fact, 0, 0)),
             ));
         }
         state.set(prop, value);
@@ -224,7 +228,7 @@ fn sentence(scen: &Scenario, name: &str, src: &SourceRef, text: &str, with: &Sta
         [first, ..] if *first == "pick" || *first == "place" => Err(WorldError::at(
             ErrorKind::Syntax,
             src,
-            format!("`{text}`: expected `pick OBJECT from TABLE` or `place OBJECT on TABLE`"),
+            format!("`{}`: expected `pick OBJECT from TABLE` or `place OBJECT on TABLE`", quoted(text, 0, 0)),
         )),
         _ => path(scen, name, src, text, with),
     }
@@ -265,7 +269,10 @@ fn path(scen: &Scenario, name: &str, src: &SourceRef, text: &str, with: &State) 
         return Err(WorldError::at(
             ErrorKind::Syntax,
             src,
-            format!("`{text}`: expected a path `r0 -> r1 -> ...`, `pick OBJECT from TABLE` or `place OBJECT on TABLE`"),
+            format!(
+                "`{}`: expected a path `r0 -> r1 -> ...`, `pick OBJECT from TABLE` or `place OBJECT on TABLE`",
+                quoted(text, 0, 0)
+            ),
         ));
     }
     let base = robot(scen, src)?;
@@ -275,7 +282,11 @@ fn path(scen: &Scenario, name: &str, src: &SourceRef, text: &str, with: &State) 
             return Err(unknown_location(scen, src, base, r, "path"));
         }
         if regions[..i].contains(r) {
-            return Err(WorldError::at(ErrorKind::Invalid, src, format!("path `{text}` visits `{r}` twice")));
+            return Err(WorldError::at(
+                ErrorKind::Invalid,
+                src,
+                format!("path `{}` visits `{r}` twice", quoted(text, at(text, r), r.len())),
+            ));
         }
         if i > 0 {
             let prev = regions[i - 1];
@@ -287,7 +298,10 @@ fn path(scen: &Scenario, name: &str, src: &SourceRef, text: &str, with: &State) 
                 return Err(WorldError::at(
                     ErrorKind::NotAdjacent,
                     src,
-                    format!("path `{text}`: regions `{prev}` and `{r}` are not adjacent (their boxes share no face)"),
+                    format!(
+                        "path `{}`: regions `{prev}` and `{r}` are not adjacent (their boxes share no face)",
+                        quoted(text, at(text, r), r.len())
+                    ),
                 ));
             }
         }
@@ -310,6 +324,11 @@ fn path(scen: &Scenario, name: &str, src: &SourceRef, text: &str, with: &State) 
         finals: states.last().cloned().into_iter().collect(),
         source: Some(src.clone()),
     })
+}
+
+/// Byte offset of `part` (a slice of `text`) in `text`, for quoting.
+fn at(text: &str, part: &str) -> usize {
+    (part.as_ptr() as usize).saturating_sub(text.as_ptr() as usize).min(text.len())
 }
 
 /// `pick OBJ from TABLE` / `place OBJ on TABLE`, from every floor region the
@@ -391,7 +410,7 @@ fn manipulation(
 #[cfg(test)]
 mod tests {
     use crate::model::{Primitive, State};
-    use mend_test_support::scenarios::CORRIDOR;
+    use mend_test_support::scenarios::{CORRIDOR, CORRIDOR_WITH_DESK, FOUR_ROOMS};
 
     /// The corridor with a drive carrying the cup, a pick and a branching
     /// drive.
@@ -400,7 +419,6 @@ mod tests {
             r#"{CORRIDOR}[skills]
 go = {{ path = "a -> b -> c", with = ["cup in ee"] }}
 pick = "pick cup from shelf"
-hop = {{ primitive = "move_base", steps = ["base in a -> base in b | base in c", "base in b -> base in c"] }}
 [task]
 goals = ["p_base_c"]
 "#
@@ -452,12 +470,56 @@ goals = ["p_base_c"]
         assert_eq!(pick.steps[1].posts, vec![state("b", "ee")]);
     }
 
+    /// Four rooms `d c` above `a b` and a branching drive from `a` to `c`.
+    fn hop_text(steps: &str) -> String {
+        format!(
+            "{FOUR_ROOMS}[skills]\nhop = {{ primitive = \"move_base\", steps = [{steps}] }}\n[task]\ngoals = [\"p_base_c\"]\none_object_per_region = false\n"
+        )
+    }
+
     #[test]
     fn explicit_steps_default_their_initial_and_final_states() {
-        let s = crate::parse_scenario("s.toml", &scen_text()).unwrap();
+        let text =
+            hop_text(r#""base in a -> base in b | base in d", "base in b -> base in c", "base in d -> base in c""#);
+        let s = crate::parse_scenario("s.toml", &text).unwrap();
         let hop = s.skill("hop").unwrap();
-        assert_eq!(hop.initial, vec![st(&base("a"))]);
-        assert_eq!(hop.finals, vec![st(&base("c"))]);
+        let base = |at: &str| st(&["a", "b", "c", "d"].map(|r| (format!("p_base_{r}"), r == at)));
+        assert_eq!(hop.initial, vec![base("a")]);
+        assert_eq!(hop.finals, vec![base("c")]);
         assert_eq!(hop.steps[0].posts.len(), 2);
+    }
+
+    #[test]
+    fn an_explicit_step_between_rooms_that_do_not_touch_is_refused() {
+        // `a` and `c` meet at a corner only.
+        let e = crate::parse_scenario("s.toml", &hop_text(r#""base in a -> base in b | base in c""#)).unwrap_err();
+        assert_eq!(e.kind, crate::ErrorKind::NotAdjacent);
+        assert_eq!(
+            e.to_string(),
+            "s.toml:10: skills.hop: step 1 of skill `hop` moves `base` from `a` to `c`: regions `a` and `c` are not adjacent (their boxes share no face)"
+        );
+    }
+
+    #[test]
+    fn an_explicit_pick_goes_through_the_hand_from_where_the_arm_reaches() {
+        let text = |steps: &str, initial: &str| {
+            format!(
+                "{CORRIDOR_WITH_DESK}[skills]\ngrab = {{ primitive = \"pick\", steps = [{steps}]{initial} }}\n[task]\ngoals = [\"p_cup_desk\"]\n"
+            )
+        };
+        let e = crate::parse_scenario("s.toml", &text(r#""base in b, cup in shelf -> base in b, cup in desk""#, ""))
+            .unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "s.toml:11: skills.grab: step 1 of skill `grab` moves `cup` from `shelf` to `desk`: a table object only goes into the end effector or out of it"
+        );
+        let e = crate::parse_scenario("s.toml", &text(r#""base in c, cup in shelf -> base in c, cup in ee""#, ""))
+            .unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "s.toml:11: skills.grab: step 1 of skill `grab` moves `cup` from `shelf` to `ee`: the arm does not reach table `shelf` from `c` (its `reach`: a, b)"
+        );
+        crate::parse_scenario("s.toml", &text(r#""base in b, cup in shelf -> base in b, cup in ee""#, ""))
+            .expect("a pick from b");
     }
 }

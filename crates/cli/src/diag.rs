@@ -97,8 +97,11 @@ pub fn world_error(e: WorldError) -> miette::Report {
     let Ok(text) = std::fs::read_to_string(file) else {
         return miette::Report::from_err(e);
     };
-    let start: usize = text.split_inclusive('\n').take(line.saturating_sub(1)).map(str::len).sum();
-    let start = start.min(text.len());
+    // Only a line the file has: a file changed since it was read, or
+    // another file of that name, would show a line the error is not about.
+    let Some(start) = line_start(&text, line) else {
+        return miette::Report::from_err(e);
+    };
     let len = text[start..].lines().next().map_or(0, str::len);
     // Cut to a readable width, as parse errors are (a generated scenario's
     // path skill can be a line of kilobytes).
@@ -109,6 +112,16 @@ pub fn world_error(e: WorldError) -> miette::Report {
         span,
         label: e.entry.clone().unwrap_or_else(|| "here".into()),
     })
+}
+
+/// Byte offset of 1-based `line` of `text`, if the text has it.
+fn line_start(text: &str, line: usize) -> Option<usize> {
+    if line == 0 {
+        return None;
+    }
+    let start: usize = text.split_inclusive('\n').take(line - 1).map(str::len).sum();
+    let lines = text.split_inclusive('\n').count();
+    (line <= lines).then_some(start)
 }
 
 /// Loads a scenario (`*.toml`) or an env_repair `files.json`, with the
@@ -191,6 +204,16 @@ mod tests {
             .wrap_err("the robot refused to execute `move1`");
         let m = messages(report);
         assert_eq!(m[1], "refused: \\u{1b}[2Jgone\\rok");
+    }
+
+    #[test]
+    fn only_lines_a_file_has_are_quoted() {
+        assert_eq!(line_start("a\nbb\nc", 1), Some(0));
+        assert_eq!(line_start("a\nbb\nc", 3), Some(5));
+        assert_eq!(line_start("a\nbb\nc", 4), None);
+        assert_eq!(line_start("a\n", 0), None);
+        let e = WorldError::new(mend_world::ErrorKind::Invalid, "bad").in_file("Cargo.toml").with_line(100_000);
+        assert!(world_error(e).source_code().is_none(), "no line 100000 in Cargo.toml");
     }
 
     #[test]

@@ -21,6 +21,7 @@
 //! carry = { path = "x0 -> x2", with = ["cup in ee"] }                  # facts that hold throughout
 //! hop = { primitive = "move_base", steps = ["base in x0 -> base in x1 | base in x2", "base in x1 -> base in x2"] }
 //! #   explicit states: facts `object in location` or propositions `p_x` / `!p_x`, comma-separated;
+//! #   a step moves the base between adjacent regions, a table object into or out of `ee`;
 //! #   `initial` / `final` default to the preconditions no step reaches / the postconditions no step leaves
 //! [task]                     # formulas in structuredslugs syntax over the spec's propositions
 //! goals = ["empty -> p_cup_t2"]                                        # [SYS_LIVENESS]

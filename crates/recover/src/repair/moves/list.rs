@@ -107,9 +107,12 @@ fn parse_part<'t>(text: &'t str, part: &'t str, at: usize) -> Result<(Move, Vec<
     }
 }
 
+/// Text of the list and its byte offset.
+type Piece<'t> = (&'t str, usize);
+
 /// The two sides of the one `->` in `change` (at byte offset `at`), each
 /// with its offset.
-fn arrow<'t>(text: &str, change: &'t str, at: usize) -> Result<((&'t str, usize), (&'t str, usize)), MovesError> {
+fn arrow<'t>(text: &str, change: &'t str, at: usize) -> Result<(Piece<'t>, Piece<'t>), MovesError> {
     let mut arrows = change.match_indices("->");
     match (arrows.next(), arrows.next()) {
         (Some((i, _)), None) => Ok(((&change[..i], at), (&change[i + 2..], at + i + 2))),
@@ -133,7 +136,7 @@ fn arrow<'t>(text: &str, change: &'t str, at: usize) -> Result<((&'t str, usize)
 }
 
 /// The `&`-joined names of one side of a move (`-` or nothing: none).
-fn names<'t>(text: &str, (side, at): (&'t str, usize)) -> Result<Vec<(&'t str, usize)>, MovesError> {
+fn names<'t>(text: &str, (side, at): Piece<'t>) -> Result<Vec<Piece<'t>>, MovesError> {
     let (s, s_at) = trimmed(side, at);
     if s.is_empty() || s == "-" {
         return Ok(Vec::new());

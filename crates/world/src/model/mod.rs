@@ -250,7 +250,12 @@ impl State {
     /// The one location the state puts `object` in (none when it puts it
     /// nowhere or in several).
     pub fn location_of<'o>(&self, object: &'o Object) -> Option<&'o str> {
-        let mut it = object.locations.iter().filter(|l| self.get(&object.prop(l)) == Some(true));
+        // By the state's true propositions (a few), not by the object's
+        // places (hundreds on a grid): every step of every skill is asked.
+        let prefix = prop_name(&object.name, "");
+        let mut it = (self.0.iter().filter(|(_, v)| **v))
+            .filter_map(|(p, _)| p.strip_prefix(prefix.as_str()))
+            .filter_map(|rest| object.locations.iter().find(|l| *l == rest));
         match (it.next(), it.next()) {
             (Some(l), None) => Some(l.as_str()),
             _ => None,

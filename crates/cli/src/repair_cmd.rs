@@ -50,7 +50,8 @@ pub enum Mode {
 pub struct MoveArgs {
     /// Physically feasible moves, one per line as `object: from -> to`
     /// (e.g. `base: x2 -> x4`): new skills are searched over these moves,
-    /// and a step using any other move is rejected.
+    /// and a step using any other move is rejected. Every object, place
+    /// and input must be the spec's; a line that is not a move is an error.
     #[arg(long = "feasible-transitions", value_name = "FILE")]
     pub feasible_transitions: Option<PathBuf>,
     /// The scenario the spec was compiled from: new skills move the base

@@ -5,8 +5,8 @@ use crate::diag;
 use crate::files;
 use clap::Args;
 use mend_run::{
-    Event, EventKind, EventLog, LogError, Resume, ResumePoint, RunError, RunOptions, RunStatus, RunSummary, SimRobot,
-    TimelineOptions,
+    Event, EventKind, EventLog, LogError, Resume, ResumePoint, Robot, RunError, RunOptions, RunStatus, RunSummary,
+    SimRobot, TimelineOptions,
 };
 use mend_world::Scenario;
 use miette::{IntoDiagnostic, WrapErr};
@@ -52,12 +52,15 @@ pub struct RunArgs {
 
 /// Exit code 0: done; 2: unrecoverable; errors are 1 (through miette).
 pub fn run(args: RunArgs) -> miette::Result<i32> {
-    let resumed = args.resume.as_deref().map(resume_point).transpose()?;
-    let scenario_path = scenario_path(&args, resumed.as_ref().map(|(point, _)| point))?;
+    let point = args.resume.as_deref().map(resume_point).transpose()?;
+    let scenario_path = scenario_path(&args, point.as_ref())?;
     let scenario = diag::load_scenario(&scenario_path, None)?;
-    // A resumed run's clock goes on from the log's last event.
-    let t0 = resumed.as_ref().map_or(0.0, |(p, _)| p.t);
-    let options = run_options(&args, &scenario, resumed.map(|(_, r)| r));
+    let scenario_hash = std::fs::read(&scenario_path).ok().map(|b| mend_run::content_hash(&b));
+    let resumed = match (&args.resume, point) {
+        (Some(log), Some(point)) => Some(resume_from(log, point, &scenario, &scenario_path, scenario_hash.as_deref())?),
+        _ => None,
+    };
+    let options = run_options(&args, &scenario, resumed)?;
     let mut outputs: Vec<(&str, &Path)> = Vec::new();
     outputs.extend(args.log.as_deref().map(|p| ("--log", p)));
     outputs.extend(args.report.as_deref().map(|p| ("--report", p)));
@@ -71,17 +74,18 @@ pub fn run(args: RunArgs) -> miette::Result<i32> {
         // A robot on stdout owns it: the timeline moves to stderr.
         to_stderr: args.robot == "stdio",
         printing: true,
-        t0,
     };
     if args.resume.is_none() {
+        let file = recorded(&scenario_path, options.log_dir.as_deref());
         timeline.emit(
             0.0,
             EventKind::RunStarted {
                 scenario: scenario.name.clone(),
-                scenario_file: Some(scenario_path.display().to_string()),
-                spec: scenario_path.display().to_string(),
+                scenario_file: Some(file.clone()),
+                spec: file,
                 seed: args.seed.unwrap_or(scenario.simulator.seed),
                 format: mend_run::LOG_FORMAT,
+                scenario_hash,
             },
         );
     }
@@ -107,37 +111,70 @@ pub fn run(args: RunArgs) -> miette::Result<i32> {
 
 /// The scenario named, else the one the resumed log records.
 fn scenario_path(args: &RunArgs, resumed: Option<&ResumePoint>) -> miette::Result<PathBuf> {
-    match (&args.scenario, resumed) {
-        (Some(p), _) => Ok(p.clone()),
-        (None, Some(point)) => point
+    match (&args.scenario, resumed, &args.resume) {
+        (Some(p), _, _) => Ok(p.clone()),
+        (None, Some(point), Some(log)) => point
             .scenario_file
-            .clone()
-            .map(PathBuf::from)
+            .as_deref()
+            .map(|f| resolve(log, f))
             .ok_or_else(|| miette::miette!("the log does not record its scenario file: name the scenario")),
-        (None, None) => Err(miette::miette!("name a scenario or a log to --resume")),
+        _ => Err(miette::miette!("name a scenario or a log to --resume")),
     }
 }
 
+/// A path a log records, for reading: relative to the log's folder (as
+/// mend records them), else, for logs of earlier versions, to the current
+/// folder when the file is there.
+fn resolve(log: &Path, recorded: &str) -> PathBuf {
+    let path = Path::new(recorded);
+    let beside = log.parent().unwrap_or(Path::new("")).join(path);
+    if beside.exists() || !path.exists() {
+        beside
+    } else {
+        path.to_path_buf()
+    }
+}
+
+/// `path` as a log in `log_dir` records it: relative to that folder when
+/// it lies inside, else absolute.
+fn recorded(path: &Path, log_dir: Option<&Path>) -> String {
+    let absolute = std::path::absolute(path).unwrap_or_else(|_| path.to_path_buf());
+    let inside = log_dir.and_then(|d| absolute.strip_prefix(d).ok());
+    inside.unwrap_or(&absolute).display().to_string()
+}
+
 /// A new log for `--log`, the resumed one (appended to) for `--resume`.
+/// `MEND_ABORT_AFTER_LINES=N` (for crash tests) aborts the run once the
+/// log holds N lines.
 fn open_log(args: &RunArgs) -> miette::Result<Option<EventLog>> {
     let log = match (&args.log, &args.resume) {
         (Some(p), _) => Some(EventLog::create(p)),
         (None, Some(p)) => Some(EventLog::resume(p)),
         (None, None) => None,
     };
-    log.transpose().into_diagnostic()
+    let mut log = log.transpose().into_diagnostic()?;
+    let abort = std::env::var("MEND_ABORT_AFTER_LINES").ok().and_then(|v| v.parse::<usize>().ok());
+    if let (Some(l), Some(n)) = (log.as_mut(), abort) {
+        l.abort_after(n);
+    }
+    Ok(log)
 }
 
-fn run_options(args: &RunArgs, scenario: &Scenario, resume: Option<Resume>) -> RunOptions {
+fn run_options(args: &RunArgs, scenario: &Scenario, resume: Option<Resume>) -> miette::Result<RunOptions> {
     let log_path = args.log.as_ref().or(args.resume.as_ref());
+    let absolute = |p: &Path| std::path::absolute(p).into_diagnostic().wrap_err_with(|| p.display().to_string());
+    // Absolute, so the log can record the spec files relative to its folder.
+    let folder = |l: &PathBuf| l.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new(".")).to_path_buf();
+    let log_dir = log_path.map(|l| absolute(&folder(l))).transpose()?;
     let spec_out = args.spec_out.clone().or_else(|| log_path.map(|l| l.with_extension("spec.structuredslugsplus")));
-    RunOptions {
+    Ok(RunOptions {
         until_time: args.until_time.unwrap_or(scenario.simulator.max_time),
         cycles: args.cycles,
-        spec_out,
+        spec_out: spec_out.as_deref().map(absolute).transpose()?,
         resume,
+        log_dir,
         ..RunOptions::default()
-    }
+    })
 }
 
 /// Where the run's events go: printed as the timeline, written to the log,
@@ -151,12 +188,11 @@ struct Timeline {
     to_stderr: bool,
     /// Whether the timeline's stream still takes writes.
     printing: bool,
-    t0: f64,
 }
 
 impl Timeline {
     fn emit(&mut self, t: f64, kind: EventKind) {
-        let e = Event::new(t + self.t0, kind);
+        let e = Event::new(t, kind);
         let line = mend_run::format_timeline_with(std::slice::from_ref(&e), self.shown);
         // A closed stdout (`mend run ... | head`) stops the printing, not
         // the run: the robot still gets its `bye` and the log its end.
@@ -182,13 +218,9 @@ fn drive(
 ) -> miette::Result<Result<RunSummary, RunError>> {
     match args.robot.as_str() {
         "sim" => {
-            let mut sim_options = mend_sim::SimOptions::default();
-            if let Some(seed) = args.seed {
-                sim_options.seed = Some(seed);
-            }
-            let mut robot = SimRobot::new(scenario, sim_options).into_diagnostic().wrap_err("the simulator")?;
+            let mut robot = sim_robot(args, scenario, options)?;
             if let Some(p) = robot.base_pose() {
-                emit(0.0, p);
+                emit(robot.now(), p);
             }
             Ok(mend_run::run(scenario, &mut robot, options, emit))
         }
@@ -237,9 +269,8 @@ fn print_summary(summary: &RunSummary) {
     );
 }
 
-/// What `--resume LOG` goes on from: the last spec written and the skills
-/// the logged repairs added.
-fn resume_point(log: &Path) -> miette::Result<(ResumePoint, Resume)> {
+/// Where the run logged in `log` stopped.
+fn resume_point(log: &Path) -> miette::Result<ResumePoint> {
     let contents = mend_run::read_log(log).into_diagnostic()?;
     if let Some(cut) = &contents.truncated {
         eprintln!("warning: {}: the last line was cut short ({cut}); resuming from the line before", log.display());
@@ -258,10 +289,40 @@ fn resume_point(log: &Path) -> miette::Result<(ResumePoint, Resume)> {
     if let Some(status) = &point.finished {
         return Err(miette::miette!("{}: that run finished ({status}); there is nothing to resume", log.display()));
     }
+    Ok(point)
+}
+
+/// What `--resume LOG` goes on from: the scenario of the log (checked),
+/// the spec of its last committed recovery and the skills its committed
+/// repairs added.
+fn resume_from(
+    log: &Path,
+    point: ResumePoint,
+    scenario: &Scenario,
+    scenario_path: &Path,
+    hash: Option<&str>,
+) -> miette::Result<Resume> {
+    let differs = point.scenario != scenario.name
+        || matches!((point.scenario_hash.as_deref(), hash), (Some(logged), Some(given)) if logged != given);
+    if differs {
+        return Err(miette::miette!(
+            "{}: the scenario does not match the log: the log's run is of scenario `{}` ({}, digest {}), the \
+             scenario given is `{}` ({}, digest {}); resume with the scenario the run was started with",
+            log.display(),
+            point.scenario,
+            point.scenario_file.as_deref().unwrap_or("file not recorded"),
+            point.scenario_hash.as_deref().unwrap_or("not recorded"),
+            scenario.name,
+            scenario_path.display(),
+            hash.unwrap_or("unreadable")
+        ));
+    }
+    let contents = mend_run::read_log(log).into_diagnostic()?;
+    let committed: std::collections::BTreeSet<&str> = point.new_skills.iter().map(String::as_str).collect();
     let mut skills = Vec::new();
     for e in &contents.events {
         if let EventKind::Repair { new_skills, .. } = &e.kind {
-            for r in new_skills {
+            for r in new_skills.iter().filter(|r| committed.contains(r.name.as_str())) {
                 let skill = mend_run::skill_from_record(r).ok_or_else(|| {
                     miette::miette!("{}: new skill `{}` is logged without its definition", log.display(), r.name)
                 })?;
@@ -269,15 +330,24 @@ fn resume_point(log: &Path) -> miette::Result<(ResumePoint, Resume)> {
             }
         }
     }
-    let spec = if point.repaired {
-        diag::load_spec(Path::new(&point.spec), None)?
-    } else {
-        return Err(miette::miette!(
-            "{}: no recovery was logged, so there is no repaired spec: start the run again instead",
-            log.display()
-        ));
-    };
-    Ok((point, Resume { spec, skills }))
+    let spec = point.repaired.then(|| diag::load_spec(&resolve(log, &point.spec), None)).transpose()?;
+    Ok(Resume { spec, skills, point })
+}
+
+/// The simulated robot: a new world, or for `--resume` the logged run's
+/// world rebuilt from its log.
+fn sim_robot(args: &RunArgs, scenario: &Scenario, options: &RunOptions) -> miette::Result<SimRobot> {
+    let mut sim_options = mend_sim::SimOptions::default();
+    sim_options.seed = args.seed.or(options.resume.as_ref().map(|r| r.point.seed));
+    match &options.resume {
+        None => SimRobot::new(scenario, sim_options).into_diagnostic().wrap_err("the simulator"),
+        Some(r) => {
+            let p = &r.point;
+            SimRobot::resumed(scenario, sim_options, &p.commands, &p.disturbances, p.t)
+                .into_diagnostic()
+                .wrap_err("rebuilding the simulated world from the log")
+        }
+    }
 }
 
 fn status_name(r: &Result<RunSummary, RunError>) -> &'static str {

@@ -113,6 +113,10 @@ pub enum EventKind {
         /// [`LOG_FORMAT`] of the writer.
         #[serde(default = "default_format")]
         format: u32,
+        /// A digest of the scenario file's bytes (FNV-1a, 64 bits, hex), so
+        /// `--resume` can tell that it is given the scenario of the log.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        scenario_hash: Option<String>,
     },
     /// One observed step of Algorithm 1: the inputs that are true after it,
     /// the outputs (skills) the strategy chose, and the strategy node.
@@ -274,6 +278,23 @@ pub enum EventKind {
         /// Completed cycles of the task (every system goal met once).
         cycles: u64,
     },
+    /// `mend run --resume` goes on with the run from here: what it
+    /// continues from. A recovery whose violation the log holds but that
+    /// was cut off before it committed (see [`crate::ResumePoint`]) is done
+    /// again after this event.
+    Resumed {
+        /// The number of the last step observed before the cut.
+        step: u64,
+        /// Recoveries the run had completed (those logged before this
+        /// event that count; a cut-off one is not among them).
+        recoveries: usize,
+        /// Task cycles completed before the cut.
+        cycles: u64,
+        /// The spec the run goes on with (as the log names it), `None`
+        /// for the scenario's own.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        spec: Option<String>,
+    },
 }
 
 fn default_format() -> u32 {
@@ -303,6 +324,7 @@ impl EventKind {
             EventKind::RobotSaid { .. } => "robot_said",
             EventKind::SpecWritten { .. } => "spec_written",
             EventKind::RunFinished { .. } => "run_finished",
+            EventKind::Resumed { .. } => "resumed",
         }
     }
 
@@ -358,7 +380,8 @@ mod tests {
                 scenario_file: None,
                 spec: "f.s".into(),
                 seed: 3,
-                format: LOG_FORMAT
+                format: LOG_FORMAT,
+                scenario_hash: None,
             }
         );
         let e: Event = serde_json::from_str(r#"{"t":1,"event":"recovery_timings","relax_ms":0.4}"#).unwrap();

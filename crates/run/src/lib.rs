@@ -29,12 +29,12 @@ pub mod timeline;
 
 pub use events::{Event, EventKind, NewSkillRecord, SkillDefinition, ViolatedAssumption, LOG_FORMAT};
 pub use log::{
-    parse_log, read_log, write_atomically, EventLog, LastStep, LogContents, LogError, ParseError, ResumeError,
-    ResumePoint,
+    content_hash, parse_log, read_log, write_atomically, CutRecovery, EventLog, LastStep, LogContents, LogError,
+    ParseError, ResumeError, ResumePoint,
 };
 pub use report::render_report;
 pub use robot::{ReadingError, Robot, RobotError, SkillStatus};
 pub use runner::{run, skill_from_record, Resume, RunError, RunOptions, RunStatus, RunSummary};
-pub use sim_robot::SimRobot;
+pub use sim_robot::{ReplayError, SimRobot};
 pub use stdio_robot::{StdioError, StdioRobot, TcpRobot};
 pub use timeline::{format_timeline, format_timeline_with, printable, TimelineOptions};

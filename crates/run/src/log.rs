@@ -91,6 +91,11 @@ pub struct ParseError {
 pub struct EventLog<W: Write = File> {
     out: W,
     written: usize,
+    /// Lines the log holds (those it had when reopened and those written).
+    lines: usize,
+    /// A crash test's fault: abort the process once the log holds this many
+    /// lines ([`EventLog::abort_after`]).
+    abort_at: Option<usize>,
 }
 
 impl EventLog<File> {
@@ -125,14 +130,23 @@ impl EventLog<File> {
         }
         file.set_len(keep as u64).map_err(io)?;
         file.seek(SeekFrom::End(0)).map_err(io)?;
-        Ok(EventLog::new(file))
+        let mut log = EventLog::new(file);
+        log.lines = bytes[..keep].iter().filter(|&&b| b == b'\n').count();
+        Ok(log)
     }
 }
 
 impl<W: Write> EventLog<W> {
     /// A log writing to `out`, nothing written yet.
     pub fn new(out: W) -> Self {
-        EventLog { out, written: 0 }
+        EventLog { out, written: 0, lines: 0, abort_at: None }
+    }
+
+    /// For crash tests: the process aborts (no destructor runs, nothing
+    /// more is written) right after the line that makes the log `lines`
+    /// lines long, as a `kill -9` there would leave it.
+    pub fn abort_after(&mut self, lines: usize) {
+        self.abort_at = Some(lines);
     }
 
     /// Writes one event as one line and flushes.
@@ -144,6 +158,10 @@ impl<W: Write> EventLog<W> {
         self.out.write_all(line.as_bytes()).map_err(LogError::Write)?;
         self.out.flush().map_err(LogError::Write)?;
         self.written += 1;
+        self.lines += 1;
+        if self.abort_at == Some(self.lines) {
+            std::process::abort();
+        }
         Ok(())
     }
 
@@ -226,12 +244,22 @@ pub struct LastStep {
     pub t: f64,
     /// The step's number.
     pub step: u64,
-    /// The inputs true after it.
+    /// The inputs true after it (after a recovery that committed later:
+    /// the state the recovery went on from).
     pub inputs: Vec<String>,
     /// The outputs true after it.
     pub outputs: Vec<String>,
-    /// `None` when the step had none or a spec was written after it.
+    /// `None` when the step had none or a recovery committed after it (the
+    /// run then starts the new strategy from `inputs`).
     pub node: Option<u64>,
+}
+
+/// A violation the log holds whose recovery did not commit: the resumed
+/// run confirms it at once and recovers from it again.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CutRecovery {
+    /// The inputs after the violating step.
+    pub x_next: Vec<String>,
 }
 
 /// Where a logged run stopped (see the module documentation).
@@ -241,20 +269,40 @@ pub struct ResumePoint {
     pub scenario: String,
     /// The scenario's file, when the run was started from one.
     pub scenario_file: Option<String>,
+    /// The digest of the scenario file's bytes, when the log records it.
+    pub scenario_hash: Option<String>,
     /// The simulator's seed.
     pub seed: u64,
-    /// The spec to load: the last one written, else the original.
+    /// The spec to load: the last one a committed recovery wrote, else the
+    /// `spec` of `run_started`.
     pub spec: String,
     /// Whether `spec` comes from a `spec_written` (a repaired spec).
     pub repaired: bool,
     /// The last observed step, if any.
     pub last_step: Option<LastStep>,
+    /// The inputs and outputs of every state the run went through, in order:
+    /// each observed step, and the state each committed recovery went on
+    /// from (the resumed run counts the goals met and cycles on them).
+    pub states: Vec<(Vec<String>, Vec<String>)>,
     /// Run time of the last event.
     pub t: f64,
-    /// Recoveries so far (one per violation).
+    /// Committed recoveries so far (one per violation).
     pub recoveries: usize,
-    /// Names of every skill added by repair so far.
+    /// Names of every skill added by a committed repair so far.
     pub new_skills: Vec<String>,
+    /// The skill the run last started since its last recovery.
+    pub started: Option<String>,
+    /// A recovery committed after the last skill command: the robot is to
+    /// be stopped (the recovery stopped it; its `skill_stopped` may be lost).
+    pub stop_first: bool,
+    /// A violation whose recovery was cut off.
+    pub cut: Option<CutRecovery>,
+    /// Every `skill_started` and `skill_stopped` event, in order: the
+    /// commands the robot was given, from which a simulated world is
+    /// rebuilt.
+    pub commands: Vec<Event>,
+    /// The names of the disturbances logged, in order.
+    pub disturbances: Vec<String>,
     /// `Some(status)` when the log ends with `run_finished`.
     pub finished: Option<String>,
 }
@@ -271,56 +319,148 @@ pub enum ResumeError {
     SeveralRuns(usize),
 }
 
+/// A recovery between its violation and its commit: a repair commits at
+/// its `repair` event (its spec is written and logged before it), a
+/// relaxation without repair at its `spec_written`.
+#[derive(Default)]
+struct Open {
+    x_next: Vec<String>,
+    y: Vec<String>,
+    realizable: Option<bool>,
+    spec: Option<String>,
+}
+
 impl ResumePoint {
+    fn started(e: &Event) -> Option<ResumePoint> {
+        let EventKind::RunStarted { scenario, scenario_file, spec, seed, scenario_hash, .. } = &e.kind else {
+            return None;
+        };
+        Some(ResumePoint {
+            scenario: scenario.clone(),
+            scenario_file: scenario_file.clone(),
+            scenario_hash: scenario_hash.clone(),
+            seed: *seed,
+            spec: spec.clone(),
+            repaired: false,
+            last_step: None,
+            states: Vec::new(),
+            t: e.t,
+            recoveries: 0,
+            new_skills: Vec::new(),
+            started: None,
+            stop_first: false,
+            cut: None,
+            commands: Vec::new(),
+            disturbances: Vec::new(),
+            finished: None,
+        })
+    }
+
     /// Where the run the events log stopped.
     pub fn from_events(events: &[Event]) -> Result<ResumePoint, ResumeError> {
         let mut point: Option<ResumePoint> = None;
+        let mut open: Option<Open> = None;
         for (i, e) in events.iter().enumerate() {
-            if let EventKind::RunStarted { scenario, scenario_file, spec, seed, .. } = &e.kind {
+            if let Some(p) = ResumePoint::started(e) {
                 if point.is_some() {
                     return Err(ResumeError::SeveralRuns(i + 1));
                 }
-                point = Some(ResumePoint {
-                    scenario: scenario.clone(),
-                    scenario_file: scenario_file.clone(),
-                    seed: *seed,
-                    spec: spec.clone(),
-                    repaired: false,
-                    last_step: None,
-                    t: e.t,
-                    recoveries: 0,
-                    new_skills: Vec::new(),
-                    finished: None,
-                });
+                point = Some(p);
                 continue;
             }
             let Some(p) = point.as_mut() else { return Err(ResumeError::NoRunStarted) };
             p.t = e.t;
-            match &e.kind {
-                EventKind::StepObserved { step, inputs, outputs, node } => {
-                    p.last_step = Some(LastStep {
-                        t: e.t,
-                        step: *step,
-                        inputs: inputs.clone(),
-                        outputs: outputs.clone(),
-                        node: *node,
-                    });
+            p.take(e, &mut open);
+        }
+        let mut p = point.ok_or(ResumeError::NoRunStarted)?;
+        p.cut = open.map(|o| CutRecovery { x_next: o.x_next });
+        Ok(p)
+    }
+
+    /// Takes in one event after `run_started`.
+    fn take(&mut self, e: &Event, open: &mut Option<Open>) {
+        match &e.kind {
+            EventKind::StepObserved { step, inputs, outputs, node } => {
+                self.last_step =
+                    Some(LastStep { t: e.t, step: *step, inputs: inputs.clone(), outputs: outputs.clone(), node: *node });
+                self.states.push((inputs.clone(), outputs.clone()));
+            }
+            EventKind::SkillStarted { skill, .. } => {
+                self.started = Some(skill.clone());
+                self.stop_first = false;
+                self.commands.push(e.clone());
+            }
+            EventKind::SkillStopped { .. } => {
+                self.stop_first = false;
+                self.commands.push(e.clone());
+            }
+            EventKind::Disturbance { name, .. } => self.disturbances.push(name.clone()),
+            EventKind::Violation { x_next, y, .. } => {
+                *open = Some(Open { x_next: x_next.clone(), y: y.clone(), ..Open::default() });
+            }
+            EventKind::Realizability { realizable, .. } => {
+                if let Some(o) = open.as_mut() {
+                    o.realizable = Some(*realizable);
                 }
-                EventKind::SpecWritten { path } => {
-                    p.spec = path.clone();
-                    p.repaired = true;
-                    if let Some(s) = p.last_step.as_mut() {
-                        s.node = None;
-                    }
+            }
+            EventKind::SpecWritten { path } => match open.as_mut() {
+                Some(o) if o.realizable == Some(true) => {
+                    o.spec = Some(path.clone());
+                    self.commit(open.take(), &[]);
                 }
-                EventKind::Violation { .. } => p.recoveries += 1,
-                EventKind::Repair { new_skills, .. } => p.new_skills.extend(new_skills.iter().map(|s| s.name.clone())),
-                EventKind::RunFinished { status, .. } => p.finished = Some(status.clone()),
-                _ => {}
+                Some(o) => o.spec = Some(path.clone()),
+                // Logs of earlier versions wrote the spec after the repair.
+                None => {
+                    self.spec = path.clone();
+                    self.repaired = true;
+                }
+            },
+            EventKind::Repair { new_skills, .. } => {
+                let names: Vec<String> = new_skills.iter().map(|s| s.name.clone()).collect();
+                self.commit(open.take(), &names);
+            }
+            // The cut recovery before it is done again after it.
+            EventKind::Resumed { .. } => *open = None,
+            EventKind::RunFinished { status, .. } => self.finished = Some(status.clone()),
+            _ => {}
+        }
+    }
+
+    /// A recovery committed: its spec and skills count, and the run goes on
+    /// from the state it reached with a new strategy.
+    fn commit(&mut self, open: Option<Open>, new_skills: &[String]) {
+        let o = open.unwrap_or_default();
+        self.recoveries += 1;
+        self.new_skills.extend(new_skills.iter().cloned());
+        if let Some(spec) = o.spec {
+            self.spec = spec;
+            self.repaired = true;
+        }
+        self.started = None;
+        self.stop_first = true;
+        if let Some(s) = self.last_step.as_mut() {
+            s.node = None;
+            if !o.x_next.is_empty() {
+                s.inputs = o.x_next.clone();
+                s.outputs = o.y.clone();
             }
         }
-        point.ok_or(ResumeError::NoRunStarted)
+        if !o.x_next.is_empty() {
+            self.states.push((o.x_next, o.y));
+        }
     }
+}
+
+/// The FNV-1a digest (64 bits, hex) of a file's bytes, as `run_started`
+/// records it for the scenario: enough to tell two scenario files apart,
+/// not a defence against forgery.
+pub fn content_hash(bytes: &[u8]) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for &b in bytes {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    format!("{h:016x}")
 }
 
 #[cfg(test)]
@@ -345,6 +485,7 @@ mod tests {
                     spec: "run/factory.structuredslugsplus".into(),
                     seed: 1,
                     format: crate::events::LOG_FORMAT,
+                    scenario_hash: None,
                 },
             ),
             Event::new(

@@ -1,7 +1,7 @@
 //! [`Robot`] over mend-sim's kinematic simulator: what `mend run` drives by
 //! default, and the model of what a real robot adapter must do.
 
-use crate::events::EventKind;
+use crate::events::{Event, EventKind};
 use crate::robot::{ReadingError, Robot, RobotError, SkillStatus};
 use mend_sim::{Action, Applied, SimEvent, SimOptions, Simulator, SkillState, TransitionChecker};
 use mend_world::{inverse_ground, InputState, Scenario, Skill, State};
@@ -29,6 +29,79 @@ impl SimRobot {
         // judges transitions from the scenario's geometry alone.
         let checker = sim.transition_checker().ok();
         Ok(SimRobot { sim, checker, pose_every: 5, since_pose: 0, pending: Vec::new() })
+    }
+
+    /// The simulated robot of a run that a log records, as it was at the
+    /// log's last event (run time `until`): the scenario's simulator given
+    /// the logged `commands` (the `skill_started` and `skill_stopped`
+    /// events, in order) at the times they were given. The simulator is
+    /// deterministic, so this is the world of the logged run, with the
+    /// disturbances that fired already done (they are checked against the
+    /// `disturbances` the log names, which tells a different scenario or
+    /// seed apart) and the rest of its script still to come.
+    pub fn resumed(
+        scenario: &Scenario,
+        options: SimOptions,
+        commands: &[Event],
+        disturbances: &[String],
+        until: f64,
+    ) -> Result<SimRobot, ReplayError> {
+        let mut robot = SimRobot::new(scenario, options)?;
+        let dt = robot.sim.dt();
+        // A command given at step k is logged with the events of the step
+        // after it, at time (k + 1) dt.
+        let step_of = |t: f64| ((t / dt).round() as u64).saturating_sub(1);
+        let mut fired = Vec::new();
+        for e in commands {
+            robot.replay_until(step_of(e.t), &mut fired);
+            match &e.kind {
+                EventKind::SkillStarted { skill, primitive, path, object, target } => {
+                    let action = logged_action(primitive, path, object, target)
+                        .ok_or_else(|| ReplayError::Command { t: e.t, skill: skill.clone() })?;
+                    robot.sim.start(skill, action)?;
+                }
+                EventKind::SkillStopped { .. } => {
+                    robot.sim.stop();
+                }
+                _ => {}
+            }
+        }
+        robot.replay_until((until / dt).round() as u64, &mut fired);
+        if fired != disturbances {
+            return Err(ReplayError::Disturbances { logged: disturbances.to_vec(), replayed: fired });
+        }
+        robot.pending.clear();
+        Ok(robot)
+    }
+
+    /// Steps the simulator until it has taken `steps` steps, noting the
+    /// disturbances that fire and counting towards the next logged pose as
+    /// [`Robot::advance`] does (so the resumed log goes on as the cut one
+    /// would have).
+    fn replay_until(&mut self, steps: u64, fired: &mut Vec<String>) {
+        while self.sim.steps() < steps {
+            for e in self.sim.step() {
+                match e.kind {
+                    mend_sim::SimEventKind::DisturbanceFired { name, .. } => fired.push(name),
+                    mend_sim::SimEventKind::BaseEntered { .. } => self.since_pose = 0,
+                    _ => {}
+                }
+            }
+            self.count_pose_step();
+        }
+    }
+
+    /// One more step towards the next periodic pose; `true` when it is due.
+    fn count_pose_step(&mut self) -> bool {
+        if !self.sim.is_running() {
+            return false;
+        }
+        self.since_pose += 1;
+        if self.since_pose < self.pose_every {
+            return false;
+        }
+        self.since_pose = 0;
+        true
     }
 
     /// The simulator, to look at its state.
@@ -100,6 +173,47 @@ impl SimRobot {
     }
 }
 
+/// Why the simulated world of a log could not be rebuilt
+/// ([`SimRobot::resumed`]).
+#[derive(Debug, thiserror::Error)]
+pub enum ReplayError {
+    /// The simulator refused the scenario or a logged command.
+    #[error(transparent)]
+    Sim(#[from] mend_sim::SimError),
+    /// A `skill_started` event does not say what the skill did.
+    #[error("the skill_started of `{skill}` at {t} s does not say what the skill does")]
+    Command {
+        /// Its time.
+        t: f64,
+        /// The skill.
+        skill: String,
+    },
+    /// The world given the logged commands does not do what the log says
+    /// it did: the scenario or the seed is not the run's.
+    #[error(
+        "the simulated world does not go as logged (the scenario or the seed is not the logged run's): the log has \
+         the disturbances [{}], the scenario fires [{}]",
+        .logged.join("; "),
+        .replayed.join("; ")
+    )]
+    Disturbances {
+        /// The names the log holds, in order.
+        logged: Vec<String>,
+        /// The names the scenario fired given the same commands.
+        replayed: Vec<String>,
+    },
+}
+
+/// The simulator's action a logged `skill_started` describes.
+fn logged_action(primitive: &str, path: &[String], object: &Option<String>, target: &Option<String>) -> Option<Action> {
+    Some(match primitive {
+        "move_base" => Action::Drive { regions: path.to_vec() },
+        "pick" => Action::Pick { object: object.clone()?, from: target.clone()? },
+        "place" => Action::Place { object: object.clone()?, on: target.clone()? },
+        _ => return None,
+    })
+}
+
 impl Robot for SimRobot {
     fn inputs(&mut self) -> Result<InputState, ReadingError> {
         if let Some(first) = self.sim.missing().first() {
@@ -136,12 +250,8 @@ impl Robot for SimRobot {
         let mut events = std::mem::take(&mut self.pending);
         events.extend(self.sim.step());
         let mut out = self.convert(events);
-        if self.sim.is_running() {
-            self.since_pose += 1;
-            if self.since_pose >= self.pose_every {
-                self.since_pose = 0;
-                out.extend(self.base_pose());
-            }
+        if self.count_pose_step() {
+            out.extend(self.base_pose());
         }
         out
     }

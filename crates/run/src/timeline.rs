@@ -182,6 +182,14 @@ pub fn describe(e: &Event) -> Vec<String> {
             let status = if status == "timeout" { "time limit reached" } else { status.as_str() };
             vec![format!("run finished: {status}, {cycles} cycle{} completed", if *cycles == 1 { "" } else { "s" })]
         }
+        EventKind::Resumed { step, recoveries, cycles, spec } => {
+            let from = spec.as_ref().map_or_else(|| "the scenario's spec".to_string(), |s| s.clone());
+            vec![format!(
+                "run resumed after step {step}: {recoveries} recover{} and {cycles} cycle{} so far, from {from}",
+                if *recoveries == 1 { "y" } else { "ies" },
+                if *cycles == 1 { "" } else { "s" }
+            )]
+        }
     }
 }
 

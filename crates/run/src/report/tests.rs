@@ -89,6 +89,7 @@ pub(crate) fn factory_run() -> Vec<Event> {
                 spec: "factory.structuredslugsplus".into(),
                 seed: 1,
                 format: crate::LOG_FORMAT,
+                scenario_hash: None,
             },
         ),
         Event::new(

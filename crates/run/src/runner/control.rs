@@ -139,7 +139,17 @@ pub(super) fn changed_controllable(c: &Control, x_next: &[bool]) -> bool {
 pub(super) fn advance_node(c: &mut Control, next: usize, x_next: &[bool]) -> Result<(), RunError> {
     let before = tracker(c).outputs(c.node)?;
     let after = tracker(c).outputs(next)?;
-    let goals: BTreeSet<String> = goals_met(c, &before, x_next, &after).into_iter().collect();
+    count_goals(c, &before, x_next, &after);
+    c.node = next;
+    c.x = x_next.to_vec();
+    c.retries = 0;
+    Ok(())
+}
+
+/// Counts the goals the step from (`c.x`, `y`) to (`x_next`, `y_next`)
+/// meets, and the cycle they complete.
+pub(super) fn count_goals(c: &mut Control, y: &[bool], x_next: &[bool], y_next: &[bool]) {
+    let goals: BTreeSet<String> = goals_met(c, y, x_next, y_next).into_iter().collect();
     c.goals_met.extend(goals.difference(&c.goals_holding).cloned());
     c.goals_holding = goals;
     let all: BTreeSet<String> = goal_texts(&c.spec).into_iter().collect();
@@ -147,10 +157,6 @@ pub(super) fn advance_node(c: &mut Control, next: usize, x_next: &[bool]) -> Res
         c.cycles += 1;
         c.goals_met.clear();
     }
-    c.node = next;
-    c.x = x_next.to_vec();
-    c.retries = 0;
-    Ok(())
 }
 
 pub(super) fn goal_texts(spec: &Spec) -> Vec<String> {

@@ -9,11 +9,12 @@
 
 mod control;
 mod recovery;
+mod resume;
 
 use crate::events::EventKind;
 use crate::robot::Robot;
 use control::{
-    advance_node, bits, changed_controllable, goals_met, initial_node, observed, start_wanted_skill, starting_at,
+    advance_node, bits, changed_controllable, goals_met, initial_node, observed, start_wanted_skill,
     synthesize, tracker, wanted, Control, Started,
 };
 use mend_logic::Spec;
@@ -85,16 +86,23 @@ pub struct RunOptions {
     /// Go on from an earlier run: its last repaired spec and the skills its
     /// repairs added (instead of compiling the scenario afresh).
     pub resume: Option<Resume>,
+    /// The folder the paths a log records are relative to (the log's own);
+    /// a path outside it is recorded as it is given.
+    pub log_dir: Option<PathBuf>,
 }
 
 /// What an earlier run leaves for the next one to go on from.
 #[derive(Clone, Debug)]
 pub struct Resume {
-    /// The last repaired spec; its initial inputs are replaced by the
-    /// state observed when the run resumes.
-    pub spec: Spec,
-    /// The skills the earlier run's repairs added to the scenario's.
+    /// The spec of the last committed recovery; `None` before the first,
+    /// when the scenario is compiled again at the run's first state.
+    pub spec: Option<Spec>,
+    /// The skills the earlier run's committed repairs added to the
+    /// scenario's.
     pub skills: Vec<Skill>,
+    /// Where the log stopped: the step, strategy node, counts and clock
+    /// the run goes on with.
+    pub point: crate::log::ResumePoint,
 }
 
 impl Default for RunOptions {
@@ -107,6 +115,7 @@ impl Default for RunOptions {
             max_retries: 2,
             max_bad_readings: 50,
             resume: None,
+            log_dir: None,
         }
     }
 }
@@ -147,7 +156,16 @@ pub fn run<R: Robot>(
     options: &RunOptions,
     emit: &mut dyn FnMut(f64, EventKind),
 ) -> Result<RunSummary, RunError> {
-    let mut run = Loop::begin(scenario, robot, options, emit)?;
+    // A resumed run's clock goes on from the log's last event, whatever
+    // the robot's own clock says (a simulated world rebuilt from the log
+    // is there already; a real robot's clock started anew).
+    let offset = options.resume.as_ref().map_or(0.0, |r| (r.point.t - robot.now()).max(0.0));
+    let mut shifted = |t: f64, kind: EventKind| emit(t + offset, kind);
+    let mut run = Loop::begin(scenario, robot, options, &mut shifted)?;
+    run.offset = offset;
+    if let Some(status) = run.catch_up()? {
+        return Ok(run.finish(status));
+    }
     let status = loop {
         if let Some(status) = run.limit_reached() {
             break status;
@@ -176,6 +194,8 @@ struct Loop<'a, R: Robot> {
     /// admissible change waits for a skill's effect).
     last_reading: Vec<bool>,
     step: u64,
+    /// Run time minus the robot's time (non-zero in a resumed run).
+    offset: f64,
 }
 
 impl<'a, R: Robot> Loop<'a, R> {
@@ -188,14 +208,11 @@ impl<'a, R: Robot> Loop<'a, R> {
         emit: &'a mut dyn FnMut(f64, EventKind),
     ) -> Result<Self, RunError> {
         let first = robot.inputs().map_err(RunError::FirstReading)?;
-        let mut skills: BTreeMap<String, Skill> = scenario.skills.iter().map(|s| (s.name.clone(), s.clone())).collect();
-        let spec = match &options.resume {
-            None => mend_world::compile_at(scenario, &first)?.spec,
-            Some(r) => {
-                skills.extend(r.skills.iter().map(|s| (s.name.clone(), s.clone())));
-                starting_at(&r.spec, &first)
-            }
-        };
+        let skills: BTreeMap<String, Skill> = scenario.skills.iter().map(|s| (s.name.clone(), s.clone())).collect();
+        if let Some(r) = &options.resume {
+            return Loop::resumed(scenario, robot, options, emit, skills, r, &first);
+        }
+        let spec = mend_world::compile_at(scenario, &first)?.spec;
         let strategy = synthesize(&spec, &options.recovery)?;
         let x = bits(&spec, &first);
         let node = initial_node(&spec, &strategy, &x)?;
@@ -220,6 +237,7 @@ impl<'a, R: Robot> Loop<'a, R> {
             bad_readings: 0,
             last_reading,
             step: 0,
+            offset: 0.0,
         })
     }
 
@@ -231,7 +249,7 @@ impl<'a, R: Robot> Loop<'a, R> {
 
     /// The end the run's limits set, once reached.
     fn limit_reached(&self) -> Option<RunStatus> {
-        if self.robot.now() >= self.options.until_time {
+        if self.robot.now() + self.offset >= self.options.until_time {
             return Some(RunStatus::TimeLimit);
         }
         if self.options.cycles.is_some_and(|n| self.c.cycles >= n) {

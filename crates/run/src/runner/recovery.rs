@@ -13,6 +13,7 @@ use mend_recover::{AssumptionId, Monitor, Recovered, Recovery, RecoveryOutcome, 
 use mend_synth::Strategy;
 use mend_world::{Primitive, Skill, Step};
 use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
 
 /// Milliseconds of a duration, as the log records them.
 fn ms(d: std::time::Duration) -> f64 {
@@ -55,16 +56,20 @@ impl<R: Robot> Loop<'_, R> {
             RecoveryOutcome::Repaired { skills: new, .. } => new.clone(),
         };
         let made: Vec<Skill> = new.iter().map(|s| world_skill(&self.skills, s)).collect();
+        let (Some(spec), Some(strategy)) = (r.spec, r.strategy) else {
+            return Err(RunError::Other("recovery returned no spec".into()));
+        };
+        // The spec is on disk before the event that commits the recovery
+        // (the repair, else spec_written itself): a log cut anywhere
+        // resumes from a spec that holds every skill it names.
+        self.write_spec(now, &spec)?;
         if !new.is_empty() {
             let records = new.iter().zip(&made).map(|(n, w)| record(n, w)).collect();
             (self.emit)(now, EventKind::Repair { new_skills: records, ms: ms(r.timings.repair) });
         }
-        let (Some(spec), Some(strategy)) = (r.spec, r.strategy) else {
-            return Err(RunError::Other("recovery returned no spec".into()));
-        };
         (self.emit)(now, EventKind::Resynthesis { ms: ms(r.timings.resynthesis), nodes: strategy.nodes.len() as u64 });
         (self.emit)(now, timings);
-        self.adopt(now, triplet, made, spec, strategy)?;
+        self.adopt(triplet, made, spec, strategy)?;
         Ok(Ok(seconds))
     }
 
@@ -110,12 +115,26 @@ impl<R: Robot> Loop<'_, R> {
         }
     }
 
+    /// Writes the recovered spec to this recovery's own file (when asked
+    /// to: [`super::RunOptions::spec_out`], numbered) and logs it.
+    fn write_spec(&mut self, now: f64, spec: &Spec) -> Result<(), RunError> {
+        let Some(out) = &self.options.spec_out else { return Ok(()) };
+        let path = numbered(out, self.violations);
+        let text = mend_logic::print(spec, mend_logic::Format::StructuredSlugsPlus)
+            .map_err(|e| RunError::Other(format!("printing the repaired spec: {e}")))?;
+        crate::log::write_atomically(&path, &text)?;
+        let recorded = match &self.options.log_dir {
+            Some(dir) => path.strip_prefix(dir).unwrap_or(&path),
+            None => &path,
+        };
+        (self.emit)(now, EventKind::SpecWritten { path: recorded.display().to_string() });
+        Ok(())
+    }
+
     /// Goes on with the recovered `spec` and `strategy` from the state the
-    /// violation reached, with the new skills `made`; writes the spec when
-    /// asked to.
+    /// violation reached, with the new skills `made`.
     fn adopt(
         &mut self,
-        now: f64,
         triplet: &Triplet,
         made: Vec<Skill>,
         spec: Spec,
@@ -123,12 +142,6 @@ impl<R: Robot> Loop<'_, R> {
     ) -> Result<(), RunError> {
         for s in made {
             self.skills.insert(s.name.clone(), s);
-        }
-        if let Some(path) = &self.options.spec_out {
-            let text = mend_logic::print(&spec, mend_logic::Format::StructuredSlugsPlus)
-                .map_err(|e| RunError::Other(format!("printing the repaired spec: {e}")))?;
-            crate::log::write_atomically(path, &text)?;
-            (self.emit)(now, EventKind::SpecWritten { path: path.display().to_string() });
         }
         let c = &mut self.c;
         c.x = triplet.x_next.clone();
@@ -142,6 +155,17 @@ impl<R: Robot> Loop<'_, R> {
         c.pending = None;
         Ok(())
     }
+}
+
+/// The file of the `n`-th recovery's spec: `n` before the extension of
+/// `path` (`run.spec.structuredslugsplus` -> `run.spec.2.structuredslugsplus`),
+/// so no recovery overwrites the spec an earlier one left.
+pub fn numbered(path: &Path, n: usize) -> PathBuf {
+    let name = match (path.file_stem(), path.extension()) {
+        (Some(stem), Some(ext)) => format!("{}.{n}.{}", stem.to_string_lossy(), ext.to_string_lossy()),
+        _ => format!("{}.{n}", path.file_name().map(|f| f.to_string_lossy()).unwrap_or_default()),
+    };
+    path.with_file_name(name)
 }
 
 fn record(s: &NewSkill, skill: &Skill) -> NewSkillRecord {
@@ -206,5 +230,18 @@ fn world_skill(skills: &BTreeMap<String, Skill>, s: &NewSkill) -> Skill {
         steps,
         finals: s.final_postconditions.iter().map(world_state).collect(),
         source: None,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::numbered;
+    use std::path::Path;
+
+    #[test]
+    fn each_recovery_has_its_own_spec_file() {
+        let p = Path::new("out/run.spec.structuredslugsplus");
+        assert_eq!(numbered(p, 2), Path::new("out/run.spec.2.structuredslugsplus"));
+        assert_eq!(numbered(Path::new("spec"), 1), Path::new("spec.1"));
     }
 }

@@ -4,7 +4,6 @@ mod common;
 
 use common::{command, mend_at_root, tmp};
 use mend_test_support::repo;
-use std::path::PathBuf;
 
 #[test]
 fn example1_runs_recovers_and_writes_log_report_and_spec() {
@@ -33,7 +32,8 @@ fn example1_runs_recovers_and_writes_log_report_and_spec() {
         .events
         .iter()
         .find_map(|e| match &e.kind {
-            mend_run::EventKind::SpecWritten { path } => Some(PathBuf::from(path)),
+            // Paths in a log are relative to its folder.
+            mend_run::EventKind::SpecWritten { path } => Some(log.parent().unwrap().join(path)),
             _ => None,
         })
         .expect("the repaired spec is written");

@@ -4,20 +4,30 @@
 //! # Resuming
 //!
 //! A run that crashed or was stopped is resumed from its log
-//! ([`ResumePoint::from_events`]). It needs:
+//! ([`ResumePoint::from_events`]) and goes on as the same run. It needs:
 //!
-//! * the spec to start from: the path of the last `spec_written` (it holds
-//!   every relaxation and repair so far), else the `spec` of `run_started`;
-//! * the scenario file and seed of `run_started`;
-//! * the last `step_observed`: the state the robot was last seen in (the
-//!   loop grounds the world again, but compares with it) and the strategy
-//!   node, which is only meaningful for the strategy that was current then,
-//!   so it is dropped when a spec was written after that step;
-//! * the run time `t` of the last event, so the resumed log's clock goes on;
-//! * the number of recoveries so far, so new skill names do not collide.
+//! * the spec to go on with: that of the last committed recovery, else the
+//!   scenario's (compiled again at the run's first logged state, so the
+//!   strategy is the one the logged node numbers are of). Each recovery
+//!   writes its own numbered spec file before it logs `spec_written`, and
+//!   commits at its `repair` event (which follows `spec_written`), or at
+//!   `spec_written` when relaxing was enough. A violation whose recovery
+//!   did not commit ([`ResumePoint::cut`]) is recovered from again, so no
+//!   skill is made twice and none is lost;
+//! * the scenario file, its digest and the seed of `run_started`;
+//! * the last `step_observed`: the state and strategy node the run was in
+//!   (after a later committed recovery: the state it went on from, with no
+//!   node), its number, and every logged state, on which the goals met and
+//!   the cycles completed are counted again;
+//! * the skill commands (`skill_started`, `skill_stopped`) and the
+//!   disturbances logged, from which a simulated world is rebuilt
+//!   (`SimRobot::resumed`);
+//! * the run time `t` of the last event, so the run's clock and time limit
+//!   go on, and the number of recoveries, so counts and spec numbers do.
 //!
 //! [`EventLog::resume`] reopens the log for appending after cutting off a
-//! half-written last line, so the resumed log stays readable.
+//! half-written last line, so the resumed log stays readable. Paths a log
+//! records are relative to its folder (or absolute).
 
 use crate::events::{Event, EventKind};
 use std::fs::{File, OpenOptions};
@@ -695,6 +705,66 @@ mod tests {
         }
         stop.store(true, std::sync::atomic::Ordering::Relaxed);
         assert!(reader.join().unwrap() > 0);
+    }
+
+    /// The events of one repaired recovery, in the order a run logs them.
+    fn recovery(t: f64, n: usize, skill: &str) -> Vec<Event> {
+        let mut r = sample()[3..5].to_vec();
+        for e in &mut r {
+            e.t = t;
+        }
+        if let EventKind::Repair { new_skills, .. } = &mut r[1].kind {
+            new_skills[0].name = skill.into();
+        }
+        let spec = Event::new(t, EventKind::SpecWritten { path: format!("run.spec.{n}.structuredslugsplus") });
+        let realizability = Event::new(t, EventKind::Realizability { realizable: false, ms: 1.0 });
+        vec![r[0].clone(), realizability, spec, r[1].clone()]
+    }
+
+    #[test]
+    fn a_recovery_counts_once_it_commits() {
+        let start = sample()[..2].to_vec();
+        let whole = [start.clone(), recovery(3.0, 1, "place4")].concat();
+        // Cut between spec_written and repair: the violation is recovered again.
+        let p = ResumePoint::from_events(&whole[..whole.len() - 1]).unwrap();
+        assert_eq!((p.recoveries, p.repaired, p.new_skills.len()), (0, false, 0));
+        assert_eq!(p.cut.as_ref().map(|c| c.x_next.clone()), Some(vec!["p_stone_t3".to_string()]));
+        assert_eq!(p.last_step.as_ref().and_then(|s| s.node), Some(7), "the step before the violation");
+        // Committed at the repair: its spec, its skill, the state it reached.
+        let p = ResumePoint::from_events(&whole).unwrap();
+        assert_eq!((p.recoveries, p.spec.as_str(), p.cut.is_none()), (1, "run.spec.1.structuredslugsplus", true));
+        assert_eq!(p.new_skills, ["place4"]);
+        assert!(p.stop_first);
+        let step = p.last_step.unwrap();
+        assert_eq!((step.node, step.inputs), (None, vec!["p_stone_t3".to_string()]));
+        // A relaxation without repair commits at spec_written.
+        let mut relaxed = recovery(3.0, 1, "x");
+        relaxed.truncate(3);
+        relaxed[1] = Event::new(3.0, EventKind::Realizability { realizable: true, ms: 1.0 });
+        let p = ResumePoint::from_events(&[start.clone(), relaxed.clone()].concat()).unwrap();
+        assert_eq!((p.recoveries, p.repaired, p.cut), (1, true, None));
+        // A resumed run that did the cut recovery again: counted once.
+        let resumed = Event::new(3.0, EventKind::Resumed { step: 1, recoveries: 0, cycles: 0, spec: None });
+        let again = [whole[..whole.len() - 1].to_vec(), vec![resumed], recovery(3.1, 1, "place4")].concat();
+        let p = ResumePoint::from_events(&again).unwrap();
+        assert_eq!((p.recoveries, p.new_skills.len()), (1, 1));
+        assert_eq!(p.states.len(), 2, "step 1 and the state the recovery went on from");
+    }
+
+    #[test]
+    fn a_log_reopened_counts_its_lines_for_the_crash_hook() {
+        let dir = tmp_dir("lines");
+        let path = dir.join("run.jsonl");
+        let lines: Vec<String> = sample()[..3].iter().map(|e| serde_json::to_string(e).unwrap()).collect();
+        std::fs::write(&path, format!("{}\n{{\"t\":", lines.join("\n"))).unwrap();
+        let log = EventLog::resume(&path).unwrap();
+        assert_eq!((log.lines, log.written()), (3, 0), "the cut line is not counted");
+    }
+
+    #[test]
+    fn the_digest_tells_files_apart() {
+        assert_eq!(content_hash(b""), "cbf29ce484222325");
+        assert_ne!(content_hash(b"max_time = 900.0"), content_hash(b"max_time = 901.0"));
     }
 
     #[test]

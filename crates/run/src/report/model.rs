@@ -246,6 +246,11 @@ impl Model {
                 }
                 EventKind::Repair { new_skills, ms } => self.take_repair(scenario, e.t, new_skills, *ms),
                 EventKind::RunFinished { status, cycles } => self.finished = Some((status.clone(), *cycles)),
+                // A recovery the crash cut off is done again after it.
+                EventKind::Resumed { recoveries, .. } => {
+                    self.recoveries.truncate(*recoveries);
+                    self.violations.truncate(*recoveries);
+                }
                 _ => {}
             }
             self.take_recovery_stage(&e.kind);

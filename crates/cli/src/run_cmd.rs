@@ -17,8 +17,10 @@ pub struct RunArgs {
     /// The scenario (`*.toml`); with `--resume`, the one recorded in the log by default.
     #[arg(required_unless_present = "resume")]
     pub scenario: Option<PathBuf>,
-    /// Go on from the run logged in LOG (after a crash): its last repaired
-    /// spec and the skills its repairs added; events are appended to LOG.
+    /// Go on with the run logged in LOG (after a crash) as the same run: its
+    /// last recovery's spec and new skills, its step, node, counts and clock
+    /// (time limit and `--cycles` count the whole run), the simulated world
+    /// as the log left it; events are appended to LOG after a `resumed` one.
     #[arg(long, value_name = "LOG", conflicts_with = "log")]
     pub resume: Option<PathBuf>,
     /// Write every event as JSON lines (flushed per event).
@@ -33,8 +35,9 @@ pub struct RunArgs {
     /// Stop after this many completed task cycles.
     #[arg(long)]
     pub cycles: Option<u64>,
-    /// Where the spec with every repair so far is written after each recovery
-    /// (default: next to the log, `<log>.spec.structuredslugsplus`).
+    /// Where the spec with every repair so far is written after each recovery,
+    /// numbered by recovery (default: next to the log,
+    /// `<log>.spec.N.structuredslugsplus`).
     #[arg(long)]
     pub spec_out: Option<PathBuf>,
     /// Seed of the simulator's random choices (default: the scenario's).
@@ -337,8 +340,8 @@ fn resume_from(
 /// The simulated robot: a new world, or for `--resume` the logged run's
 /// world rebuilt from its log.
 fn sim_robot(args: &RunArgs, scenario: &Scenario, options: &RunOptions) -> miette::Result<SimRobot> {
-    let mut sim_options = mend_sim::SimOptions::default();
-    sim_options.seed = args.seed.or(options.resume.as_ref().map(|r| r.point.seed));
+    let seed = args.seed.or(options.resume.as_ref().map(|r| r.point.seed));
+    let sim_options = mend_sim::SimOptions { seed, ..Default::default() };
     match &options.resume {
         None => SimRobot::new(scenario, sim_options).into_diagnostic().wrap_err("the simulator"),
         Some(r) => {

@@ -18,12 +18,16 @@ use mend_test_support::repo;
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
+/// A violation as the soak compares it: the step (x, y, x') and the
+/// assumptions it broke.
+type Violation = (Vec<String>, Vec<String>, Vec<String>, Vec<String>);
+
 /// What two runs must agree on.
 #[derive(Debug, PartialEq)]
 struct Outcome {
     /// Each violation that set off a recovery the run counts: the step and
     /// the assumptions it broke.
-    violations: Vec<(Vec<String>, Vec<String>, Vec<String>, Vec<String>)>,
+    violations: Vec<Violation>,
     /// Each new skill with its transitions, in order.
     skills: Vec<(String, Vec<String>)>,
     cycles: Option<u64>,
@@ -167,7 +171,10 @@ fn a_run_crashed_before_its_first_recovery_resumes_from_the_scenario() {
     let o = command().args(["run", "--resume", arg(&log), "--cycles", "1"]).output().unwrap();
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(o.status.success(), "{out}\n{}", String::from_utf8_lossy(&o.stderr));
-    assert!(out.contains("run resumed after step 2: 0 recoveries and 0 cycles so far, from the scenario's spec"), "{out}");
+    assert!(
+        out.contains("run resumed after step 2: 0 recoveries and 0 cycles so far, from the scenario's spec"),
+        "{out}"
+    );
     // The world is the logged one: the stone is in t3 and is not moved again.
     assert!(out.contains("VIOLATION: p_stone_t0 -> p_stone_t0'"), "{out}");
     assert!(!out.contains("the stone is moved"), "{out}");

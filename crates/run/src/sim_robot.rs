@@ -272,3 +272,64 @@ impl Robot for SimRobot {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn factory() -> Scenario {
+        mend_world::load_scenario(&mend_test_support::repo("examples/factory.toml")).unwrap()
+    }
+
+    /// Drives `robot` as the run loop does: a command before a step, its
+    /// events logged with the robot's time after it.
+    fn drive(robot: &mut SimRobot, scen: &Scenario, plan: &[(usize, Option<&str>)]) -> Vec<Event> {
+        let mut log = Vec::new();
+        for &(steps, command) in plan {
+            match command {
+                Some(name) => robot.execute(scen.skills.iter().find(|s| s.name == name).unwrap()).unwrap(),
+                None => robot.stop(),
+            }
+            for _ in 0..steps {
+                let events = robot.advance();
+                log.extend(events.into_iter().map(|k| Event::new(robot.now(), k)));
+            }
+        }
+        log
+    }
+
+    #[test]
+    fn the_world_of_a_log_is_rebuilt_from_its_commands() {
+        let scen = factory();
+        let mut robot = SimRobot::new(&scen, SimOptions::default()).unwrap();
+        // pick3 moves the stone (a disturbance), is stopped half-way and
+        // started again, then the cup is picked and the base drives off.
+        let plan = [(10, Some("pick3")), (3, None), (25, Some("pick3")), (25, Some("place3")), (40, Some("pick1"))];
+        let log = drive(&mut robot, &scen, &plan);
+        let plan_more = [(17, Some("move2"))];
+        let more = drive(&mut robot, &scen, &plan_more);
+        let commands: Vec<Event> = [&log[..], &more[..]]
+            .concat()
+            .into_iter()
+            .filter(|e| matches!(e.kind, EventKind::SkillStarted { .. } | EventKind::SkillStopped { .. }))
+            .collect();
+        let fired: Vec<String> = [&log[..], &more[..]]
+            .concat()
+            .iter()
+            .filter_map(|e| match &e.kind {
+                EventKind::Disturbance { name, .. } => Some(name.clone()),
+                _ => None,
+            })
+            .collect();
+        assert!(fired.iter().any(|f| f.contains("stone")), "{fired:?}");
+        let rebuilt = SimRobot::resumed(&scen, SimOptions::default(), &commands, &fired, robot.now()).unwrap();
+        assert_eq!(rebuilt.now(), robot.now());
+        assert_eq!(rebuilt.sim.truth(), robot.sim.truth(), "every object where it was");
+        assert_eq!(rebuilt.sim.held(), robot.sim.held());
+        assert_eq!(rebuilt.sim.active_skill(), Some("move2"), "the drive goes on");
+        assert_eq!(rebuilt.sim.planned_path(), robot.sim.planned_path());
+        // Another world (a disturbance the log does not have) is refused.
+        let other = SimRobot::resumed(&scen, SimOptions::default(), &commands, &fired[1..], robot.now());
+        assert!(matches!(other, Err(ReplayError::Disturbances { .. })));
+    }
+}

@@ -14,8 +14,8 @@ mod resume;
 use crate::events::EventKind;
 use crate::robot::Robot;
 use control::{
-    advance_node, bits, changed_controllable, goals_met, initial_node, observed, start_wanted_skill,
-    synthesize, tracker, wanted, Control, Started,
+    advance_node, bits, changed_controllable, goals_met, initial_node, observed, start_wanted_skill, synthesize,
+    tracker, wanted, Control, Started,
 };
 use mend_logic::Spec;
 use mend_recover::{AssumptionId, Monitor, Observation, RecoveryConfig, Scope, Triplet};

@@ -133,13 +133,7 @@ impl<R: Robot> Loop<'_, R> {
 
     /// Goes on with the recovered `spec` and `strategy` from the state the
     /// violation reached, with the new skills `made`.
-    fn adopt(
-        &mut self,
-        triplet: &Triplet,
-        made: Vec<Skill>,
-        spec: Spec,
-        strategy: Strategy,
-    ) -> Result<(), RunError> {
+    fn adopt(&mut self, triplet: &Triplet, made: Vec<Skill>, spec: Spec, strategy: Strategy) -> Result<(), RunError> {
         for s in made {
             self.skills.insert(s.name.clone(), s);
         }

@@ -108,16 +108,24 @@ fn crash_and_resume(dir: &Path, n: usize) -> Outcome {
     got
 }
 
-/// The soak's points: `count` spread evenly over the log's lines, and the
-/// lines of each recovery from its violation to its commit, where a cut
-/// must not lose or repeat what the recovery made.
+/// The soak's points: `count` spread evenly over the log's lines; the lines
+/// of each recovery from its violation to its commit, where a cut must not
+/// lose or repeat what the recovery made; and just before the first firing
+/// of each disturbance, where the world has moved on and the log has not.
 fn points(events: &[Event], count: usize) -> BTreeSet<usize> {
     let total = events.len();
     let mut out: BTreeSet<usize> = (1..=count).map(|i| (i * total / (count + 1)).max(1)).collect();
+    let mut disturbances = BTreeSet::new();
     for (i, e) in events.iter().enumerate() {
-        if matches!(e.kind, EventKind::Violation { .. } | EventKind::SpecWritten { .. } | EventKind::Repair { .. }) {
-            // Line i + 1 is this event: cut just before and just after it.
-            out.extend([i, i + 1]);
+        // Line i + 1 is this event: cut just before and just after it.
+        match &e.kind {
+            EventKind::Violation { .. } | EventKind::SpecWritten { .. } | EventKind::Repair { .. } => {
+                out.extend([i, i + 1])
+            }
+            EventKind::Disturbance { name, .. } if disturbances.insert(name.clone()) => {
+                out.insert(i);
+            }
+            _ => {}
         }
     }
     out.retain(|&n| n >= 1 && n < total);

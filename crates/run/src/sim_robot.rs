@@ -66,11 +66,19 @@ impl SimRobot {
                 _ => {}
             }
         }
-        robot.replay_until((until / dt).round() as u64, &mut fired);
-        if fired != disturbances {
-            return Err(ReplayError::Disturbances { logged: disturbances.to_vec(), replayed: fired });
+        let last = (until / dt).round() as u64;
+        robot.replay_until(last, &mut fired);
+        // The log may have been cut after the first events of its last step:
+        // what fired in that step and is not logged is reported again with
+        // the next step (the world has it already).
+        let names: Vec<&str> = fired.iter().map(|(_, e)| e.0.as_str()).collect();
+        let logged: Vec<&str> = disturbances.iter().map(String::as_str).collect();
+        let lost_in_last_step = fired.iter().skip(logged.len()).all(|(step, _)| *step == last);
+        if !names.starts_with(&logged) || !lost_in_last_step {
+            let replayed = names.iter().map(|n| n.to_string()).collect();
+            return Err(ReplayError::Disturbances { logged: disturbances.to_vec(), replayed });
         }
-        robot.pending.clear();
+        robot.pending = fired.into_iter().skip(logged.len()).map(|(_, (_, e))| e).collect();
         Ok(robot)
     }
 
@@ -78,11 +86,13 @@ impl SimRobot {
     /// disturbances that fire and counting towards the next logged pose as
     /// [`Robot::advance`] does (so the resumed log goes on as the cut one
     /// would have).
-    fn replay_until(&mut self, steps: u64, fired: &mut Vec<String>) {
+    fn replay_until(&mut self, steps: u64, fired: &mut Vec<Fired>) {
         while self.sim.steps() < steps {
             for e in self.sim.step() {
-                match e.kind {
-                    mend_sim::SimEventKind::DisturbanceFired { name, .. } => fired.push(name),
+                match &e.kind {
+                    mend_sim::SimEventKind::DisturbanceFired { name, .. } => {
+                        fired.push((self.sim.steps(), (name.clone(), e)));
+                    }
                     mend_sim::SimEventKind::BaseEntered { .. } => self.since_pose = 0,
                     _ => {}
                 }
@@ -172,6 +182,10 @@ impl SimRobot {
         out
     }
 }
+
+/// A disturbance fired while a world is rebuilt: the number of the step
+/// it ended, its name and its event.
+type Fired = (u64, (String, SimEvent));
 
 /// Why the simulated world of a log could not be rebuilt
 /// ([`SimRobot::resumed`]).

@@ -2,7 +2,9 @@
 //! node, counts and numbering where the log stopped, and the reading the
 //! cut-off run had not judged yet.
 
-use super::control::{bits, count_goals, goals_met, initial_node, starting_at, synthesize, tracker, wanted, Control};
+use super::control::{
+    bits, count_goals, goals_met, initial_node, observed, starting_at, synthesize, tracker, wanted, Control,
+};
 use super::{Loop, Resume, RunError, RunOptions, RunStatus};
 use crate::events::EventKind;
 use crate::robot::Robot;
@@ -47,6 +49,12 @@ impl<'a, R: Robot> Loop<'a, R> {
         let x = bits(&spec, &state);
         let monitor = Monitor::new(&spec);
         let mut c = Control::new(spec, strategy, monitor, node, x)?;
+        if p.states.is_empty() {
+            // Cut before its first step was logged: it starts as a new run.
+            let y0 = tracker(&c).outputs(c.node)?;
+            let x0 = c.x.clone();
+            c.goals_holding = goals_met(&c, &y0, &x0, &y0).into_iter().collect();
+        }
         count_logged_goals(&mut c, &p.states)?;
         c.started.clone_from(&p.started);
         c.pending = p.cut.as_ref().map(|cut| named_bits(&c.spec, VarKind::Input, &cut.x_next));
@@ -58,6 +66,9 @@ impl<'a, R: Robot> Loop<'a, R> {
         let spec_name = p.repaired.then(|| p.spec.clone());
         let resumed = EventKind::Resumed { step, recoveries: p.recoveries, cycles: c.cycles, spec: spec_name };
         emit(robot.now(), resumed);
+        if p.states.is_empty() {
+            emit(robot.now(), observed(&c, 0));
+        }
         let last_reading = bits(&c.spec, first);
         Ok(Loop {
             scenario,

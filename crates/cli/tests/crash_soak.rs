@@ -145,20 +145,22 @@ fn a_factory_run_crashed_anywhere_resumes_to_the_same_end() {
     assert_eq!(expected.status.as_deref(), Some("timeout"));
     let points = points(&full_events, count);
     let started = std::time::Instant::now();
-    // Two at a time: each point is a run and its resumption.
+    // A few at a time: each point is a run and its resumption.
+    let threads = std::thread::available_parallelism().map_or(2, |n| n.get().clamp(1, 4));
     let points: Vec<usize> = points.into_iter().collect();
     std::thread::scope(|s| {
-        for half in points.chunks(points.len().div_ceil(2).max(1)) {
+        for share in points.chunks(points.len().div_ceil(threads).max(1)) {
             let (dir, expected) = (&dir, &expected);
             s.spawn(move || {
-                for &n in half {
+                for &n in share {
                     assert_eq!(&crash_and_resume(dir, n), expected, "the run crashed after line {n}");
                 }
             });
         }
     });
     eprintln!(
-        "crash soak: {} points ({count} spread over {} lines, the rest around the recoveries) in {:.1} s",
+        "crash soak: {} points ({count} spread over {} lines, the rest around the recoveries and disturbances) in \
+         {:.1} s on {threads} threads",
         points.len(),
         full_events.len(),
         started.elapsed().as_secs_f64()
@@ -212,5 +214,31 @@ fn resuming_with_another_scenario_says_that_it_does_not_match_the_log() {
     std::fs::write(&edited, text).unwrap();
     let o = command().args(["run", arg(&edited), "--resume", arg(&log)]).output().unwrap();
     assert!(String::from_utf8_lossy(&o.stderr).contains("the scenario does not match the log"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_resumed_run_crashed_again_resumes_to_the_same_end() {
+    let dir = temp_dir("crash-twice");
+    let full_log = dir.join("full.jsonl");
+    assert!(run_factory(&full_log, None).status.success());
+    let expected = outcome(&events(&full_log));
+    let log = dir.join("twice.jsonl");
+    // Cut between the first recovery's spec_written and its repair, then
+    // again after the second recovery, then run to the end.
+    let first = run_factory(&log, Some(13));
+    assert!(!first.status.success());
+    for abort in [Some(60), None] {
+        let mut cmd = command();
+        cmd.args(["run", "--resume", arg(&log)]);
+        if let Some(n) = abort {
+            cmd.env("MEND_ABORT_AFTER_LINES", n.to_string());
+        }
+        let o = cmd.output().unwrap();
+        assert_eq!(o.status.success(), abort.is_none(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let events = events(&log);
+    assert_eq!(events.iter().filter(|e| matches!(e.kind, EventKind::Resumed { .. })).count(), 2);
+    assert_eq!(outcome(&events), expected);
     let _ = std::fs::remove_dir_all(&dir);
 }

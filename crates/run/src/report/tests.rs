@@ -366,3 +366,16 @@ fn the_logged_factory_run_is_the_hand_built_one() {
     assert_eq!(got.events, factory_run());
     assert_eq!(got.truncated, None);
 }
+
+#[test]
+fn a_recovery_cut_off_by_a_crash_and_done_again_is_reported_once() {
+    let run = factory_run();
+    let first = run.iter().position(|e| matches!(e.kind, K::Violation { .. })).unwrap();
+    let resumed = Event::new(run[first].t, K::Resumed { step: 2, recoveries: 0, cycles: 0, spec: None });
+    let events = [&run[..=first], &[resumed], &run[first..]].concat();
+    let whole = model::Model::new(&factory(), &run);
+    let model = model::Model::new(&factory(), &events);
+    assert_eq!(model.recoveries.len(), whole.recoveries.len());
+    assert_eq!(model.violations.len(), whole.violations.len());
+    assert_eq!(model.recoveries[0].new_skills, whole.recoveries[0].new_skills);
+}

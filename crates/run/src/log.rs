@@ -4,20 +4,34 @@
 //! # Resuming
 //!
 //! A run that crashed or was stopped is resumed from its log
-//! ([`ResumePoint::from_events`]). It needs:
+//! ([`ResumePoint::from_events`]) and goes on as the same run. It needs:
 //!
-//! * the spec to start from: the path of the last `spec_written` (it holds
-//!   every relaxation and repair so far), else the `spec` of `run_started`;
-//! * the scenario file and seed of `run_started`;
-//! * the last `step_observed`: the state the robot was last seen in (the
-//!   loop grounds the world again, but compares with it) and the strategy
-//!   node, which is only meaningful for the strategy that was current then,
-//!   so it is dropped when a spec was written after that step;
-//! * the run time `t` of the last event, so the resumed log's clock goes on;
-//! * the number of recoveries so far, so new skill names do not collide.
+//! * the spec to go on with: that of the last committed recovery, else the
+//!   scenario's (compiled again at the run's first logged state, so the
+//!   strategy is the one the logged node numbers are of). Each recovery
+//!   writes its own numbered spec file before it logs `spec_written`, and
+//!   commits at its `repair` event (which follows `spec_written`), or at
+//!   `spec_written` when relaxing was enough. A violation whose recovery
+//!   did not commit ([`ResumePoint::cut`]) is recovered from again, so no
+//!   skill is made twice and none is lost;
+//! * the scenario file, its digest and the seed of `run_started`;
+//! * the last `step_observed`: the state and strategy node the run was in
+//!   (after a later committed recovery: the state it went on from, with no
+//!   node), its number, and every logged state, on which the goals met and
+//!   the cycles completed are counted again;
+//! * the skill commands (`skill_started`, `skill_stopped`) and the
+//!   disturbances logged, from which a simulated world is rebuilt
+//!   (`SimRobot::resumed`);
+//! * the run time `t` of the last event, so the run's clock and time limit
+//!   go on, and the number of recoveries, so counts and spec numbers do.
 //!
 //! [`EventLog::resume`] reopens the log for appending after cutting off a
-//! half-written last line, so the resumed log stays readable.
+//! half-written last line, so the resumed log stays readable. Paths a log
+//! records are relative to its folder (or absolute).
+
+mod resume;
+
+pub use resume::{CutRecovery, LastStep, ResumeError, ResumePoint};
 
 use crate::events::{Event, EventKind};
 use std::fs::{File, OpenOptions};
@@ -91,6 +105,11 @@ pub struct ParseError {
 pub struct EventLog<W: Write = File> {
     out: W,
     written: usize,
+    /// Lines the log holds (those it had when reopened and those written).
+    lines: usize,
+    /// A crash test's fault: abort the process once the log holds this many
+    /// lines ([`EventLog::abort_after`]).
+    abort_at: Option<usize>,
 }
 
 impl EventLog<File> {
@@ -125,14 +144,23 @@ impl EventLog<File> {
         }
         file.set_len(keep as u64).map_err(io)?;
         file.seek(SeekFrom::End(0)).map_err(io)?;
-        Ok(EventLog::new(file))
+        let mut log = EventLog::new(file);
+        log.lines = bytes[..keep].iter().filter(|&&b| b == b'\n').count();
+        Ok(log)
     }
 }
 
 impl<W: Write> EventLog<W> {
     /// A log writing to `out`, nothing written yet.
     pub fn new(out: W) -> Self {
-        EventLog { out, written: 0 }
+        EventLog { out, written: 0, lines: 0, abort_at: None }
+    }
+
+    /// For crash tests: the process aborts (no destructor runs, nothing
+    /// more is written) right after the line that makes the log `lines`
+    /// lines long, as a `kill -9` there would leave it.
+    pub fn abort_after(&mut self, lines: usize) {
+        self.abort_at = Some(lines);
     }
 
     /// Writes one event as one line and flushes.
@@ -144,6 +172,10 @@ impl<W: Write> EventLog<W> {
         self.out.write_all(line.as_bytes()).map_err(LogError::Write)?;
         self.out.flush().map_err(LogError::Write)?;
         self.written += 1;
+        self.lines += 1;
+        if self.abort_at == Some(self.lines) {
+            std::process::abort();
+        }
         Ok(())
     }
 
@@ -219,108 +251,16 @@ pub fn write_atomically(path: &Path, text: &str) -> Result<(), LogError> {
         .map_err(|source| LogError::Io { path: path.into(), source })
 }
 
-/// The last observed step.
-#[derive(Clone, Debug, PartialEq)]
-pub struct LastStep {
-    /// Run time of the step, seconds.
-    pub t: f64,
-    /// The step's number.
-    pub step: u64,
-    /// The inputs true after it.
-    pub inputs: Vec<String>,
-    /// The outputs true after it.
-    pub outputs: Vec<String>,
-    /// `None` when the step had none or a spec was written after it.
-    pub node: Option<u64>,
-}
-
-/// Where a logged run stopped (see the module documentation).
-#[derive(Clone, Debug, PartialEq)]
-pub struct ResumePoint {
-    /// The scenario's name.
-    pub scenario: String,
-    /// The scenario's file, when the run was started from one.
-    pub scenario_file: Option<String>,
-    /// The simulator's seed.
-    pub seed: u64,
-    /// The spec to load: the last one written, else the original.
-    pub spec: String,
-    /// Whether `spec` comes from a `spec_written` (a repaired spec).
-    pub repaired: bool,
-    /// The last observed step, if any.
-    pub last_step: Option<LastStep>,
-    /// Run time of the last event.
-    pub t: f64,
-    /// Recoveries so far (one per violation).
-    pub recoveries: usize,
-    /// Names of every skill added by repair so far.
-    pub new_skills: Vec<String>,
-    /// `Some(status)` when the log ends with `run_finished`.
-    pub finished: Option<String>,
-}
-
-/// Why a log is no place to resume from.
-#[derive(Debug, PartialEq, Eq, thiserror::Error)]
-pub enum ResumeError {
-    /// The log does not say which run it is of.
-    #[error("the log has no run_started event")]
-    NoRunStarted,
-    /// The log holds several runs; the payload is the event index of the
-    /// second `run_started`.
-    #[error("the log holds more than one run (a second run_started at event {0})")]
-    SeveralRuns(usize),
-}
-
-impl ResumePoint {
-    /// Where the run the events log stopped.
-    pub fn from_events(events: &[Event]) -> Result<ResumePoint, ResumeError> {
-        let mut point: Option<ResumePoint> = None;
-        for (i, e) in events.iter().enumerate() {
-            if let EventKind::RunStarted { scenario, scenario_file, spec, seed, .. } = &e.kind {
-                if point.is_some() {
-                    return Err(ResumeError::SeveralRuns(i + 1));
-                }
-                point = Some(ResumePoint {
-                    scenario: scenario.clone(),
-                    scenario_file: scenario_file.clone(),
-                    seed: *seed,
-                    spec: spec.clone(),
-                    repaired: false,
-                    last_step: None,
-                    t: e.t,
-                    recoveries: 0,
-                    new_skills: Vec::new(),
-                    finished: None,
-                });
-                continue;
-            }
-            let Some(p) = point.as_mut() else { return Err(ResumeError::NoRunStarted) };
-            p.t = e.t;
-            match &e.kind {
-                EventKind::StepObserved { step, inputs, outputs, node } => {
-                    p.last_step = Some(LastStep {
-                        t: e.t,
-                        step: *step,
-                        inputs: inputs.clone(),
-                        outputs: outputs.clone(),
-                        node: *node,
-                    });
-                }
-                EventKind::SpecWritten { path } => {
-                    p.spec = path.clone();
-                    p.repaired = true;
-                    if let Some(s) = p.last_step.as_mut() {
-                        s.node = None;
-                    }
-                }
-                EventKind::Violation { .. } => p.recoveries += 1,
-                EventKind::Repair { new_skills, .. } => p.new_skills.extend(new_skills.iter().map(|s| s.name.clone())),
-                EventKind::RunFinished { status, .. } => p.finished = Some(status.clone()),
-                _ => {}
-            }
-        }
-        point.ok_or(ResumeError::NoRunStarted)
+/// The FNV-1a digest (64 bits, hex) of a file's bytes, as `run_started`
+/// records it for the scenario: enough to tell two scenario files apart,
+/// not a defence against forgery.
+pub fn content_hash(bytes: &[u8]) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for &b in bytes {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
     }
+    format!("{h:016x}")
 }
 
 #[cfg(test)]
@@ -335,7 +275,7 @@ mod tests {
         d
     }
 
-    fn sample() -> Vec<Event> {
+    pub(super) fn sample() -> Vec<Event> {
         vec![
             Event::new(
                 0.0,
@@ -345,6 +285,7 @@ mod tests {
                     spec: "run/factory.structuredslugsplus".into(),
                     seed: 1,
                     format: crate::events::LOG_FORMAT,
+                    scenario_hash: None,
                 },
             ),
             Event::new(
@@ -557,25 +498,18 @@ mod tests {
     }
 
     #[test]
-    fn the_resume_point_is_the_last_spec_and_step() {
-        let p = ResumePoint::from_events(&sample()).unwrap();
-        assert_eq!(p.spec, "run/factory.1.structuredslugsplus");
-        assert!(p.repaired);
-        assert_eq!(p.scenario_file.as_deref(), Some("examples/factory.toml"));
-        let step = p.last_step.unwrap();
-        assert_eq!(step.step, 1);
-        assert_eq!(step.node, None, "node of the old strategy dropped after spec_written");
-        assert_eq!(p.recoveries, 1);
-        assert_eq!(p.new_skills, ["place4"]);
-        assert_eq!(p.finished.as_deref(), Some("ok"));
-        assert_eq!(p.t, 20.0);
-        // Before any recovery: the original spec and the node are kept.
-        let p = ResumePoint::from_events(&sample()[..3]).unwrap();
-        assert_eq!(p.spec, "run/factory.structuredslugsplus");
-        assert!(!p.repaired);
-        assert_eq!(p.last_step.and_then(|s| s.node), Some(7));
-        assert_eq!(ResumePoint::from_events(&sample()[1..]), Err(ResumeError::NoRunStarted));
-        let twice = [sample(), sample()].concat();
-        assert_eq!(ResumePoint::from_events(&twice), Err(ResumeError::SeveralRuns(8)));
+    fn a_log_reopened_counts_its_lines_for_the_crash_hook() {
+        let dir = tmp_dir("lines");
+        let path = dir.join("run.jsonl");
+        let lines: Vec<String> = sample()[..3].iter().map(|e| serde_json::to_string(e).unwrap()).collect();
+        std::fs::write(&path, format!("{}\n{{\"t\":", lines.join("\n"))).unwrap();
+        let log = EventLog::resume(&path).unwrap();
+        assert_eq!((log.lines, log.written()), (3, 0), "the cut line is not counted");
+    }
+
+    #[test]
+    fn the_digest_tells_files_apart() {
+        assert_eq!(content_hash(b""), "cbf29ce484222325");
+        assert_ne!(content_hash(b"max_time = 900.0"), content_hash(b"max_time = 901.0"));
     }
 }

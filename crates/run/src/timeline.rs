@@ -184,6 +184,14 @@ pub fn describe(e: &Event) -> Vec<String> {
         }
         EventKind::ReplyIgnored { line, reason } => vec![format!("robot line {line} passed over: {reason}")],
         EventKind::RunFailed { reason } => vec![format!("RUN FAILED: {reason}")],
+        EventKind::Resumed { step, recoveries, cycles, spec } => {
+            let from = spec.as_ref().map_or_else(|| "the scenario's spec".to_string(), |s| s.clone());
+            vec![format!(
+                "run resumed after step {step}: {recoveries} recover{} and {cycles} cycle{} so far, from {from}",
+                if *recoveries == 1 { "y" } else { "ies" },
+                if *cycles == 1 { "" } else { "s" }
+            )]
+        }
     }
 }
 

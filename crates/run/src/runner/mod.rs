@@ -9,12 +9,13 @@
 
 mod control;
 mod recovery;
+mod resume;
 
 use crate::events::EventKind;
 use crate::robot::{ReadingError, Robot, RobotError, SkillStatus};
 use control::{
-    advance_node, bits, changed_controllable, goals_met, initial_node, observed, start_wanted_skill, starting_at,
-    synthesize, tracker, wanted, Control, Started,
+    advance_node, bits, changed_controllable, goals_met, initial_node, observed, start_wanted_skill, synthesize,
+    tracker, wanted, Control, Started,
 };
 use mend_logic::Spec;
 use mend_recover::{AssumptionId, Monitor, Observation, RecoveryConfig, Scope, Triplet};
@@ -85,16 +86,23 @@ pub struct RunOptions {
     /// Go on from an earlier run: its last repaired spec and the skills its
     /// repairs added (instead of compiling the scenario afresh).
     pub resume: Option<Resume>,
+    /// The folder the paths a log records are relative to (the log's own);
+    /// a path outside it is recorded as it is given.
+    pub log_dir: Option<PathBuf>,
 }
 
 /// What an earlier run leaves for the next one to go on from.
 #[derive(Clone, Debug)]
 pub struct Resume {
-    /// The last repaired spec; its initial inputs are replaced by the
-    /// state observed when the run resumes.
-    pub spec: Spec,
-    /// The skills the earlier run's repairs added to the scenario's.
+    /// The spec of the last committed recovery; `None` before the first,
+    /// when the scenario is compiled again at the run's first state.
+    pub spec: Option<Spec>,
+    /// The skills the earlier run's committed repairs added to the
+    /// scenario's.
     pub skills: Vec<Skill>,
+    /// Where the log stopped: the step, strategy node, counts and clock
+    /// the run goes on with.
+    pub point: crate::log::ResumePoint,
 }
 
 impl Default for RunOptions {
@@ -107,6 +115,7 @@ impl Default for RunOptions {
             max_retries: 2,
             max_bad_readings: 50,
             resume: None,
+            log_dir: None,
         }
     }
 }
@@ -147,24 +156,25 @@ pub fn run<R: Robot>(
     options: &RunOptions,
     emit: &mut dyn FnMut(f64, EventKind),
 ) -> Result<RunSummary, RunError> {
-    let mut run = match Loop::begin(scenario, robot, options, emit) {
+    // A resumed run's clock goes on from the log's last event, whatever
+    // the robot's own clock says (a simulated world rebuilt from the log
+    // is there already; a real robot's clock started anew).
+    let offset = options.resume.as_ref().map_or(0.0, |r| (r.point.t - robot.now()).max(0.0));
+    let mut shifted = |t: f64, kind: EventKind| emit(t + offset, kind);
+    let mut run = match Loop::begin(scenario, robot, options, &mut shifted) {
         Ok(run) => run,
         Err(e) => {
             let now = robot.now();
-            emit(now, EventKind::RunFailed { reason: e.to_string() });
-            emit(now, EventKind::RunFinished { status: "error".into(), cycles: 0 });
+            shifted(now, EventKind::RunFailed { reason: e.to_string() });
+            shifted(now, EventKind::RunFinished { status: "error".into(), cycles: 0 });
             return Err(e);
         }
     };
-    let status = loop {
-        if let Some(status) = run.limit_reached() {
-            break Ok(status);
-        }
-        match run.cycle() {
-            Ok(Some(status)) => break Ok(status),
-            Ok(None) => {}
-            Err(e) => break Err(e),
-        }
+    run.offset = offset;
+    let status = match run.catch_up() {
+        Ok(Some(status)) => Ok(status),
+        Ok(None) => run.go_on(),
+        Err(e) => Err(e),
     };
     match status {
         Ok(status) => Ok(run.finish(status)),
@@ -221,6 +231,8 @@ struct Loop<'a, R: Robot> {
     /// admissible change waits for a skill's effect).
     last_reading: Vec<bool>,
     step: u64,
+    /// Run time minus the robot's time (non-zero in a resumed run).
+    offset: f64,
 }
 
 impl<'a, R: Robot> Loop<'a, R> {
@@ -233,14 +245,11 @@ impl<'a, R: Robot> Loop<'a, R> {
         emit: &'a mut dyn FnMut(f64, EventKind),
     ) -> Result<Self, RunError> {
         let first = first_reading(robot, options, emit)?;
-        let mut skills: BTreeMap<String, Skill> = scenario.skills.iter().map(|s| (s.name.clone(), s.clone())).collect();
-        let spec = match &options.resume {
-            None => mend_world::compile_at(scenario, &first)?.spec,
-            Some(r) => {
-                skills.extend(r.skills.iter().map(|s| (s.name.clone(), s.clone())));
-                starting_at(&r.spec, &first)
-            }
-        };
+        let skills: BTreeMap<String, Skill> = scenario.skills.iter().map(|s| (s.name.clone(), s.clone())).collect();
+        if let Some(r) = &options.resume {
+            return Loop::resumed(scenario, robot, options, emit, skills, r, &first);
+        }
+        let spec = mend_world::compile_at(scenario, &first)?.spec;
         let strategy = synthesize(&spec, &options.recovery)?;
         let x = bits(&spec, &first);
         let node = initial_node(&spec, &strategy, &x)?;
@@ -265,6 +274,7 @@ impl<'a, R: Robot> Loop<'a, R> {
             bad_readings: 0,
             last_reading,
             step: 0,
+            offset: 0.0,
         })
     }
 
@@ -285,9 +295,21 @@ impl<'a, R: Robot> Loop<'a, R> {
         (self.emit)(now, event);
     }
 
+    /// Steps until a limit or an end of the run's own.
+    fn go_on(&mut self) -> Result<RunStatus, RunError> {
+        loop {
+            if let Some(status) = self.limit_reached() {
+                return Ok(status);
+            }
+            if let Some(status) = self.cycle()? {
+                return Ok(status);
+            }
+        }
+    }
+
     /// The end the run's limits set, once reached.
     fn limit_reached(&self) -> Option<RunStatus> {
-        if self.robot.now() >= self.options.until_time {
+        if self.robot.now() + self.offset >= self.options.until_time {
             return Some(RunStatus::TimeLimit);
         }
         if self.options.cycles.is_some_and(|n| self.c.cycles >= n) {

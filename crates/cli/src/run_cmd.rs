@@ -48,9 +48,15 @@ pub struct RunArgs {
     /// stderr) or `tcp:HOST:PORT` (mend connects to a robot listening there).
     #[arg(long, default_value = "sim", value_name = "ROBOT")]
     pub robot: String,
+    /// Seconds a skill may go without progress before it counts as failed
+    /// (retried, then a violation), and a run may stand still before it
+    /// ends stalled (exit 3); default: from the scenario, three times each
+    /// skill's duration at its `base_speed` and `arm_duration`, plus 5 s.
+    #[arg(long, value_name = "SECONDS", value_parser = crate::numbers::seconds)]
+    pub progress_timeout: Option<f64>,
 }
 
-/// Exit code 0: done; 2: unrecoverable; errors are 1 (through miette).
+/// Exit code 0: done; 2: unrecoverable; 3: stalled; errors are 1 (through miette).
 pub fn run(args: RunArgs) -> miette::Result<i32> {
     let resumed = args.resume.as_deref().map(resume_point).transpose()?;
     let scenario_path = scenario_path(&args, resumed.as_ref().map(|(point, _)| point))?;
@@ -102,6 +108,7 @@ pub fn run(args: RunArgs) -> miette::Result<i32> {
     Ok(match summary.status {
         RunStatus::Done | RunStatus::TimeLimit => 0,
         RunStatus::Unrecoverable(_) => 2,
+        RunStatus::Stalled(_) => 3,
     })
 }
 
@@ -136,6 +143,7 @@ fn run_options(args: &RunArgs, scenario: &Scenario, resume: Option<Resume>) -> R
         cycles: args.cycles,
         spec_out,
         resume,
+        progress_timeout: args.progress_timeout,
         ..RunOptions::default()
     }
 }
@@ -286,6 +294,7 @@ fn status_name(r: &Result<RunSummary, RunError>) -> &'static str {
             RunStatus::Done => "ok",
             RunStatus::TimeLimit => "timeout",
             RunStatus::Unrecoverable(_) => "unrecoverable",
+            RunStatus::Stalled(_) => "stalled",
         },
         Err(_) => "error",
     }

@@ -269,10 +269,27 @@ pub enum EventKind {
     },
     /// The last event of a run.
     RunFinished {
-        /// `ok`, `unrecoverable`, `timeout`, `error`, `interrupted`.
+        /// `ok`, `unrecoverable`, `timeout`, `stalled`, `error`, `interrupted`.
         status: String,
         /// Completed cycles of the task (every system goal met once).
         cycles: u64,
+    },
+    /// No skill ran and no goal was met for longer than the slowest skill
+    /// takes: the run ends (`stalled`) instead of idling to its time limit.
+    Stalled {
+        /// The strategy node the run stands at.
+        node: u64,
+        /// The skill that node asks for, if any.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        skill: Option<String>,
+        /// What the robot last said of its skill: `idle`, `running S`,
+        /// `finished S`, `failed S: why`.
+        robot: String,
+        /// The input changes the strategy waits for, one per successor of
+        /// the node (`+p_cup_t4 -p_cup_ee`); empty when it has none.
+        waiting_for: Vec<String>,
+        /// How long nothing moved, seconds of robot time.
+        seconds: f64,
     },
 }
 
@@ -303,6 +320,7 @@ impl EventKind {
             EventKind::RobotSaid { .. } => "robot_said",
             EventKind::SpecWritten { .. } => "spec_written",
             EventKind::RunFinished { .. } => "run_finished",
+            EventKind::Stalled { .. } => "stalled",
         }
     }
 

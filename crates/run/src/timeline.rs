@@ -182,7 +182,27 @@ pub fn describe(e: &Event) -> Vec<String> {
             let status = if status == "timeout" { "time limit reached" } else { status.as_str() };
             vec![format!("run finished: {status}, {cycles} cycle{} completed", if *cycles == 1 { "" } else { "s" })]
         }
+        EventKind::Stalled { node, skill, robot, waiting_for, seconds } => {
+            describe_stall(*node, skill.as_deref(), robot, waiting_for, *seconds)
+        }
     }
+}
+
+/// A stall: how long, where the strategy is, what it wants and waits for.
+fn describe_stall(node: u64, skill: Option<&str>, robot: &str, waiting_for: &[String], seconds: f64) -> Vec<String> {
+    let wants = match skill {
+        Some(s) => format!("it asks for {s}"),
+        None => "it asks for no skill".to_string(),
+    };
+    let waits = if waiting_for.is_empty() {
+        "the node has no successor".to_string()
+    } else {
+        format!("it waits for {}", waiting_for.join(" or "))
+    };
+    vec![
+        format!("STALLED: no input changed and no goal was met for {seconds:.1} s"),
+        format!("    at strategy node {node}: {wants} (robot: {robot}); {waits}"),
+    ]
 }
 
 /// What a started skill does, as `": ..."`, or nothing when the log does not

@@ -65,8 +65,12 @@ impl Action {
     ///   a region, the first whose precondition holds in `current`) until
     ///   none leads on or a region would be visited twice.
     /// - `Pick` / `Place`: the manipulation object that goes from a table to
-    ///   the end effector (or back) in the first transition whose
-    ///   precondition holds in `current` (else the first transition).
+    ///   the end effector (a pick) or back (a place) in the first transition
+    ///   whose precondition holds in `current` (else the first transition).
+    ///   One skill may do both, one transition per execution: repair derives
+    ///   from a pick a skill that picks an object from where it fell and
+    ///   places it on its goal. A skill none of whose transitions is its
+    ///   primitive is an error.
     pub fn from_transitions(
         scen: &Scenario,
         name: &str,
@@ -145,20 +149,32 @@ fn arm(
     current: &InputState,
 ) -> Result<Action, String> {
     let chosen = transitions.iter().find(|(pre, _)| pre.holds_in(current)).unwrap_or(&transitions[0]);
-    let (pre, post) = *chosen;
-    let manipulated = scen.objects.iter().filter(|o| o.kind == RegionType::Manipulation).find_map(|o| {
+    let Some((object, from, to)) = arm_move(scen, chosen.0, chosen.1) else {
+        return Err("no transition moves a manipulation object between a table and the end effector".into());
+    };
+    // A pick goes to the end effector, a place leaves it.
+    let leg = if is_ee(scen, to) { Primitive::Pick } else { Primitive::Place };
+    let primitive_somewhere = transitions.iter().filter_map(|(p, q)| arm_move(scen, p, q)).any(|(_, _, b)| {
+        let pick = is_ee(scen, b);
+        (primitive == Primitive::Pick) == pick
+    });
+    if leg != primitive && !primitive_somewhere {
+        return Err(format!("it moves `{object}` from `{from}` to `{to}`, which is not a {}", primitive.name()));
+    }
+    Ok(match leg {
+        Primitive::Pick => Action::Pick { object, from: from.to_string() },
+        _ => Action::Place { object, on: to.to_string() },
+    })
+}
+
+/// The manipulation object that `pre -> post` moves between a table and
+/// the end effector, with where from and where to.
+fn arm_move<'a>(scen: &'a Scenario, pre: &State, post: &State) -> Option<(String, &'a str, &'a str)> {
+    scen.objects.iter().filter(|o| o.kind == RegionType::Manipulation).find_map(|o| {
         let a = location_in(scen, &o.name, pre)?;
         let b = location_in(scen, &o.name, post)?;
-        (a != b).then_some((o.name.clone(), a, b))
-    });
-    let Some((object, from, to)) = manipulated else {
-        return Err("no transition moves a manipulation object".into());
-    };
-    match (primitive, is_ee(scen, from), is_ee(scen, to)) {
-        (Primitive::Pick, false, true) => Ok(Action::Pick { object, from: from.to_string() }),
-        (Primitive::Place, true, false) => Ok(Action::Place { object, on: to.to_string() }),
-        (p, _, _) => Err(format!("it moves `{object}` from `{from}` to `{to}`, which is not a {}", p.name())),
-    }
+        (a != b && is_ee(scen, a) != is_ee(scen, b)).then(|| (o.name.clone(), a, b))
+    })
 }
 
 #[cfg(test)]
@@ -232,6 +248,27 @@ goals = ["p_base_c"]
             Action::from_skill(&s, s.skill("place").unwrap(), &cur).unwrap(),
             Action::Place { object: "cup".into(), on: "desk".into() }
         );
+    }
+
+    #[test]
+    fn a_skill_that_picks_and_then_places_does_one_leg_per_execution() {
+        // What repair derives from a pick when a held cup fell on the shelf:
+        // back into the gripper, then onto the desk, as one skill.
+        let s = scen();
+        let cup = s.object("cup").unwrap();
+        let at = |r: &str| {
+            let mut st = State::new();
+            st.place(cup, r);
+            st
+        };
+        let (shelf, ee, desk) = (at("shelf"), at("ee"), at("desk"));
+        let legs = [(&shelf, &ee), (&ee, &desk)];
+        let from = |held: &str| state(&["p_base_b", held]);
+        let pick = Action::from_transitions(&s, "pick4", Primitive::Pick, &legs, &from("p_cup_shelf")).unwrap();
+        assert_eq!(pick, Action::Pick { object: "cup".into(), from: "shelf".into() });
+        let place = Action::from_transitions(&s, "pick4", Primitive::Pick, &legs, &from("p_cup_ee")).unwrap();
+        assert_eq!(place, Action::Place { object: "cup".into(), on: "desk".into() });
+        assert_eq!(place.primitive(), Primitive::Place, "the robot is told what the leg does");
     }
 
     #[test]

@@ -1,15 +1,16 @@
 //! The strategy's side of the loop: where it is ([`Control`]), which skill
-//! it wants, how a step advances it and counts the goals met, and starting
-//! (or retrying) the wanted skill on the robot.
+//! it wants, how a step advances it and counts the goals met. Starting (or
+//! retrying) the wanted skill on the robot is the watchdog's
+//! (`watchdog.rs`).
 
-use super::{RunError, RunOptions};
+use super::watchdog::{Leg, Quiet};
+use super::RunError;
 use crate::events::EventKind;
-use crate::robot::{Robot, SkillStatus};
 use mend_logic::{Assignment, Entry, Formula, Origin, Section, Spec, SpecFormula, VarKind};
 use mend_recover::{Columns, Monitor, RecoveryConfig, StrategyTracker, Triplet};
 use mend_synth::Strategy;
-use mend_world::{InputState, Skill};
-use std::collections::{BTreeMap, BTreeSet};
+use mend_world::InputState;
+use std::collections::BTreeSet;
 
 /// The state of the loop between steps.
 pub(super) struct Control {
@@ -24,6 +25,8 @@ pub(super) struct Control {
     pub(super) x: Vec<bool>,
     /// Skill last started and whether the strategy still asks for it.
     pub(super) started: Option<String>,
+    /// How the skill last started is getting on.
+    pub(super) leg: Leg,
     pub(super) retries: u32,
     /// A violating reading waits one more reading to be confirmed, so a one
     /// step flicker of a sensor does not set off a recovery.
@@ -33,6 +36,8 @@ pub(super) struct Control {
     /// robot waiting at its goal) is met once, not on every step.
     pub(super) goals_holding: BTreeSet<String>,
     pub(super) cycles: u64,
+    /// When the run last moved, for the stall guard.
+    pub(super) quiet: Quiet,
 }
 
 impl Control {
@@ -53,11 +58,13 @@ impl Control {
             node,
             x,
             started: None,
+            leg: Leg::default(),
             retries: 0,
             pending: None,
             goals_met: BTreeSet::new(),
             goals_holding: BTreeSet::new(),
             cycles: 0,
+            quiet: Quiet::default(),
         })
     }
 }
@@ -131,9 +138,14 @@ pub(super) fn wanted(c: &Control) -> Result<Option<String>, RunError> {
 }
 
 pub(super) fn changed_controllable(c: &Control, x_next: &[bool]) -> bool {
+    controllable_differ(c, &c.x, x_next)
+}
+
+/// Whether the input states `x` and `y` differ in a controllable input.
+pub(super) fn controllable_differ(c: &Control, x: &[bool], y: &[bool]) -> bool {
     let inputs = c.spec.vars.of_kind(VarKind::Input);
     let ctrl = c.monitor.controllable();
-    inputs.iter().zip(c.x.iter().zip(x_next)).any(|(v, (a, b))| a != b && ctrl.contains(*v))
+    x.len() != y.len() || inputs.iter().zip(x.iter().zip(y)).any(|(v, (a, b))| a != b && ctrl.contains(*v))
 }
 
 pub(super) fn advance_node(c: &mut Control, next: usize, x_next: &[bool]) -> Result<(), RunError> {
@@ -182,45 +194,4 @@ pub(super) enum Started {
     Fine,
     /// The wanted skill failed every retry.
     GaveUp,
-}
-
-pub(super) fn start_wanted_skill<R: Robot>(
-    c: &mut Control,
-    robot: &mut R,
-    skills: &BTreeMap<String, Skill>,
-    options: &RunOptions,
-    emit: &mut dyn FnMut(f64, EventKind),
-) -> Result<Started, RunError> {
-    let Some(want) = wanted(c)? else {
-        c.started = None;
-        return Ok(Started::Fine);
-    };
-    if c.pending.is_some() {
-        // A violation may be on its way: act once it is confirmed or gone.
-        return Ok(Started::Fine);
-    }
-    let status = robot.finished();
-    if c.started.as_deref() == Some(want.as_str()) {
-        // Asked for again at a new node: it goes on. A failed run of it is
-        // restarted a few times (a base stopped half-way, a dropped grip).
-        if let SkillStatus::Failed { .. } = status {
-            if c.retries >= options.max_retries {
-                return Ok(Started::GaveUp);
-            }
-            c.retries += 1;
-            emit(robot.now(), EventKind::ReadingSkipped { reason: format!("retrying {want} ({})", c.retries) });
-        } else {
-            return Ok(Started::Fine);
-        }
-    } else if let SkillStatus::Running(_) = status {
-        // The previous skill still finishes its motion (the step that
-        // completed it was observed on the way).
-        return Ok(Started::Fine);
-    }
-    let skill = skills
-        .get(&want)
-        .ok_or_else(|| RunError::Other(format!("the strategy asks for `{want}`, which no skill defines")))?;
-    robot.execute(skill)?;
-    c.started = Some(want);
-    Ok(Started::Fine)
 }

@@ -6,15 +6,18 @@
 //! [`run`] is the algorithm's loop, one method of `Loop` per phase: read
 //! and ground the sensors, monitor the observed step, confirm a violation
 //! on the next reading, recover, execute and advance the strategy, finish.
+//! The watchdog (`watchdog.rs`) starts the wanted skill and judges its
+//! progress, and ends a run in which nothing moves.
 
 mod control;
 mod recovery;
+mod watchdog;
 
 use crate::events::EventKind;
 use crate::robot::Robot;
 use control::{
-    advance_node, bits, changed_controllable, goals_met, initial_node, observed, start_wanted_skill, starting_at,
-    synthesize, tracker, wanted, Control, Started,
+    advance_node, bits, changed_controllable, goals_met, initial_node, observed, starting_at, synthesize, tracker,
+    wanted, Control, Started,
 };
 use mend_logic::Spec;
 use mend_recover::{AssumptionId, Monitor, Observation, RecoveryConfig, Scope, Triplet};
@@ -23,6 +26,7 @@ use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 pub use recovery::skill_from_record;
+pub use watchdog::{expected_seconds, PROGRESS_MARGIN, PROGRESS_SLACK};
 
 /// Why a run stopped without reaching one of its own ends ([`RunStatus`]).
 #[derive(Debug, thiserror::Error)]
@@ -85,6 +89,12 @@ pub struct RunOptions {
     /// Go on from an earlier run: its last repaired spec and the skills its
     /// repairs added (instead of compiling the scenario afresh).
     pub resume: Option<Resume>,
+    /// Seconds a skill may go without progress (no change of the
+    /// controllable inputs) before it counts as failed; also how long the
+    /// run may stand still before it ends [`RunStatus::Stalled`]. `None`:
+    /// from the scenario, [`PROGRESS_MARGIN`] times each skill's
+    /// [`expected_seconds`] plus [`PROGRESS_SLACK`].
+    pub progress_timeout: Option<f64>,
 }
 
 /// What an earlier run leaves for the next one to go on from.
@@ -107,6 +117,7 @@ impl Default for RunOptions {
             max_retries: 2,
             max_bad_readings: 50,
             resume: None,
+            progress_timeout: None,
         }
     }
 }
@@ -121,6 +132,9 @@ pub enum RunStatus {
     /// A violation no relaxation or repair could recover from; the payload
     /// says why.
     Unrecoverable(String),
+    /// No skill ran and no goal was met for longer than the slowest skill
+    /// takes; the payload says where the strategy is and what it waits for.
+    Stalled(String),
 }
 
 /// What a finished run did.
@@ -243,9 +257,11 @@ impl<'a, R: Robot> Loop<'a, R> {
     /// One pass of the loop: execute what the strategy wants, read, and
     /// judge the reading. `Some` when the run ends.
     fn cycle(&mut self) -> Result<Option<RunStatus>, RunError> {
-        let started = start_wanted_skill(&mut self.c, &mut *self.robot, &self.skills, self.options, &mut *self.emit)?;
-        if started == Started::GaveUp {
+        if self.start_wanted_skill()? == Started::GaveUp {
             return self.recover_from_failing_skill();
+        }
+        if let Some(stalled) = self.stalled()? {
+            return Ok(Some(stalled));
         }
         for e in self.robot.advance() {
             self.say(e);
@@ -397,6 +413,7 @@ impl<'a, R: Robot> Loop<'a, R> {
             RunStatus::Done => "ok",
             RunStatus::TimeLimit => "timeout",
             RunStatus::Unrecoverable(_) => "unrecoverable",
+            RunStatus::Stalled(_) => "stalled",
         };
         (self.emit)(self.robot.now(), EventKind::RunFinished { status: name.into(), cycles: self.c.cycles });
         RunSummary {

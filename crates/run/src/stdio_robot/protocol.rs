@@ -61,7 +61,9 @@ pub(super) fn execute_command<'a>(skill: &'a Skill, action: &Action) -> Command<
     }
     Command::Execute {
         skill: &skill.name,
-        primitive: skill.primitive.name(),
+        // What this execution does: one leg of a skill that picks and
+        // then places is a place.
+        primitive: action.primitive().name(),
         regions,
         object,
         from,

@@ -51,8 +51,8 @@ const USAGE_EXIT: i32 = 64;
     version,
     about = "Keep a robot's GR(1) controller correct when the world breaks its assumptions",
     after_help = "Exit codes: 0 done (for `mend synth`, realizable or not); 1 an error (a bad file, an \
-                  internal failure); 2 `mend run`: unrecoverable; 3 `mend run`: stalled (no skill ran and no goal was \
-                  met for longer than the slowest skill takes); 64 a command line mend cannot parse."
+                  internal failure); 2 `mend run`: unrecoverable; 3 `mend run`: stalled (nothing changed and no goal \
+                  was met for longer than the slowest skill takes); 64 a command line mend cannot parse."
 )]
 struct Cli {
     /// The most memory a BDD store may take, e.g. `2G` or `512M` (powers of

@@ -274,7 +274,7 @@ pub enum EventKind {
         /// Completed cycles of the task (every system goal met once).
         cycles: u64,
     },
-    /// No skill ran and no goal was met for longer than the slowest skill
+    /// No input changed and no goal was met for longer than the slowest skill
     /// takes: the run ends (`stalled`) instead of idling to its time limit.
     Stalled {
         /// The strategy node the run stands at.

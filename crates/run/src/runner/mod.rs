@@ -132,7 +132,7 @@ pub enum RunStatus {
     /// A violation no relaxation or repair could recover from; the payload
     /// says why.
     Unrecoverable(String),
-    /// No skill ran and no goal was met for longer than the slowest skill
+    /// No input changed and no goal was met for longer than the slowest skill
     /// takes; the payload says where the strategy is and what it waits for.
     Stalled(String),
 }

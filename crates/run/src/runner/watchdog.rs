@@ -20,6 +20,7 @@ use crate::events::EventKind;
 use crate::robot::{Robot, SkillStatus};
 use mend_logic::VarKind;
 use mend_world::{InputState, Object, Scenario, Skill, State};
+use std::collections::BTreeMap;
 
 /// A skill may take this many times its expected duration...
 pub const PROGRESS_MARGIN: f64 = 3.0;
@@ -78,16 +79,39 @@ pub(super) fn budget(scenario: &Scenario, skill: &Skill, options: &RunOptions) -
     options.progress_timeout.unwrap_or_else(|| PROGRESS_MARGIN * expected_seconds(scenario, skill) + PROGRESS_SLACK)
 }
 
-/// How long `skill` takes if it goes through every one of its transitions:
+/// How long `skill` takes along its longest way through its transitions:
 /// the base at the scenario's `base_speed` between region centres, the arm
 /// `arm_duration` a pick or place.
 pub fn expected_seconds(scenario: &Scenario, skill: &Skill) -> f64 {
-    skill
-        .steps
-        .iter()
-        .flat_map(|st| st.posts.iter().map(move |p| (&st.pre, p)))
-        .map(|(pre, post)| transition_seconds(scenario, pre, post))
-        .sum()
+    let mut memo = BTreeMap::new();
+    skill.steps.iter().map(|st| longest_from(scenario, skill, &st.pre, &mut memo, &mut Vec::new())).fold(0.0, f64::max)
+}
+
+/// The longest way on from `state` (a state met again on the way ends it).
+fn longest_from<'s>(
+    scenario: &Scenario,
+    skill: &'s Skill,
+    state: &'s State,
+    memo: &mut BTreeMap<&'s State, f64>,
+    on_way: &mut Vec<&'s State>,
+) -> f64 {
+    if let Some(t) = memo.get(state) {
+        return *t;
+    }
+    if on_way.contains(&state) {
+        return 0.0;
+    }
+    on_way.push(state);
+    let mut best = 0.0f64;
+    for st in skill.steps.iter().filter(|st| st.pre == *state) {
+        for post in &st.posts {
+            let t = transition_seconds(scenario, state, post) + longest_from(scenario, skill, post, memo, on_way);
+            best = best.max(t);
+        }
+    }
+    on_way.pop();
+    memo.insert(state, best);
+    best
 }
 
 fn transition_seconds(scenario: &Scenario, pre: &State, post: &State) -> f64 {
@@ -328,5 +352,32 @@ impl<R: Robot> Loop<'_, R> {
             SkillStatus::Failed { skill, reason } => format!("failed {skill}: {reason}"),
         };
         Ok(EventKind::Stalled { node: c.node as u64, skill: wanted(c)?, robot, waiting_for: waits, seconds })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mend_test_support::scenarios::CORRIDOR;
+
+    fn corridor() -> Scenario {
+        let text = format!(
+            "{CORRIDOR}[skills]\ngo = \"a -> b -> c\"\npick = \"pick cup from shelf\"\n[task]\ngoals = [\"p_base_c\"]\n\
+             [simulator]\nbase_speed = 0.5\narm_duration = 3.0\n"
+        );
+        mend_world::parse_scenario("c.toml", &text).unwrap()
+    }
+
+    #[test]
+    fn a_skill_is_expected_to_take_its_path_at_the_base_speed_or_the_arm_time() {
+        let s = corridor();
+        // a -> b -> c: two metres between room centres at 0.5 m/s.
+        assert!((expected_seconds(&s, s.skill("go").unwrap()) - 4.0).abs() < 1e-9);
+        assert!((expected_seconds(&s, s.skill("pick").unwrap()) - 3.0).abs() < 1e-9);
+        let options = RunOptions::default();
+        let go = budget(&s, s.skill("go").unwrap(), &options);
+        assert!((go - (PROGRESS_MARGIN * 4.0 + PROGRESS_SLACK)).abs() < 1e-9, "{go}");
+        let flagged = RunOptions { progress_timeout: Some(7.5), ..RunOptions::default() };
+        assert_eq!(budget(&s, s.skill("go").unwrap(), &flagged), 7.5);
     }
 }

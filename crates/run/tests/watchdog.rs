@@ -90,6 +90,27 @@ fn a_robot_whose_every_goal_holds_waits_without_stalling() {
     assert_eq!(summary.status, RunStatus::TimeLimit, "{}", mend_run::format_timeline(&events));
 }
 
+#[test]
+fn a_simulated_skill_that_hangs_is_restarted_after_its_time() {
+    let mut scen = scenario("examples/example1.toml");
+    scen.disturbances.clear();
+    let sim = SimOptions {
+        faults: vec![mend_sim::Fault::HangSkill { skill: "move1".into(), occurrence: 1 }],
+        ..SimOptions::default()
+    };
+    let mut robot = SimRobot::new(&scen, sim).unwrap();
+    let mut events = Vec::new();
+    let options = RunOptions { cycles: Some(1), ..RunOptions::default() };
+    let summary = run(&scen, &mut robot, &options, &mut |t, kind| events.push(Event::new(t, kind))).unwrap();
+    let timeline = mend_run::format_timeline(&events);
+    assert_eq!(summary.status, RunStatus::Done, "{timeline}");
+    assert_eq!(summary.violations, 0, "{timeline}");
+    let budget = 3.0 * mend_run::runner::expected_seconds(&scen, scen.skill("move1").unwrap()) + 5.0;
+    assert_eq!(retries(&events), [format!("retrying move1 (1): no progress in {budget:.1} s")], "{timeline}");
+    let retried_at = events.iter().find(|e| matches!(&e.kind, EventKind::ReadingSkipped { .. })).unwrap().t;
+    assert!(retried_at > budget && retried_at < budget + 1.0, "{retried_at}\n{timeline}");
+}
+
 /// How a misbehaving robot answers `execute`.
 #[derive(Clone, Copy)]
 enum Lie {

@@ -60,6 +60,15 @@ pub enum Fault {
         /// Simulated time, seconds.
         at: f64,
     },
+    /// The `occurrence`-th execution (counting from 1) of the skill named
+    /// `skill` hangs: it is reported running and never moves (a base whose
+    /// drivers stopped answering).
+    HangSkill {
+        /// The skill's name.
+        skill: String,
+        /// Which of its executions hangs, from 1.
+        occurrence: u32,
+    },
 }
 
 /// How the simulator senses and fails, beyond the scenario's settings.
@@ -114,6 +123,11 @@ impl SimOptions {
                     }
                     if !(0.0..=1.0).contains(fraction) {
                         return bad("faults", "FailSkill.fraction must be between 0 and 1");
+                    }
+                }
+                Fault::HangSkill { occurrence, .. } => {
+                    if *occurrence == 0 {
+                        return bad("faults", "HangSkill.occurrence counts from 1");
                     }
                 }
                 Fault::FlickerInput { input, at } => {

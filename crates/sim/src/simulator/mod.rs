@@ -47,6 +47,8 @@ struct Task {
     fresh: bool,
     /// An injected failure: the fraction of the skill after which it fails.
     fail_at: Option<f64>,
+    /// An injected hang: it runs and never moves.
+    hangs: bool,
 }
 
 /// A deterministic simulation of one scenario.
@@ -252,13 +254,18 @@ impl Simulator {
             }
             _ => None,
         });
+        let hangs = self
+            .options
+            .faults
+            .iter()
+            .any(|f| matches!(f, Fault::HangSkill { skill: s, occurrence } if s == skill && *occurrence == count));
         events.push(SimEvent {
             time: now,
             kind: SimEventKind::SkillStarted { skill: skill.into(), action: action.clone() },
         });
         match self.prepare(&action) {
             Ok(motion) => {
-                self.task = Some(Task { skill: skill.into(), motion, fresh: true, fail_at });
+                self.task = Some(Task { skill: skill.into(), motion, fresh: true, fail_at, hangs });
                 self.state = SkillState::Running { skill: skill.into() };
             }
             Err(reason) => events.push(self.fail(skill, reason)),

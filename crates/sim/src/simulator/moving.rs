@@ -8,6 +8,10 @@ use crate::polyline::Polyline;
 
 impl Simulator {
     pub(super) fn advance(&mut self, mut task: Task, events: &mut Vec<SimEvent>) {
+        if task.hangs {
+            self.task = Some(task);
+            return;
+        }
         let tol = self.tolerance();
         match &mut task.motion {
             Motion::Drive { boxes, path, s, stage, travelled, .. } => {

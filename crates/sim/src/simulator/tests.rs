@@ -209,3 +209,23 @@ fn an_obstacle_moving_onto_the_path_beside_the_route_makes_it_replan() {
     assert_eq!(sim.skill_state(), &SkillState::Finished { skill: "go".into() });
     assert_eq!(sim.grounded(), InputState::from_true(["p_base_b", "p_cone_d"]));
 }
+
+#[test]
+fn a_hung_skill_runs_and_never_moves_and_the_next_execution_does() {
+    let s = mend_world::parse_scenario("s.toml", &scen_text()).unwrap();
+    let faults = vec![crate::sensing::Fault::HangSkill { skill: "go".into(), occurrence: 1 }];
+    let mut sim = Simulator::new(&s, SimOptions { faults, ..SimOptions::default() }).unwrap();
+    let go = s.skill("go").unwrap().clone();
+    sim.start_skill(&go).unwrap();
+    let start = sim.base_point();
+    sim.run_while_busy(100);
+    assert!(sim.is_running(), "still running after 10 s");
+    assert_eq!(sim.base_point(), start);
+    assert!(matches!(sim.skill_state(), SkillState::Running { skill } if skill == "go"));
+    sim.start_skill(&go).unwrap();
+    sim.run_while_busy(1000);
+    assert!(matches!(sim.skill_state(), SkillState::Finished { .. }));
+    assert_eq!(sim.base_region(), Some("c"));
+    let bad = vec![crate::sensing::Fault::HangSkill { skill: "go".into(), occurrence: 0 }];
+    assert!(Simulator::new(&s, SimOptions { faults: bad, ..SimOptions::default() }).is_err());
+}

@@ -215,3 +215,44 @@ fn a_robot_that_acknowledges_and_stays_idle_has_failed_its_skill() {
     let options = RunOptions { until_time: 1200.0, ..RunOptions::default() };
     check_caught(Lie::Idle, options, &format!("no progress in {budget:.1} s, the robot idle"));
 }
+
+#[test]
+fn a_robot_is_sent_each_leg_of_a_pick_and_place_skill_as_what_it_does() {
+    use mend_world::{Primitive, Skill, State, Step};
+    use std::io::Cursor;
+    let scen = scenario("tests/data/run/dropped_mug.toml");
+    let mug = scen.object("mug").unwrap();
+    let at = |r: &str| {
+        let mut s = State::new();
+        s.place(mug, r);
+        s
+    };
+    // What repair made of the dropped mug: from td into the gripper, then on tl.
+    let grab = Skill {
+        name: "grab_a1".into(),
+        kind: Primitive::Pick.skill_type(),
+        primitive: Primitive::Pick,
+        initial: vec![at("td")],
+        steps: vec![Step { pre: at("td"), posts: vec![at("ee")] }, Step { pre: at("ee"), posts: vec![at("tl")] }],
+        finals: vec![at("tl")],
+        source: None,
+    };
+    let replies = concat!(
+        r#"{"time": 1.0, "inputs": ["p_base_c", "p_mug_ee"], "skill": {"name": "grab_a1", "status": "finished"}}"#,
+        "\n",
+        r#"{"ok": true}"#,
+        "\n"
+    );
+    let mut robot = StdioRobot::new(&scen, Cursor::new(replies.as_bytes().to_vec()), Vec::new());
+    mend_run::Robot::inputs(&mut robot).unwrap();
+    mend_run::Robot::execute(&mut robot, &grab).unwrap();
+    let (_, written) = robot.into_inner();
+    let sent: Vec<Value> =
+        String::from_utf8(written).unwrap().lines().map(|l| serde_json::from_str(l).unwrap()).collect();
+    let execute = sent.iter().find(|c| c["cmd"] == "execute").unwrap();
+    assert_eq!(
+        (&execute["primitive"], &execute["object"], &execute["on"]),
+        (&json!("place"), &json!("mug"), &json!("tl"))
+    );
+    assert!(execute.get("from").is_none(), "{execute}");
+}

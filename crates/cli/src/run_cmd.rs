@@ -56,9 +56,15 @@ pub struct RunArgs {
     /// reply that takes longer ends the run with an error.
     #[arg(long, default_value = "30", value_name = "SECONDS", value_parser = crate::numbers::seconds)]
     pub robot_timeout: f64,
+    /// Seconds a skill may go without progress before it counts as failed
+    /// (retried, then a violation), and a run may stand still before it
+    /// ends stalled (exit 3); default: from the scenario, three times each
+    /// skill's duration at its `base_speed` and `arm_duration`, plus 5 s.
+    #[arg(long, value_name = "SECONDS", value_parser = crate::numbers::seconds)]
+    pub progress_timeout: Option<f64>,
 }
 
-/// Exit code 0: done; 2: unrecoverable; errors are 1 (through miette).
+/// Exit code 0: done; 2: unrecoverable; 3: stalled; errors are 1 (through miette).
 pub fn run(args: RunArgs) -> miette::Result<i32> {
     let point = args.resume.as_deref().map(resume_point).transpose()?;
     let scenario_path = scenario_path(&args, point.as_ref())?;
@@ -114,6 +120,7 @@ pub fn run(args: RunArgs) -> miette::Result<i32> {
     Ok(match summary.status {
         RunStatus::Done | RunStatus::TimeLimit => 0,
         RunStatus::Unrecoverable(_) => 2,
+        RunStatus::Stalled(_) => 3,
     })
 }
 
@@ -181,6 +188,7 @@ fn run_options(args: &RunArgs, scenario: &Scenario, resume: Option<Resume>) -> m
         spec_out: spec_out.as_deref().map(absolute).transpose()?,
         resume,
         log_dir,
+        progress_timeout: args.progress_timeout,
         ..RunOptions::default()
     })
 }
@@ -370,6 +378,7 @@ fn status_name(r: &Result<RunSummary, RunError>) -> &'static str {
             RunStatus::Done => "ok",
             RunStatus::TimeLimit => "timeout",
             RunStatus::Unrecoverable(_) => "unrecoverable",
+            RunStatus::Stalled(_) => "stalled",
         },
         Err(_) => "error",
     }

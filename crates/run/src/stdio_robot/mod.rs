@@ -48,7 +48,8 @@
 //!   whole transition as states. Only asked for transitions that move one
 //!   object and that the scenario's geometry allows.
 //! * `{"cmd": "bye", "status": "ok"}`: the run is over (`status` is `ok`,
-//!   `timeout`, `unrecoverable` or `error`). No reply; mend closes its end.
+//!   `timeout`, `unrecoverable`, `stalled` or `error`). No reply; mend
+//!   closes its end.
 //!
 //! ## Replies (robot -> mend)
 //!
@@ -285,7 +286,7 @@ impl<R: BufRead, W: Write> StdioRobot<R, W> {
 
     /// Ends the session: sends `{"cmd": "bye", "status": status}` and waits
     /// for no reply. `status` names how the run ended (`ok`, `timeout`,
-    /// `unrecoverable`, `error`); the caller sends it after [`crate::run`]
+    /// `unrecoverable`, `stalled`, `error`); the caller sends it after [`crate::run`]
     /// returns, because the [`Robot`] trait has no end of its own.
     pub fn bye(&mut self, status: &str) -> Result<(), RobotError> {
         self.next_id += 1;

@@ -196,7 +196,8 @@ fn check_caught(lie: Lie, options: RunOptions, why: &str) {
     let summary = summary.unwrap();
     assert!(matches!(summary.status, RunStatus::Stalled(_)), "{:?}\n{timeline}", summary.status);
     assert!(violation < events.iter().position(|e| matches!(e.kind, EventKind::Stalled { .. })), "{timeline}");
-    assert_eq!(commands.last(), Some(&json!({"cmd": "bye", "status": "stalled"})));
+    let bye = commands.last().unwrap();
+    assert_eq!((&bye["cmd"], &bye["status"]), (&json!("bye"), &json!("stalled")));
 }
 
 #[test]

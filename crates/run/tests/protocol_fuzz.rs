@@ -62,9 +62,10 @@ fn ms(t: f64) -> u64 {
 /// The robot side's mischief, on the lines it writes for each reply.
 struct Chaos {
     rng: Rng,
-    /// Whether the robot echoes ids. Without them a repeated or shifted
-    /// answer to `feasible` cannot be told from the next one (the protocol
-    /// says so), so that robot only repeats and mangles other replies.
+    /// Whether the robot echoes ids. Without them a repeated answer to
+    /// `feasible`, or any reply after a line mend could not read, can be
+    /// taken for the answer to the next command (the protocol says so):
+    /// that robot writes no junk and repeats only other replies.
     ids: bool,
     last: Option<Vec<u8>>,
     truth: Truth,
@@ -86,7 +87,7 @@ impl Chaos {
         let line = format!("{reply}\n").into_bytes();
         let safe = self.ids || command["cmd"] != "feasible";
         let mut out = Vec::new();
-        if safe && self.rng.chance(0.05) {
+        if self.ids && self.rng.chance(0.05) {
             out.push(self.rng.pick(&JUNK).to_vec());
         }
         if safe && self.rng.chance(0.06) {

@@ -17,8 +17,9 @@
 //! A robot that never echoes ids works one command at a time: a line that
 //! cannot answer the command (an acknowledgement where a reading is due,
 //! a reading where an acknowledgement or a feasibility answer is due) is
-//! passed over, but a repeated feasibility answer cannot be told from the
-//! next one. Once the robot has echoed an id, every reply must.
+//! passed over, but a repeated feasibility answer, or a reply after a line
+//! mend could not read, cannot be told from the next command's answer.
+//! Once the robot has echoed an id, every reply must.
 //!
 //! ## Commands (mend -> robot)
 //!

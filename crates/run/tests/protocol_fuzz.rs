@@ -9,9 +9,9 @@
 
 mod fake_example1;
 
-use fake_example1::{region_of, FakeExample1, Report};
+use fake_example1::{region_of, robot_at, FakeExample1, Report};
 use mend_run::{Event, EventKind, EventLog, Robot, RunOptions, StdioRobot};
-use mend_world::{Scenario, State};
+use mend_world::Scenario;
 use serde_json::Value;
 use std::collections::BTreeMap;
 use std::io::BufReader;
@@ -142,14 +142,6 @@ fn connect(
         let _ = ours.shutdown(std::net::Shutdown::Both);
     };
     (robot, truth, Fake { thread: fake, close: Box::new(close) })
-}
-
-fn robot_at(region: &str) -> State {
-    let mut s = State::new();
-    for r in REGIONS {
-        s.set(format!("p_robot_{r}"), r == region);
-    }
-    s
 }
 
 /// A reading mend took must be the robot's reading at that time.

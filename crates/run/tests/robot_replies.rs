@@ -4,7 +4,6 @@
 //! its confirming reading.
 
 use mend_run::{run, Event, EventKind, Robot, RunOptions, StdioRobot};
-use mend_world::State;
 use serde_json::Value;
 use std::io::BufReader;
 use std::os::unix::net::UnixStream;
@@ -13,21 +12,7 @@ use std::time::Duration;
 mod example1_story;
 mod fake_example1;
 use example1_story::*;
-use fake_example1::{FakeExample1, Report};
-
-fn feasible_states(to: &str) -> (State, State) {
-    let regions = ["assm", "wlkwy", "aisle", "load"];
-    let at = |r: &str| {
-        state(
-            &regions
-                .map(|q| (["p_robot_", q].concat(), q == r))
-                .iter()
-                .map(|(p, v)| (p.as_str(), *v))
-                .collect::<Vec<_>>(),
-        )
-    };
-    (at("assm"), at(to))
-}
+use fake_example1::{robot_at, FakeExample1, Report};
 
 fn ignored_lines(events: &[EventKind]) -> Vec<u64> {
     events
@@ -51,8 +36,7 @@ fn a_repeated_reply_with_an_id_goes_to_no_other_question() {
         + r#"{"time": 1.0, "inputs": ["p_robot_assm", "p_obs_wlkwy"], "skill": {"status": "idle"}, "id": 4}"#
         + "\n";
     let mut robot = scripted(script);
-    let (pre, aisle) = feasible_states("aisle");
-    let (_, wlkwy) = feasible_states("wlkwy");
+    let (pre, aisle, wlkwy) = (robot_at("assm"), robot_at("aisle"), robot_at("wlkwy"));
     assert_eq!(robot.transition_feasible(&pre, &aisle), Some(false));
     assert_eq!(robot.transition_feasible(&pre, &wlkwy), Some(true));
     assert_eq!(robot.transition_feasible(&pre, &aisle), Some(false));

@@ -201,9 +201,8 @@ pub fn run<R: Robot>(
     }
 }
 
-/// The state of the first reading, tried as later ones are: a dropout or a
-/// robot that has no reading yet is read again, up to
-/// [`RunOptions::max_bad_readings`] in a row; a lost connection ends it.
+/// The state of the first reading, tried as later ones are
+/// ([`reading_failed`]).
 fn first_reading<R: Robot>(
     robot: &mut R,
     options: &RunOptions,
@@ -213,19 +212,36 @@ fn first_reading<R: Robot>(
     loop {
         match robot.inputs() {
             Ok(state) => return Ok(state),
-            Err(e @ ReadingError::Lost(_)) => return Err(RunError::FirstReading(e)),
             Err(e) => {
-                failed += 1;
-                emit(robot.now(), EventKind::ReadingSkipped { reason: e.to_string() });
-                if failed > options.max_bad_readings {
-                    return Err(RunError::FirstReading(e));
-                }
+                reading_failed(e, &mut failed, options, robot.now(), emit).map_err(RunError::FirstReading)?;
                 for event in robot.advance() {
                     emit(robot.now(), event);
                 }
             }
         }
     }
+}
+
+/// The run's rule for a reading that failed: a dropout or a robot without
+/// a reading this time is logged and counted, and read again until
+/// [`RunOptions::max_bad_readings`] in a row have failed; a lost connection
+/// gives up at once. `Err` (the reading's error) when the run must end.
+fn reading_failed(
+    e: ReadingError,
+    in_a_row: &mut u32,
+    options: &RunOptions,
+    now: f64,
+    emit: &mut dyn FnMut(f64, EventKind),
+) -> Result<(), ReadingError> {
+    if matches!(e, ReadingError::Lost(_)) {
+        return Err(e);
+    }
+    *in_a_row += 1;
+    emit(now, EventKind::ReadingSkipped { reason: e.to_string() });
+    if *in_a_row > options.max_bad_readings {
+        return Err(e);
+    }
+    Ok(())
 }
 
 /// The loop of one run between its steps: the strategy's state and what
@@ -368,14 +384,13 @@ impl<'a, R: Robot> Loop<'a, R> {
                 self.bad_readings = 0;
                 r
             }
-            Err(ReadingError::Lost(why)) => return Err(RunError::Robot(RobotError(why))),
             Err(e) => {
-                self.bad_readings += 1;
-                self.say(EventKind::ReadingSkipped { reason: e.to_string() });
-                if self.bad_readings > self.options.max_bad_readings {
-                    return Err(RunError::Other(format!("{} readings in a row failed: {e}", self.bad_readings)));
-                }
-                return Ok(None);
+                let now = self.robot.now();
+                return match reading_failed(e, &mut self.bad_readings, self.options, now, &mut *self.emit) {
+                    Ok(()) => Ok(None),
+                    Err(ReadingError::Lost(why)) => Err(RunError::Robot(RobotError(why))),
+                    Err(e) => Err(RunError::Other(format!("{} readings in a row failed: {e}", self.bad_readings))),
+                };
             }
         };
         let x_next = bits(&self.c.spec, &reading);

@@ -43,6 +43,15 @@ const REGIONS: [(&str, [f64; 4]); 4] = [
 pub const DT: f64 = 0.5;
 const SPEED: f64 = 0.6;
 
+/// The state with the robot in `region` and in no other floor region.
+pub fn robot_at(region: &str) -> mend_world::State {
+    let mut s = mend_world::State::new();
+    for (r, _) in REGIONS {
+        s.set(format!("p_robot_{r}"), r == region);
+    }
+    s
+}
+
 pub fn centre(region: &str) -> Option<[f64; 2]> {
     REGIONS.iter().find(|(n, _)| *n == region).map(|(_, b)| [(b[0] + b[1]) / 2.0, (b[2] + b[3]) / 2.0])
 }

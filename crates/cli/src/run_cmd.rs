@@ -90,7 +90,7 @@ pub fn run(args: RunArgs) -> miette::Result<i32> {
         printing: true,
     };
     if args.resume.is_none() {
-        let file = recorded(&scenario_path, options.log_dir.as_deref());
+        let file = mend_run::recorded_path(&scenario_path, options.log_dir.as_deref());
         timeline.emit(
             0.0,
             EventKind::RunStarted {
@@ -148,14 +148,6 @@ fn resolve(log: &Path, recorded: &str) -> PathBuf {
     } else {
         path.to_path_buf()
     }
-}
-
-/// `path` as a log in `log_dir` records it: relative to that folder when
-/// it lies inside, else absolute.
-fn recorded(path: &Path, log_dir: Option<&Path>) -> String {
-    let absolute = std::path::absolute(path).unwrap_or_else(|_| path.to_path_buf());
-    let inside = log_dir.and_then(|d| absolute.strip_prefix(d).ok());
-    inside.unwrap_or(&absolute).display().to_string()
 }
 
 /// A new log for `--log`, the resumed one (appended to) for `--resume`.
@@ -243,7 +235,7 @@ fn drive(
         "stdio" => {
             let mut robot = mend_run::StdioRobot::stdio(scenario, Some(reply_timeout(args)));
             let r = mend_run::run(scenario, &mut robot, options, emit);
-            let _ = robot.bye(status_name(&r));
+            let _ = robot.bye(RunStatus::of(&r));
             Ok(r)
         }
         other => {
@@ -254,7 +246,7 @@ fn drive(
                 .into_diagnostic()
                 .wrap_err_with(|| format!("--robot {other}"))?;
             let r = mend_run::run(scenario, &mut robot, options, emit);
-            let _ = robot.bye(status_name(&r));
+            let _ = robot.bye(RunStatus::of(&r));
             Ok(r)
         }
     }
@@ -369,17 +361,5 @@ fn sim_robot(args: &RunArgs, scenario: &Scenario, options: &RunOptions) -> miett
                 .into_diagnostic()
                 .wrap_err("rebuilding the simulated world from the log")
         }
-    }
-}
-
-fn status_name(r: &Result<RunSummary, RunError>) -> &'static str {
-    match r {
-        Ok(s) => match s.status {
-            RunStatus::Done => "ok",
-            RunStatus::TimeLimit => "timeout",
-            RunStatus::Unrecoverable(_) => "unrecoverable",
-            RunStatus::Stalled(_) => "stalled",
-        },
-        Err(_) => "error",
     }
 }

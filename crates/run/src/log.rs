@@ -251,6 +251,14 @@ pub fn write_atomically(path: &Path, text: &str) -> Result<(), LogError> {
         .map_err(|source| LogError::Io { path: path.into(), source })
 }
 
+/// `path` as a log in `log_dir` records it: relative to that folder when
+/// it lies inside, else absolute.
+pub fn recorded_path(path: &Path, log_dir: Option<&Path>) -> String {
+    let absolute = std::path::absolute(path).unwrap_or_else(|_| path.to_path_buf());
+    let inside = log_dir.and_then(|d| absolute.strip_prefix(d).ok());
+    inside.unwrap_or(&absolute).display().to_string()
+}
+
 /// The FNV-1a digest (64 bits, hex) of a file's bytes, as `run_started`
 /// records it for the scenario: enough to tell two scenario files apart,
 /// not a defence against forgery.

@@ -114,6 +114,15 @@ impl SimRobot {
         true
     }
 
+    /// Starts one leg of a skill as the JSON-lines protocol's `execute`
+    /// spells it (the action, not the skill's definition): what a robot
+    /// program built on the simulator does with the command it is sent.
+    pub fn start_action(&mut self, skill: &str, action: Action) -> Result<(), RobotError> {
+        let events = self.sim.start(skill, action).map_err(|e| RobotError(e.to_string()))?;
+        self.pending.extend(events);
+        Ok(())
+    }
+
     /// The simulator, to look at its state.
     pub fn simulator(&self) -> &Simulator {
         &self.sim

@@ -13,6 +13,7 @@ pub mod decide;
 pub mod encode;
 pub mod explain;
 pub mod fixpoint;
+pub mod interrupt;
 mod one_hot;
 pub mod order;
 pub mod strategy;
@@ -52,6 +53,10 @@ pub enum SynthError {
     /// [`SynthOptions::deadline`] passed before the answer was known.
     #[error("gave up: the time limit was reached")]
     Timeout,
+    /// The caller asked the computation to give up
+    /// ([`interrupt::interruptible`]).
+    #[error("interrupted")]
+    Interrupted,
     /// A broken invariant of the solver (a bug, not the spec's fault).
     #[error("internal error: {0}")]
     Internal(String),

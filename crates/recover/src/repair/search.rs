@@ -46,9 +46,10 @@ impl Solution {
     }
 }
 
-/// Whether `deadline` is set and has passed.
+/// Whether `deadline` is set and has passed, or the caller asked the
+/// search to give up (`mend_synth::interrupt`).
 fn past(deadline: Option<Instant>) -> bool {
-    deadline.is_some_and(|d| Instant::now() > d)
+    deadline.is_some_and(|d| Instant::now() > d) || mend_synth::interrupt::interrupted()
 }
 
 /// The state one round of the search shares between its phases.

@@ -146,6 +146,23 @@ pub enum RunStatus {
     Stalled(String),
 }
 
+impl RunStatus {
+    /// The status as the robot's `bye` and the log's `run_finished` spell it.
+    pub fn name(&self) -> &'static str {
+        match self {
+            RunStatus::Done => "ok",
+            RunStatus::TimeLimit => "timeout",
+            RunStatus::Unrecoverable(_) => "unrecoverable",
+            RunStatus::Stalled(_) => "stalled",
+        }
+    }
+
+    /// The status of a run's result, `error` for a run that failed.
+    pub fn of(result: &Result<RunSummary, RunError>) -> &'static str {
+        result.as_ref().map_or("error", |s| s.status.name())
+    }
+}
+
 /// What a finished run did.
 #[derive(Clone, Debug)]
 pub struct RunSummary {

@@ -112,8 +112,12 @@ impl<M: BddManager> Encoding<M> {
         self.within_care(m.or(env_dead, &m.and(&self.sys_now, &all)?)?)
     }
 
-    /// Gives up with [`SynthError::Timeout`] once the deadline has passed.
+    /// Gives up with [`SynthError::Timeout`] once the deadline has passed, or
+    /// [`SynthError::Interrupted`] once the caller asked.
     pub(crate) fn check_deadline(&self) -> Result<(), SynthError> {
+        if crate::interrupt::interrupted() {
+            return Err(SynthError::Interrupted);
+        }
         if let Some(d) = self.deadline {
             if Instant::now() > d {
                 return Err(SynthError::Timeout);

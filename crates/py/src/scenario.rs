@@ -5,7 +5,7 @@ use crate::convert::py_to_json;
 use crate::errors;
 use crate::spec::PySpec;
 use mend_world::{Placement, Poses, Scenario, State};
-use pyo3::exceptions::PyValueError;
+use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::collections::BTreeSet;
@@ -30,7 +30,12 @@ impl PyScenario {
     #[staticmethod]
     #[pyo3(signature = (path, base_dir=None))]
     fn load(py: Python<'_>, path: PathBuf, base_dir: Option<PathBuf>) -> PyResult<PyScenario> {
-        let scenario = mend_world::load(&path, base_dir.as_deref()).map_err(|e| errors::scenario_error(py, &e))?;
+        let scenario = mend_world::load(&path, base_dir.as_deref()).map_err(|e| match e.kind {
+            // A file that cannot be read is the OS's error, as for any file.
+            mend_world::ErrorKind::Io if !path.exists() => PyFileNotFoundError::new_err(e.to_string()),
+            mend_world::ErrorKind::Io => PyOSError::new_err(e.to_string()),
+            _ => errors::scenario_error(py, &e),
+        })?;
         Ok(PyScenario { scenario, path: Some(path) })
     }
 
@@ -113,10 +118,18 @@ impl PyScenario {
         self.scenario.skills.iter().map(PySkill::of).collect()
     }
 
-    /// The structuredslugsplus spec of the task (what `mend compile` writes).
+    /// The structuredslugsplus spec of the task.
     fn compile(&self, py: Python<'_>) -> PyResult<PySpec> {
         let compiled = mend_world::compile(&self.scenario).map_err(|e| errors::scenario_error(py, &e))?;
         Ok(PySpec { spec: compiled.spec })
+    }
+
+    /// The spec's text exactly as `mend compile` writes it (with the
+    /// generator's comments and parentheses, which `Spec.to_string` does
+    /// not keep).
+    fn compiled_text(&self, py: Python<'_>) -> PyResult<String> {
+        let compiled = mend_world::compile(&self.scenario).map_err(|e| errors::scenario_error(py, &e))?;
+        Ok(compiled.text)
     }
 
     /// The true input propositions at `poses` (the protocol's `poses`:

@@ -239,3 +239,10 @@ def test_synthesis_releases_the_gil():
         counter.join()
     # A pure-Python loop runs about a million times a second when it has the GIL.
     assert ticks > 100_000
+
+
+def test_a_log_that_cannot_be_written_is_an_os_error_before_the_run(example1, tmp_path):
+    robot = Scripted(example1)
+    with pytest.raises(OSError):
+        mend.Run(example1, robot, log=tmp_path / "no/such/folder/run.jsonl").run()
+    assert robot.reads == 0

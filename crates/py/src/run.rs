@@ -2,13 +2,13 @@
 //! Python object as the robot, writing the same log and report.
 
 use crate::convert::json_to_py;
-use crate::errors::{self, RobotError};
+use crate::errors::RobotError;
 use crate::robot_link::{Commands, Link, Replies};
 use crate::scenario::PyScenario;
 use crate::work::interruptible;
 use mend_run::{Event, EventKind, EventLog, RunOptions, RunStatus, RunSummary, SimRobot, StdioRobot};
 use mend_world::Scenario;
-use pyo3::exceptions::{PyKeyboardInterrupt, PyValueError};
+use pyo3::exceptions::{PyKeyboardInterrupt, PyOSError, PyValueError};
 use pyo3::prelude::*;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -159,7 +159,7 @@ impl PyRun {
     /// the robot failed the run (its exception as the cause), and
     /// KeyboardInterrupt on Ctrl-C; the log is complete either way.
     fn run(&self, py: Python<'_>) -> PyResult<PyRunSummary> {
-        let log = self.log.as_deref().map(EventLog::create).transpose().map_err(errors::synthesis_error)?;
+        let log = self.log.as_deref().map(EventLog::create).transpose().map_err(os_error)?;
         let mut sink =
             Sink { log, log_error: None, events: Vec::new(), on_event: self.on_event.as_ref(), callback_error: None };
         self.started(&mut sink);
@@ -168,12 +168,12 @@ impl PyRun {
         let events = std::mem::take(&mut sink.events);
         if let Some(path) = &self.report {
             let html = mend_run::render_report(&self.scenario, &events);
-            mend_run::write_atomically(path, &html).map_err(errors::synthesis_error)?;
+            mend_run::write_atomically(path, &html).map_err(os_error)?;
         }
         let summary = self.summarize(result, raised, &events);
         *self.events.lock().unwrap_or_else(|e| e.into_inner()) = events;
         if let Some(e) = sink.log_error {
-            return Err(errors::synthesis_error(format!("writing the log: {e}")));
+            return Err(os_error(e));
         }
         if let Some(e) = sink.callback_error {
             return Err(e);
@@ -281,6 +281,11 @@ impl PyRun {
             time: events.last().map_or(0.0, |e| e.t),
         })
     }
+}
+
+/// A log or report that cannot be written is the OS's error, as for any file.
+fn os_error(e: mend_run::LogError) -> PyErr {
+    PyOSError::new_err(e.to_string())
 }
 
 fn absolute(p: &Path) -> PyResult<PathBuf> {

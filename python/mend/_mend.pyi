@@ -1,18 +1,47 @@
 """Type stubs of mend's native module (mend._mend); ``import mend`` re-exports every name."""
 
 from os import PathLike
-from typing import Any, Callable, Dict, List, Literal, Mapping, Optional, Set, Tuple, Union, Iterable
+from typing import Any, Callable, Dict, Iterable, List, Literal, Mapping, Optional, Set, Tuple, Union, final
+
+
+__all__ = [
+    "__version__",
+    "MendError",
+    "ParseError",
+    "ScenarioError",
+    "Unrealizable",
+    "Unrecoverable",
+    "RobotError",
+    "SynthesisError",
+    "Spec",
+    "Strategy",
+    "StrategyNode",
+    "Monitor",
+    "Assumption",
+    "Relaxation",
+    "NewSkill",
+    "Repair",
+    "Recovered",
+    "Scenario",
+    "Skill",
+    "Run",
+    "RunSummary",
+    "SimRobot",
+    "relax",
+    "repair",
+    "recover",
+]
 
 __version__: str
 
-StrPath = Union[str, "PathLike[str]"]
-Mode = Literal["standard", "cooperative", "robotics"]
-RepairMode = Literal["cooperative", "standard"]
-SpecFormat = Literal["slugsin", "structuredslugs", "structuredslugsplus"]
+_StrPath = Union[str, "PathLike[str]"]
+_Mode = Literal["standard", "cooperative", "robotics"]
+_RepairMode = Literal["cooperative", "standard"]
+_SpecFormat = Literal["slugsin", "structuredslugs", "structuredslugsplus"]
 #: The true propositions of a state: a set or list of names, or a dict name -> bool.
-Props = Union[Iterable[str], Mapping[str, bool]]
+_Props = Union[Iterable[str], Mapping[str, bool]]
 #: An observed step: (x, y, x_next), or {"x": ..., "y": ..., "x_next": ...}.
-Step = Union[Tuple[Props, Props, Props], Mapping[str, Props]]
+_Step = Union[Tuple[_Props, _Props, _Props], Mapping[str, _Props]]
 
 class MendError(Exception):
     """Base class of every error mend raises."""
@@ -56,19 +85,20 @@ class RobotError(MendError):
 class SynthesisError(MendError):
     """Synthesis, repair or recovery gave no answer: out of memory, a time limit, a log that cannot be written, or an internal error."""
 
+@final
 class Spec:
     """A GR(1) specification in one of Slugs' formats (structuredslugsplus adds repair's sections)."""
 
     @staticmethod
-    def load(path: StrPath, format: Optional[SpecFormat] = None) -> "Spec":
+    def load(path: _StrPath, format: Optional[_SpecFormat] = None) -> "Spec":
         """Reads a spec file; the format comes from the extension unless given.
 
         Raises ``ParseError`` (with file, line, column) or ``OSError``."""
     @staticmethod
-    def parse(text: str, format: SpecFormat = "structuredslugsplus", file: str = "<string>") -> "Spec":
+    def parse(text: str, format: _SpecFormat = "structuredslugsplus", file: str = "<string>") -> "Spec":
         """Parses spec text; ``file`` names it in error messages."""
     @property
-    def format(self) -> SpecFormat: ...
+    def format(self) -> _SpecFormat: ...
     @property
     def inputs(self) -> List[str]:
         """The environment's variables, in declaration order (an integer by its name)."""
@@ -78,15 +108,16 @@ class Spec:
     @property
     def sections(self) -> Dict[str, List[str]]:
         """Each non-empty section's formulas as structuredslugs text, by header without brackets (``"ENV_TRANS"``)."""
-    def to_string(self, format: Optional[SpecFormat] = None) -> str:
+    def to_string(self, format: Optional[_SpecFormat] = None) -> str:
         """The spec as text in ``format`` (default: the one it was read in)."""
-    def is_realizable(self, mode: Mode = "standard") -> bool:
+    def is_realizable(self, mode: _Mode = "standard") -> bool:
         """Whether a strategy exists (``"cooperative"``: Slugs' --cooperativeGR1Strategy; ``"robotics"``: --sysInitRoboticsSemantics)."""
-    def synthesize(self, mode: Mode = "standard") -> "Strategy":
+    def synthesize(self, mode: _Mode = "standard") -> "Strategy":
         """The explicit strategy, as ``mend synth --explicitStrategy``; raises ``Unrealizable`` with an explanation."""
-    def explain(self, mode: Mode = "standard") -> Optional[str]:
+    def explain(self, mode: _Mode = "standard") -> Optional[str]:
         """Why the spec is unrealizable, in plain words; None when it is realizable."""
 
+@final
 class StrategyNode:
     """One node of an explicit strategy."""
 
@@ -101,6 +132,7 @@ class StrategyNode:
     @property
     def outputs(self) -> Dict[str, bool]: ...
 
+@final
 class Strategy:
     """An explicit strategy: Slugs' Mealy machine over full states."""
 
@@ -113,8 +145,9 @@ class Strategy:
     @property
     def nodes(self) -> List[StrategyNode]: ...
     def __len__(self) -> int: ...
-    def __getitem__(self, i: int) -> StrategyNode: ...
+    def __getitem__(self, key: int, /) -> StrategyNode: ...
 
+@final
 class Assumption:
     """An environment safety assumption of a spec."""
 
@@ -127,15 +160,17 @@ class Assumption:
     kind: Literal["skill", "hard"]
     """Which disjunct relaxing it adds: the controllable part of the step (Formula 3) or all of it (Formula 2)."""
 
+@final
 class Monitor:
     """The environment safety monitor of a spec (Formula 1), compiled once."""
 
-    def __init__(self, spec: Spec) -> None: ...
-    def check(self, x: Props, y: Props, x_next: Props) -> List[Assumption]:
+    def __new__(cls, spec: Spec) -> "Monitor": ...
+    def check(self, x: _Props, y: _Props, x_next: _Props) -> List[Assumption]:
         """The assumptions the step violates, in spec order (empty: admitted). Raises ValueError for unknown names."""
     @property
     def assumptions(self) -> List[Assumption]: ...
 
+@final
 class Relaxation:
     spec: Spec
     """The relaxed spec."""
@@ -144,9 +179,10 @@ class Relaxation:
     rotation: int
     """How far the system goals were rotated."""
 
-def relax(spec: Spec, step: Step, rank: Optional[int] = None) -> Relaxation:
+def relax(spec: Spec, step: _Step, rank: Optional[int] = None) -> Relaxation:
     """Relaxes the assumptions ``step`` violates (Formulas 2-4); ``rank`` rotates the goals to start at the one pursued."""
 
+@final
 class NewSkill:
     """A skill repair added."""
 
@@ -165,6 +201,7 @@ class NewSkill:
     def to_dict(self) -> Dict[str, Any]:
         """Everything, as ``mend repair --json`` writes it."""
 
+@final
 class Repair:
     skills: List[NewSkill]
     """The new skills (empty: the spec was realizable already)."""
@@ -173,12 +210,12 @@ class Repair:
 
 #: ``feasible(skill, step) -> bool``: a motion planner's judgement of one transition of a proposed skill
 #: (both as dicts: the skill as ``NewSkill.to_dict()``, the step with ``pre``, ``post`` and ``description``).
-Feasible = Callable[[Dict[str, Any], Dict[str, Any]], bool]
+_Feasible = Callable[[Dict[str, Any], Dict[str, Any]], bool]
 
 def repair(
     spec: Spec,
-    feasible: Optional[Feasible] = None,
-    mode: RepairMode = "cooperative",
+    feasible: Optional[_Feasible] = None,
+    mode: _RepairMode = "cooperative",
     scenario: Optional["Scenario"] = None,
     seed: int = 42,
 ) -> Repair:
@@ -186,6 +223,7 @@ def repair(
 
     ``scenario`` adds its geometry (which moves are possible) to the search and the check."""
 
+@final
 class Recovered:
     outcome: Literal["relaxed", "repaired"]
     violated: List[Assumption]
@@ -200,16 +238,17 @@ class Recovered:
 
 def recover(
     spec: Spec,
-    step: Step,
+    step: _Step,
     rank: Optional[int] = None,
-    feasible: Optional[Feasible] = None,
+    feasible: Optional[_Feasible] = None,
     scenario: Optional["Scenario"] = None,
-    mode: RepairMode = "cooperative",
+    mode: _RepairMode = "cooperative",
 ) -> Recovered:
     """One whole recovery (``mend recover``): monitor, relax, repair if needed, resynthesize, verify.
 
     Raises ``Unrecoverable``, or ValueError when the step violates nothing."""
 
+@final
 class Skill:
     name: str
     skill_type: Literal["mobile", "manipulation"]
@@ -218,11 +257,12 @@ class Skill:
     steps: List[Tuple[Set[str], List[Set[str]]]]
     finals: List[Set[str]]
 
+@final
 class Scenario:
     """A robot task as written in TOML (or env_repair's files.json)."""
 
     @staticmethod
-    def load(path: StrPath, base_dir: Optional[StrPath] = None) -> "Scenario":
+    def load(path: _StrPath, base_dir: Optional[_StrPath] = None) -> "Scenario":
         """Raises ``ScenarioError`` (file, line) or ``OSError``."""
     @staticmethod
     def parse(text: str, file: str = "<string>") -> "Scenario": ...
@@ -248,10 +288,11 @@ class Scenario:
     def ground(self, poses: Mapping[str, Any]) -> Set[str]:
         """The true input propositions at ``poses`` (``{"objects": {...}, "ee": [...], "user_inputs": {...}}``)."""
 
+@final
 class SimRobot:
     """mend's simulator as a robot object with the protocol's methods."""
 
-    def __init__(self, scenario: Scenario, seed: Optional[int] = None) -> None: ...
+    def __new__(cls, scenario: Scenario, seed: Optional[int] = None) -> "SimRobot": ...
     def read(self) -> Dict[str, Any]:
         """One simulator step, then the reading (time, inputs, skill, events)."""
     def execute(self, command: Mapping[str, Any]) -> None: ...
@@ -261,6 +302,7 @@ class SimRobot:
     @property
     def time(self) -> float: ...
 
+@final
 class RunSummary:
     status: Literal["ok", "timeout", "unrecoverable", "stalled"]
     """As the log's ``run_finished`` spells it: ``ok`` = the cycles asked for were done."""
@@ -273,6 +315,7 @@ class RunSummary:
     time: float
     """The robot's clock at the end, seconds."""
 
+@final
 class Run:
     """The execution loop of ``mend run`` (Algorithm 1) with the simulator or a Python robot.
 
@@ -282,18 +325,18 @@ class Run:
     ``feasible(question) -> bool | None`` and ``bye(status)``.
     """
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         scenario: Scenario,
         robot: Union[Literal["sim"], Any, None] = None,
-        log: Optional[StrPath] = None,
-        report: Optional[StrPath] = None,
+        log: Optional[_StrPath] = None,
+        report: Optional[_StrPath] = None,
         until_time: Optional[float] = None,
         cycles: Optional[int] = None,
         seed: Optional[int] = None,
         progress_timeout: Optional[float] = None,
         on_event: Optional[Callable[[Dict[str, Any]], None]] = None,
-    ) -> None: ...
+    ) -> "Run": ...
     def run(self) -> RunSummary:
         """Runs until the cycles, the time limit, an unrecoverable violation or a stall.
 

@@ -177,6 +177,7 @@ pub struct PyNewSkill {
 
 #[pymethods]
 impl PyNewSkill {
+    /// The skill's name, also its output proposition (`"place4"`).
     #[getter]
     fn name(&self) -> &str {
         &self.skill.name

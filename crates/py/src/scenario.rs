@@ -47,6 +47,7 @@ impl PyScenario {
         Ok(PyScenario { scenario, path: None })
     }
 
+    /// The scenario's name (an env_repair folder's name when imported).
     #[getter]
     fn name(&self) -> &str {
         &self.scenario.name
@@ -157,6 +158,7 @@ impl PyScenario {
 /// A skill: the symbolic states it goes through and the primitive that runs it.
 #[pyclass(module = "mend", name = "Skill", frozen, get_all)]
 pub struct PySkill {
+    /// The name, also its output proposition.
     name: String,
     /// `"mobile"` or `"manipulation"`.
     skill_type: &'static str,

@@ -14,6 +14,8 @@ use pyo3::types::PyDict;
 use serde_json::Value;
 use std::sync::Mutex;
 
+/// mend's simulator as a robot object with the protocol's methods: give
+/// it to `mend.Run` as the robot, or drive it from a robot program.
 #[pyclass(module = "mend", name = "SimRobot", frozen)]
 pub struct PySimRobot {
     robot: Mutex<SimRobot>,

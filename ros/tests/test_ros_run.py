@@ -267,9 +267,31 @@ def test_a_topic_nobody_publishes_is_named_within_the_timeout(procs, tmp_path):
     log = tmp_path / "run.jsonl"
     code, took, out = refused(procs, node(procs, EX1, mapping_with(tmp_path, "example1", change), log), 2.0)
     assert code == 69, out
-    assert "objects.obs: nobody publishes /nobody/publishes/this" in out
-    assert "not ready after 2 s" in out and took < 2.0 + 8, took  # the node's own start-up is the rest
+    assert problems(out) == ["objects.obs: nobody publishes /nobody/publishes/this "
+                             "(set its `type` to wait for messages anyway)"]
+    assert took < 2.0 + 8, took  # the node's own start-up is the rest
     assert not log.exists(), "nothing ran"
+
+
+def problems(out):
+    """The lines under the node's "not ready after 2 s:"."""
+    assert "not ready after 2 s:" in out, out
+    return [line.strip() for line in out.split("not ready after 2 s:", 1)[1].splitlines() if line.strip()]
+
+
+def test_a_typed_topic_without_messages_and_a_missing_planner_are_named(procs, tmp_path):
+    fake(procs, EX1)
+
+    def change(m):
+        m["ready_timeout"] = 2.0
+        m["objects"]["obs"] = {"topic": "/nobody/publishes/this", "type": "geometry_msgs/Point"}
+        m["planner"] = "/no/planner"
+
+    log = tmp_path / "run.jsonl"
+    code, took, out = refused(procs, node(procs, EX1, mapping_with(tmp_path, "example1", change), log), 2.0)
+    assert code == 69, out
+    assert problems(out) == ["objects.obs: no message on /nobody/publishes/this within 2 s (nobody publishes it)",
+                             "planner: service /no/planner is not up"]
 
 
 def test_an_action_server_that_is_not_up_is_named(procs, tmp_path):
@@ -278,8 +300,7 @@ def test_an_action_server_that_is_not_up_is_named(procs, tmp_path):
     mapping = mapping_with(tmp_path, "example1", lambda m: m.update(ready_timeout=2.0))
     code, took, out = refused(procs, node(procs, EX1, mapping, log), 2.0)
     assert code == 69, out
-    assert "actions.move_base: action server /move_base is not up" in out
-    assert "objects" not in out.split("not ready", 1)[1], "only the server is missing"
+    assert problems(out) == ["actions.move_base: action server /move_base is not up"]
     assert not log.exists()
 
 

@@ -24,7 +24,7 @@ come on rospy's threads, so shared state is behind one lock.
 import threading
 import time
 
-from .mapping import BOOL_TYPE
+from .mapping import BOOL_TYPE, POSE_TYPES
 
 
 class NotReady(RuntimeError):
@@ -108,33 +108,11 @@ class RosRobot:
         timeout = self.m.ready_timeout
         deadline = time.monotonic() + timeout
         problems = []
-        announced = self._announced_topics()
-        for s in self.m.sources():
-            if s.tf is not None:
-                continue
-            master_type = announced.get(s.topic)
-            typ = s.type
-            if typ is None:
-                typ = master_type
-                # Not announced yet: wait for a publisher within the timeout.
-                while typ is None and time.monotonic() < deadline:
-                    time.sleep(0.1)
-                    typ = self._announced_topics().get(s.topic)
-                if typ is None:
-                    problems.append(f"{s.key}: nobody publishes {s.topic} (set its `type` to wait for it anyway)")
-                    continue
-                s.type = typ
-            elif master_type is not None and master_type != typ:
-                problems.append(f"{s.key}: {s.topic} carries {master_type}, the mapping says {typ}")
-                continue
-            allowed = {BOOL_TYPE} if s.key.startswith("user_inputs.") else None
-            if allowed is not None and typ not in allowed:
-                problems.append(f"{s.key}: {s.topic} carries {typ}, a user input needs {BOOL_TYPE}")
-                continue
-            if allowed is None and typ == BOOL_TYPE:
-                problems.append(f"{s.key}: {s.topic} carries {typ}, a pose is needed")
-                continue
-            self.subs.append(rospy.Subscriber(s.topic, _msg_class(typ), self._on_msg, callback_args=s, queue_size=5))
+        # Everything is waited for together, up to one deadline: a topic
+        # whose type the mapping leaves to the master is subscribed once a
+        # publisher announces it.
+        unsubscribed = [s for s in self.m.sources() if s.tf is None]
+        self._subscribe_announced(unsubscribed, problems)
         if any(s.tf is not None for s in self.m.sources()):
             import tf2_ros
 
@@ -143,14 +121,16 @@ class RosRobot:
         from move_base_msgs.msg import MoveBaseAction
 
         from mend_ros.msg import ManipulationAction
+        from mend_ros.srv import Feasible
 
         kinds = {"move_base": MoveBaseAction, "pick": ManipulationAction, "place": ManipulationAction}
         for p, name in self.m.actions.items():
             self.clients[p] = actionlib.ActionClient(name, kinds[p])
-        # Everything is waited for together, up to one deadline.
         waiting = True
         while waiting and time.monotonic() < deadline:
-            waiting = False
+            waiting = bool(unsubscribed)
+            if unsubscribed:
+                self._subscribe_announced(unsubscribed, problems)
             for s in self.m.sources():
                 if s.tf is not None:
                     self._poll_tf(s)
@@ -160,8 +140,17 @@ class RosRobot:
             for p, c in self.clients.items():
                 if not c.wait_for_server(rospy.Duration(0.05)):
                     waiting = True
+            if self.m.planner and self.planner is None:
+                try:
+                    rospy.wait_for_service(self.m.planner, timeout=0.05)
+                    self.planner = rospy.ServiceProxy(self.m.planner, Feasible)
+                except rospy.ROSException:
+                    waiting = True
             if waiting:
                 time.sleep(0.05)
+        announced = self._announced_topics()
+        for s in unsubscribed:
+            problems.append(f"{s.key}: nobody publishes {s.topic} (set its `type` to wait for messages anyway)")
         for s in self.m.sources():
             with self.lock:
                 got = self.latest[id(s)]
@@ -169,25 +158,45 @@ class RosRobot:
                     continue
                 if got.error:
                     problems.append(f"{s.key}: {got.error}")
+                elif got.value is None and s.topic:
+                    nobody = "" if s.topic in announced else " (nobody publishes it)"
+                    problems.append(f"{s.key}: no message on {s.topic} within {timeout:g} s{nobody}")
                 elif got.value is None:
-                    what = f"no message on {s.topic}" if s.topic else f"no transform {self.m.frame} -> {s.tf}"
-                    problems.append(f"{s.key}: {what} within {timeout:g} s")
+                    problems.append(f"{s.key}: no transform {self.m.frame} -> {s.tf} within {timeout:g} s")
         for p, c in self.clients.items():
             if not c.wait_for_server(rospy.Duration(0.01)):
                 problems.append(f"actions.{p}: action server {self.m.actions[p]} is not up")
-        if self.m.planner:
-            from mend_ros.srv import Feasible
-
-            left = max(0.05, deadline - time.monotonic())
-            try:
-                rospy.wait_for_service(self.m.planner, timeout=left)
-                self.planner = rospy.ServiceProxy(self.m.planner, Feasible)
-            except rospy.ROSException:
-                problems.append(f"planner: service {self.m.planner} is not up")
+        if self.m.planner and self.planner is None:
+            problems.append(f"planner: service {self.m.planner} is not up")
         if problems:
             raise NotReady(problems, timeout)
         self.t0 = rospy.get_time()
         self.next_tick = self.t0
+
+    def _subscribe_announced(self, pending, problems):
+        """Subscribes to each source of `pending` whose type is known (from
+        the mapping, or announced by the master); drops it from `pending`,
+        or notes the problem (a type that is not the mapping's, or the wrong
+        kind of message)."""
+        rospy = self.rospy
+        announced = self._announced_topics()
+        for s in list(pending):
+            master_type = announced.get(s.topic)
+            typ = s.type or master_type
+            if typ is None:
+                continue  # not announced yet
+            pending.remove(s)
+            if s.type is not None and master_type is not None and master_type != s.type:
+                problems.append(f"{s.key}: {s.topic} carries {master_type}, the mapping says {s.type}")
+                continue
+            if s.key.startswith("user_inputs.") and typ != BOOL_TYPE:
+                problems.append(f"{s.key}: {s.topic} carries {typ}, a user input needs {BOOL_TYPE}")
+                continue
+            if not s.key.startswith("user_inputs.") and typ not in POSE_TYPES:
+                problems.append(f"{s.key}: {s.topic} carries {typ}, a pose needs one of {', '.join(sorted(POSE_TYPES))}")
+                continue
+            s.type = typ
+            self.subs.append(rospy.Subscriber(s.topic, _msg_class(typ), self._on_msg, callback_args=s, queue_size=5))
 
     def _announced_topics(self):
         try:

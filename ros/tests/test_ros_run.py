@@ -89,23 +89,32 @@ class Procs:
         assert not left, f"left running: {left}"
 
 
-@pytest.fixture(scope="module")
-def master(tmp_path_factory):
+def start_master(procs, home, sim_time=False):
+    """roscore on a free port; returns the environment that reaches it."""
     port = free_port()
     uri = f"http://127.0.0.1:{port}"
-    home = tmp_path_factory.mktemp("roshome")
     env = dict(os.environ, ROS_MASTER_URI=uri, ROS_HOME=str(home), ROS_LOG_DIR=str(home / "log"),
                ROS_PACKAGE_PATH=os.path.dirname(PKG), PYTHONUNBUFFERED="1",
                MEND_ROS_MSG_CACHE=str(home / "msgs"),
                PATH=os.path.dirname(sys.executable) + os.pathsep + os.environ.get("PATH", ""))
-    procs = Procs(env, str(home))
-    procs.start("roscore", ["roscore", "-p", str(port)])
+    procs.env = env
+    core = procs.start("roscore", ["roscore", "-p", str(port)])
     m = rosgraph.Master("/mend_test", master_uri=uri)
     deadline = time.monotonic() + 20
     while not m.is_online():
-        assert time.monotonic() < deadline, "roscore did not come up:\n" + procs.output(procs.procs[0])
+        assert time.monotonic() < deadline, "roscore did not come up:\n" + procs.output(core)
         time.sleep(0.2)
-    yield env
+    if sim_time:
+        # Before any node starts: a node reads /use_sim_time once, at init.
+        m.setParam("/use_sim_time", True)
+    return env
+
+
+@pytest.fixture(scope="module")
+def master(tmp_path_factory):
+    home = tmp_path_factory.mktemp("roshome")
+    procs = Procs(None, str(home))
+    yield start_master(procs, home)
     procs.stop()
 
 
@@ -116,10 +125,10 @@ def procs(master, tmp_path):
     p.stop()
 
 
-def fake(procs, scenario, servers="move_base,pick,place", questions="/dev/null"):
+def fake(procs, scenario, servers="move_base,pick,place", questions="/dev/null", time_scale=1.0):
     # Every private param is given: the master keeps them between tests.
     p = procs.start("fake_robot", [sys.executable, FAKE, f"_scenario:={scenario}", f"_servers:={servers}",
-                                   f"_questions_log:={questions}"])
+                                   f"_questions_log:={questions}", f"_time_scale:={time_scale}"])
     wait_for(lambda: "up (servers" in procs.output(p), 15, lambda: "fake robot did not start:\n" + procs.output(p))
     return p
 
@@ -214,8 +223,19 @@ def test_example1_recovers_as_on_the_simulator(procs, tmp_path):
     assert len(topics["/mend/events"]) == len(evs), "every logged event is published"
 
 
-def test_factory_recovers_three_times_as_on_the_simulator(procs, tmp_path):
-    fake(procs, FACTORY)
+@pytest.fixture
+def sim_time_procs(tmp_path):
+    """A master of its own with /use_sim_time: the fake robot publishes
+    /clock at twice the wall clock's pace, as a simulator would."""
+    procs = Procs(None, str(tmp_path))
+    start_master(procs, tmp_path / "roshome", sim_time=True)
+    yield procs
+    procs.stop()
+
+
+def test_factory_recovers_three_times_as_on_the_simulator(sim_time_procs, tmp_path):
+    procs = sim_time_procs
+    fake(procs, FACTORY, time_scale=2.0)
     rec = tmp_path / "topics.jsonl"
     recorder(procs, rec)
     log = tmp_path / "run.jsonl"

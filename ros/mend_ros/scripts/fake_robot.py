@@ -140,8 +140,11 @@ class FakeRobot:
                                     "known": r.known, "feasible": r.feasible}) + "\n")
         return r
 
-    def publish(self):
-        now = rospy.Time.now()
+    def publish(self, t):
+        # With /use_sim_time the stamp is the clock just published: this
+        # node's own rospy time lags behind it, and tf drops a transform
+        # whose stamp repeats.
+        now = rospy.Time.from_sec(t) if self.sim_time else rospy.Time.now()
         with self.lock:
             objects = {o: list(p) for o, p in self.w.objects.items()}
             ee = self.w.ee_pose()
@@ -181,7 +184,7 @@ class FakeRobot:
                 t = self.w.t
             if self.clock is not None:
                 self.clock.publish(Clock(clock=rospy.Time.from_sec(t)))
-            self.publish()
+            self.publish(t)
             next_wall += period
             time.sleep(max(0.0, next_wall - time.monotonic()))
 

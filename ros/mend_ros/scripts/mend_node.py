@@ -116,6 +116,9 @@ def main(argv):
     except mend.MendError as e:
         return die(1, f"the run failed: {e}")
     finally:
+        # After a robot error mend no longer talks to the robot, so the
+        # goal in flight is cancelled here: a base must not drive on.
+        robot.stop()
         rospy.signal_shutdown("run over")
     print(f"mend_node: {summary.status}: {summary.cycles} cycles, {summary.violations} violations, new skills "
           f"{', '.join(summary.new_skills) or 'none'}, {summary.time:.1f} s", flush=True)

@@ -361,3 +361,39 @@ def test_the_launch_file_runs_example1_with_the_fake_robot(master, tmp_path):
         assert [s[1] for s in story(evs) if s[0] == "new_skill"] == ["move2"]
     finally:
         procs.stop()
+
+
+def test_a_bad_mapping_is_refused_naming_the_key(procs, tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("objects:\n  robot: {tf: fake/robot}\n  obs: {topic: /x, typo: 1}\nactions: {move_base: /move_base}\n")
+    code, took, out = refused(procs, node(procs, EX1, bad, tmp_path / "run.jsonl"), 0)
+    assert code == 64, out
+    assert f"{bad}: objects.obs.typo: unknown key" in out
+
+
+def test_poses_in_another_frame_are_refused_not_transformed(procs, tmp_path):
+    fake(procs, FACTORY)
+
+    def change(m):
+        m["ready_timeout"] = 2.0
+        m["frame"] = "odom"
+
+    code, took, out = refused(procs, node(procs, FACTORY, mapping_with(tmp_path, "factory", change),
+                                          tmp_path / "run.jsonl"), 2.0)
+    assert code == 69, out
+    got = problems(out)
+    assert "objects.base: /fake/base/pose is in frame `map`, the mapping's frame is `odom`" in got
+    assert "objects.block: no transform odom -> fake/block within 2 s" in got
+    assert not any(p.startswith("objects.stone") for p in got), "a Point has no frame to check"
+
+
+def test_no_master_is_reported_not_waited_for_for_ever(master, tmp_path):
+    env = dict(master, ROS_MASTER_URI=f"http://127.0.0.1:{free_port()}")
+    procs = Procs(env, str(tmp_path))
+    try:
+        code, took, out = refused(procs, node(procs, EX1, os.path.join(PKG, "config", "example1.yaml"),
+                                              tmp_path / "run.jsonl"), 5.0)
+        assert code == 69, out
+        assert f"no ROS master at {env['ROS_MASTER_URI']} after 5 s" in out
+    finally:
+        procs.stop()

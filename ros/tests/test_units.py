@@ -235,3 +235,24 @@ def test_events_become_topics():
     rec = json.loads(by["recovery"][0])
     assert rec["outcome"] == "repaired" and rec["new_skills"] == ["move2"] and rec["realizable"] is False
     assert rec["timings"] == {"relax_ms": 0.1, "repair_ms": 3.0}
+
+
+def test_every_pose_type_gives_its_position_and_the_stamped_ones_their_frame():
+    gm = pytest.importorskip("geometry_msgs.msg", reason="geometry_msgs is not installed (python3-geometry-msgs)")
+    from mend_ros.ros_robot import _frame_of, _position
+
+    p = gm.Point(1.0, 2.0, 3.0)
+    msgs = {
+        "geometry_msgs/Point": p,
+        "geometry_msgs/PointStamped": gm.PointStamped(point=p),
+        "geometry_msgs/Pose": gm.Pose(position=p),
+        "geometry_msgs/PoseStamped": gm.PoseStamped(pose=gm.Pose(position=p)),
+    }
+    assert set(msgs) == mapping.POSE_TYPES
+    for typ, msg in msgs.items():
+        assert _position(msg, typ) == [1.0, 2.0, 3.0], typ
+        if typ.endswith("Stamped"):
+            msg.header.frame_id = "/map"
+            assert _frame_of(msg, typ) == "map"
+        else:
+            assert _frame_of(msg, typ) is None

@@ -14,13 +14,14 @@ Exit codes, as `mend run`'s: 0 done (cycles or time limit reached), 1 an
 error (the robot gone, a refused command), 2 unrecoverable, 3 stalled; and
 64 for bad arguments, a bad mapping or scenario, 69 when a topic, frame,
 action server or service of the mapping is not up within its ready_timeout
-(each is named). Nothing is run then.
+(each is named) or no ROS master answers within 5 s. Nothing is run then.
 """
 
 import argparse
 import os
 import signal
 import sys
+import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "src"))
 
@@ -56,9 +57,20 @@ def options(argv):
     return args
 
 
+MASTER_WAIT = 5.0
+
+
 def main(argv):
+    import rosgraph
     import rospy
 
+    # init_node waits for a master for ever, retrying in silence: a node
+    # started without one says so and exits instead.
+    deadline = time.monotonic() + MASTER_WAIT
+    while not rosgraph.is_master_online():
+        if time.monotonic() > deadline:
+            return die(69, f"no ROS master at {rosgraph.get_master_uri()} after {MASTER_WAIT:g} s")
+        time.sleep(0.2)
     # No rospy signal handlers: the run loop is in mend (Rust), which calls
     # back into Python only at robot methods; a signal sets a flag that the
     # next read turns into the end of the run, so the log is complete.

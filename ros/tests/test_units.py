@@ -8,12 +8,14 @@ import os
 import pytest
 from conftest import EXAMPLES, PKG
 
-from mend_ros import mapping
-from mend_ros.condition import Condition, ConditionError
-from mend_ros.events import EventPublisher
-from mend_ros.fake_world import World
-from mend_ros.geometry import Box, shared_face
-from mend_ros.scenario_info import ScenarioInfo
+pytest.importorskip("yaml", reason="PyYAML is not installed (Debian: python3-yaml)")
+
+from mend_ros import mapping  # noqa: E402
+from mend_ros.condition import Condition, ConditionError  # noqa: E402
+from mend_ros.events import EventPublisher  # noqa: E402
+from mend_ros.fake_world import World  # noqa: E402
+from mend_ros.geometry import Box, shared_face  # noqa: E402
+from mend_ros.scenario_info import ScenarioInfo  # noqa: E402
 
 EX1 = os.path.join(EXAMPLES, "example1.toml")
 FACTORY = os.path.join(EXAMPLES, "factory.toml")

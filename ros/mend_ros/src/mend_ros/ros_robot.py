@@ -293,7 +293,6 @@ class RosRobot:
 
     # --- skills ------------------------------------------------------------
     def execute(self, cmd):
-        from actionlib_msgs.msg import GoalStatus  # noqa: F401  (fail here, not in a callback)
         from geometry_msgs.msg import PoseStamped
         from move_base_msgs.msg import MoveBaseGoal
 

@@ -128,7 +128,8 @@ def procs(master, tmp_path):
 def fake(procs, scenario, servers="move_base,pick,place", questions="/dev/null", time_scale=1.0):
     # Every private param is given: the master keeps them between tests.
     p = procs.start("fake_robot", [sys.executable, FAKE, f"_scenario:={scenario}", f"_servers:={servers}",
-                                   f"_questions_log:={questions}", f"_time_scale:={time_scale}"])
+                                   f"_questions_log:={questions}", f"_time_scale:={time_scale}",
+                                   "_start_with_run:=true"])
     wait_for(lambda: "up (servers" in procs.output(p), 15, lambda: "fake robot did not start:\n" + procs.output(p))
     return p
 
@@ -169,10 +170,22 @@ def story(evs):
     return out
 
 
-def sim_story(scenario, tmp_path, **kw):
+def sim_run(scenario, tmp_path, **kw):
     log = tmp_path / "sim.jsonl"
     mend.Run(mend.Scenario.load(scenario), "sim", log=str(log), **kw).run()
-    return story(events(log))
+    return events(log)
+
+
+def assert_violations_on_time(evs, sim):
+    """Each violation comes about when it does on the simulator: within a
+    second plus 10 % (the ROS side adds a few round trips per skill and
+    stops at each move_base goal), so a fake world that ran ahead of the
+    run, or a trigger that fired late, is caught."""
+    ours = [e["t"] for e in evs if e["event"] == "violation"]
+    theirs = [e["t"] for e in sim if e["event"] == "violation"]
+    assert len(ours) == len(theirs)
+    for a, b in zip(ours, theirs):
+        assert abs(a - b) <= 1.0 + 0.1 * b, (ours, theirs)
 
 
 def recorded(path):
@@ -201,7 +214,9 @@ def test_example1_recovers_as_on_the_simulator(procs, tmp_path):
     assert finish(procs, p, 60) == 0, procs.output(p)
     evs = events(log)
     assert evs[-1] == {"t": evs[-1]["t"], "event": "run_finished", "status": "ok", "cycles": 1}
-    want = sim_story(EX1, tmp_path, cycles=1)
+    sim = sim_run(EX1, tmp_path, cycles=1)
+    assert_violations_on_time(evs, sim)
+    want = story(sim)
     assert want == [("violation", ("p_obs_wlkwy -> p_obs_wlkwy'",)),
                     ("new_skill", "move2", ("robot: assm -> wlkwy", "robot: wlkwy -> load"))]
     assert story(evs) == want
@@ -245,7 +260,9 @@ def test_factory_recovers_three_times_as_on_the_simulator(sim_time_procs, tmp_pa
     assert finish(procs, p, 150) == 0, procs.output(p)
     evs = events(log)
     assert evs[-1]["event"] == "run_finished" and evs[-1]["status"] == "ok" and evs[-1]["cycles"] == 2
-    want = sim_story(FACTORY, tmp_path, cycles=2)
+    sim = sim_run(FACTORY, tmp_path, cycles=2)
+    assert_violations_on_time(evs, sim)
+    want = story(sim)
     assert [s[1] for s in want if s[0] == "new_skill"] == ["place4", "move3", "move4", "move5"]
     assert len([s for s in want if s[0] == "violation"]) == 3
     assert story(evs) == want

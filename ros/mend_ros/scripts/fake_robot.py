@@ -18,7 +18,9 @@ Serves:
                            regions whose target holds no obstacle; unknown
                            for anything else. Questions go to ~questions_log.
 Listens to ~skill_topic (default /mend/skill): the skill mend executes,
-which the disturbance triggers name.
+which the disturbance triggers name; and to ~events_topic (/mend/events):
+the world stands still until the run starts (~start_with_run, true), as the
+simulator's does.
 
 Params: ~scenario (required), ~frame (map), ~time_scale (1.0),
 ~questions_log (a JSON-lines file), ~servers (move_base,pick,place: the
@@ -67,6 +69,11 @@ class FakeRobot:
         self.disturbance_pub = rospy.Publisher("/fake/disturbance", String, queue_size=10, latch=True)
         self.tf = tf2_ros.TransformBroadcaster()
         rospy.Subscriber(rospy.get_param("~skill_topic", "/mend/skill"), String, self.on_skill, queue_size=10)
+        # The simulator's world starts with the run; so does this one, else
+        # a delayed disturbance (the user filling the cup 3 s in) would fire
+        # before mend has even connected. Poses and /clock go out meanwhile.
+        self.started = not rospy.get_param("~start_with_run", True)
+        rospy.Subscriber(rospy.get_param("~events_topic", "/mend/events"), String, self.on_event, queue_size=100)
         self.servers = {}
         if "move_base" in servers:
             self.servers["/move_base"] = actionlib.SimpleActionServer("/move_base", MoveBaseAction, self.drive, False)
@@ -79,6 +86,11 @@ class FakeRobot:
         for s in self.servers.values():
             s.start()
         rospy.Service("~feasible", Feasible, self.feasible)
+
+    def on_event(self, msg):
+        if not self.started and json.loads(msg.data).get("event") == "run_started":
+            rospy.loginfo("fake_robot: the run started; so does the world")
+            self.started = True
 
     def on_skill(self, msg):
         with self.lock:
@@ -172,16 +184,19 @@ class FakeRobot:
         for n, v in inputs.items():
             self.input_pubs[n].publish(Bool(v))
         for t, name in fired:
-            rospy.loginfo("fake_robot: t=%.1f disturbance: %s", t, name)
+            rospy.loginfo("fake_robot: world t=%.1f disturbance: %s", t, name)
             self.disturbance_pub.publish(String(name))
 
     def spin(self):
         period = self.w.dt / self.time_scale
         next_wall = time.monotonic()
+        clock = 0.0  # /clock goes on while the world waits for the run
         while not rospy.is_shutdown():
             with self.lock:
-                self.w.step()
-                t = self.w.t
+                if self.started:
+                    self.w.step()
+                clock += self.w.dt
+                t = clock
             if self.clock is not None:
                 self.clock.publish(Clock(clock=rospy.Time.from_sec(t)))
             self.publish(t)

@@ -60,6 +60,25 @@ def options(argv):
 MASTER_WAIT = 5.0
 
 
+def wait_for_listeners(pubs, seconds=2.0):
+    """Gives each subscriber the master already knows of (a monitor started
+    before the node) up to `seconds` to connect, so that it sees the run
+    from its first event; later subscribers get the latched topics only."""
+    import rosgraph
+    import rospy
+
+    try:
+        _, subscribed, _ = rosgraph.Master(rospy.get_name()).getSystemState()
+    except Exception:  # the master gone: nobody to wait for
+        return
+    others = {t: [n for n in nodes if n != rospy.get_name()] for t, nodes in subscribed}
+    deadline = time.monotonic() + seconds
+    for pub in pubs.values():
+        want = len(others.get(pub.resolved_name, []))
+        while pub.get_num_connections() < want and time.monotonic() < deadline:
+            time.sleep(0.01)
+
+
 def main(argv):
     import rosgraph
     import rospy
@@ -106,6 +125,8 @@ def main(argv):
         robot.connect()
     except NotReady as e:
         return die(69, f"{args.mapping}: {e}")
+
+    wait_for_listeners(pubs)
 
     def on_signal(signum, frame):
         robot.interrupt(f"interrupted by signal {signum}")

@@ -122,6 +122,10 @@ class FakeRobot:
 
     def drive(self, goal):
         p = goal.target_pose.pose.position
+        frame = goal.target_pose.header.frame_id.lstrip("/")
+        if frame not in ("", self.frame):
+            self.servers["/move_base"].set_aborted(MoveBaseResult(), f"goal in frame `{frame}`, not `{self.frame}`")
+            return
         with self.lock:
             m = self.w.start_drive([p.x, p.y])
         self._follow(self.servers["/move_base"], m, MoveBaseResult())

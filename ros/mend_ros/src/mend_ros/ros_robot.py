@@ -249,9 +249,9 @@ class RosRobot:
             if time.monotonic() > limit:
                 raise RobotGone(f"the ROS clock did not advance for {self.m.read_timeout:g} s (is /clock published?)")
             time.sleep(min(0.005, max(0.0, self.next_tick - now)))
-        # A tick missed by more than a period (a long recovery) is not made
-        # up with a burst of readings: the next one is a period from now.
-        self.next_tick = max(self.next_tick, now - period)
+        # A tick missed (a long recovery) is not made up with a burst of
+        # readings: the next one is a period from now.
+        self.next_tick = max(self.next_tick, now)
         stale = self._wait_fresh(limit)
         if stale:
             raise RobotGone("no news for {:g} s from {}".format(self.m.read_timeout, ", ".join(stale)))

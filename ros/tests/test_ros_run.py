@@ -414,3 +414,11 @@ def test_no_master_is_reported_not_waited_for_for_ever(master, tmp_path):
         assert f"no ROS master at {env['ROS_MASTER_URI']} after 5 s" in out
     finally:
         procs.stop()
+
+
+def test_contradicting_options_are_a_usage_error(procs, tmp_path):
+    p = node(procs, EX1, os.path.join(PKG, "config", "example1.yaml"), tmp_path / "run.jsonl",
+             "--until-time", "4", "--cycles", "1")
+    code, took, out = refused(procs, p, 0)
+    assert code == 64, out
+    assert "--until-time and --cycles exclude each other" in out

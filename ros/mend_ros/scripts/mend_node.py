@@ -33,10 +33,17 @@ def die(code, text):
     return code
 
 
+class Parser(argparse.ArgumentParser):
+    def error(self, message):
+        # 64, as mend's own CLI: argparse's 2 would read as "unrecoverable".
+        self.print_usage(sys.stderr)
+        sys.exit(die(64, message))
+
+
 def options(argv):
     import rospy
 
-    p = argparse.ArgumentParser(prog="mend_node.py", description=__doc__.split("\n\n")[0])
+    p = Parser(prog="mend_node.py", description=__doc__.split("\n\n")[0])
     p.add_argument("--scenario")
     p.add_argument("--mapping")
     p.add_argument("--log")

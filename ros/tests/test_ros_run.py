@@ -341,12 +341,17 @@ def test_an_action_server_that_is_not_up_is_named(procs, tmp_path):
     assert not log.exists()
 
 
-def test_a_robot_that_dies_mid_run_ends_the_run_with_status_error_and_a_complete_log(procs, tmp_path):
-    robot = fake(procs, EX1)
+@pytest.mark.parametrize("scenario, name, running, silent", [
+    (EX1, "example1", "move2", ["tf frame fake/robot"]),          # the base from tf
+    (FACTORY, "factory", "pick3", ["/fake/base/pose", "/fake/ee/pose"]),  # base and end effector from topics
+])
+def test_a_robot_that_dies_mid_run_ends_the_run_with_status_error_and_a_complete_log(procs, tmp_path, scenario,
+                                                                                     name, running, silent):
+    robot = fake(procs, scenario)
     log = tmp_path / "run.jsonl"
-    mapping = mapping_with(tmp_path, "example1", lambda m: m.update(read_timeout=1.5))
-    p = node(procs, EX1, mapping, log, "--cycles", "1")
-    wait_for(lambda: log.exists() and '"skill":"move2"' in log.read_text(), 30, lambda: procs.output(p))
+    mapping = mapping_with(tmp_path, name, lambda m: m.update(read_timeout=1.5))
+    p = node(procs, scenario, mapping, log, "--cycles", "1")
+    wait_for(lambda: log.exists() and f'"skill":"{running}"' in log.read_text(), 30, lambda: procs.output(p))
     os.killpg(robot.pid, signal.SIGKILL)
     t0 = time.monotonic()
     code = finish(procs, p, 20)
@@ -356,8 +361,8 @@ def test_a_robot_that_dies_mid_run_ends_the_run_with_status_error_and_a_complete
     assert took < 2 * 1.5 + 3, took  # a stale source is waited for at most read_timeout twice
     evs = events(log)
     assert evs[-1]["event"] == "run_finished" and evs[-1]["status"] == "error", evs[-3:]
-    failed = [e for e in evs if e["event"] == "run_failed"]
-    assert len(failed) == 1 and "fake/robot" in failed[0]["reason"], failed
+    [failed] = [e for e in evs if e["event"] == "run_failed"]
+    assert f"no news for 1.5 s from {', '.join(silent)}" in failed["reason"], failed
     assert "robot error" in out
 
 

@@ -14,7 +14,8 @@ Exit codes, as `mend run`'s: 0 done (cycles or time limit reached), 1 an
 error (the robot gone, a refused command), 2 unrecoverable, 3 stalled; and
 64 for bad arguments, a bad mapping or scenario, 69 when a topic, frame,
 action server or service of the mapping is not up within its ready_timeout
-(each is named) or no ROS master answers within 5 s. Nothing is run then.
+(each is named) or no ROS master answers within 5 s, 130 when interrupted
+while waiting for them. Nothing is run then.
 """
 
 import argparse
@@ -132,6 +133,8 @@ def main(argv):
         robot.connect()
     except NotReady as e:
         return die(69, f"{args.mapping}: {e}")
+    except KeyboardInterrupt:  # Ctrl-C while waiting for the robot: nothing ran
+        return die(130, "interrupted while waiting for the robot")
 
     wait_for_listeners(pubs)
 

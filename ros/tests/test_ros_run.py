@@ -344,7 +344,7 @@ def test_an_action_server_that_is_not_up_is_named(procs, tmp_path):
 @pytest.mark.parametrize("scenario, name, running, silent", [
     (EX1, "example1", "move2", ["tf frame fake/robot"]),          # the base from tf
     (FACTORY, "factory", "pick3", ["/fake/base/pose", "/fake/ee/pose"]),  # base and end effector from topics
-])
+], ids=["example1-tf", "factory-topics"])
 def test_a_robot_that_dies_mid_run_ends_the_run_with_status_error_and_a_complete_log(procs, tmp_path, scenario,
                                                                                      name, running, silent):
     robot = fake(procs, scenario)

@@ -341,7 +341,7 @@ class Run:
         """Runs until the cycles, the time limit, an unrecoverable violation or a stall.
 
         Raises ``RobotError`` (the robot's exception as ``__cause__``) or KeyboardInterrupt;
-        the log is complete either way. An exception from ``on_event`` is raised at the end;
+        the log is complete either way, and the robot is still sent ``stop()`` and ``bye("error")``. An exception from ``on_event`` is raised at the end;
         a log or report that cannot be written is an ``OSError``."""
     @property
     def events(self) -> List[Dict[str, Any]]:

@@ -125,6 +125,8 @@ class Scripted:
         self.world = mend.SimRobot(scenario)
         self.reads = 0
         self.fail_at, self.fault = fail_at, fault
+        self.stops = 0
+        self.byes = []
 
     def read(self):
         self.reads += 1
@@ -136,7 +138,11 @@ class Scripted:
         self.world.execute(command)
 
     def stop(self):
+        self.stops += 1
         self.world.stop()
+
+    def bye(self, status):
+        self.byes.append(status)
 
 
 @pytest.fixture(scope="module")
@@ -149,9 +155,13 @@ def test_a_robot_that_raises_ends_the_run_with_a_complete_log(example1, tmp_path
         raise ConnectionError("the arm controller died")
 
     log = tmp_path / "e.jsonl"
+    robot = Scripted(example1, fail_at=20, fault=broken)
     with pytest.raises(mend.RobotError, match="the arm controller died") as raised:
-        mend.Run(example1, Scripted(example1, fail_at=20, fault=broken), log=log).run()
+        mend.Run(example1, robot, log=log).run()
     assert isinstance(raised.value.__cause__, ConnectionError)
+    # The robot is still told to stop, and that the run is over.
+    assert robot.stops >= 1 and robot.byes == ["error"]
+    assert robot.world.read()["skill"]["status"] == "idle"
     events = read_log(log)
     failed = [e for e in events if e["event"] == "run_failed"]
     assert len(failed) == 1 and "ConnectionError: the arm controller died" in failed[0]["reason"]
@@ -198,8 +208,11 @@ def test_ctrl_c_during_a_run_interrupts_it_and_the_log_is_complete(example1, tmp
         return {"ok": False, "error": "interrupted"}
 
     log = tmp_path / "c.jsonl"
+    robot = Scripted(example1, fail_at=10, fault=ctrl_c)
     with pytest.raises(KeyboardInterrupt):
-        mend.Run(example1, Scripted(example1, fail_at=10, fault=ctrl_c), log=log).run()
+        mend.Run(example1, robot, log=log).run()
+    assert robot.byes == ["error"], "a run ended by Ctrl-C stops the robot"
+    assert robot.world.read()["skill"]["status"] == "idle"
     events = read_log(log)
     assert events[-1]["event"] == "run_finished" and events[-1]["status"] == "error"
 

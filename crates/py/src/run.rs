@@ -232,11 +232,13 @@ impl PyRun {
         let link = Python::attach(|py| Link::new(robot.clone_ref(py), interrupt));
         let mut wired = StdioRobot::new(&self.scenario, Replies::new(link.clone()), Commands(link.clone()));
         let result = mend_run::run(&self.scenario, &mut wired, &self.options, &mut emit);
-        if !interrupt.load(Ordering::Relaxed) && link.borrow().raised.is_none() {
+        let raised = link.borrow_mut().raised.take();
+        if interrupt.load(Ordering::Relaxed) || raised.is_some() {
+            halt(robot);
+        } else {
             // A bye the robot fails is its own business: the run is over.
             let _ = wired.bye(RunStatus::of(&result));
         }
-        let raised = link.borrow_mut().raised.take();
         (result, raised)
     }
 
@@ -281,6 +283,22 @@ impl PyRun {
             time: events.last().map_or(0.0, |e| e.t),
         })
     }
+}
+
+/// Stops a robot whose run ended on Ctrl-C or on one of its own methods
+/// raising. The protocol gives the connection up then (it cannot tell a
+/// late reply from the next), but a Python robot is an object that can
+/// still be told to stop, and a run that ends must not leave it driving.
+/// Best effort: the run's own error is what is raised, so what these
+/// calls raise is dropped.
+fn halt(robot: &Py<PyAny>) {
+    Python::attach(|py| {
+        let robot = robot.bind(py);
+        let _ = robot.call_method0("stop");
+        if robot.hasattr("bye").unwrap_or(false) {
+            let _ = robot.call_method1("bye", ("error",));
+        }
+    });
 }
 
 /// A log or report that cannot be written is the OS's error, as for any file.

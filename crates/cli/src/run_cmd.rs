@@ -5,7 +5,7 @@ use crate::diag;
 use crate::files;
 use clap::Args;
 use mend_run::{
-    Event, EventKind, EventLog, LogError, Resume, ResumePoint, Robot, RunError, RunOptions, RunStatus, RunSummary,
+    Event, EventKind, EventLog, Recorder, Resume, ResumePoint, Robot, RunError, RunOptions, RunStatus, RunSummary,
     SimRobot, TimelineOptions,
 };
 use mend_world::Scenario;
@@ -81,9 +81,7 @@ pub fn run(args: RunArgs) -> miette::Result<i32> {
     outputs.extend(options.spec_out.as_deref().map(|p| ("--spec-out", p)));
     files::refuse_overwriting(&outputs, &[scenario_path.as_path()])?;
     let mut timeline = Timeline {
-        log: open_log(&args)?,
-        log_error: None,
-        events: Vec::new(),
+        record: Recorder::new(open_log(&args)?),
         shown: TimelineOptions { steps: args.verbose, poses: false },
         // A robot on stdout owns it: the timeline moves to stderr.
         to_stderr: args.robot == "stdio",
@@ -104,11 +102,11 @@ pub fn run(args: RunArgs) -> miette::Result<i32> {
         );
     }
     let result = drive(&args, &scenario, &options, &mut |t, kind| timeline.emit(t, kind))?;
-    if let Some(e) = timeline.log_error {
+    if let Some(e) = timeline.record.log_error {
         return Err(miette::Report::from_err(e).wrap_err("writing the log"));
     }
     if let Some(path) = &args.report {
-        let html = mend_run::render_report(&scenario, &timeline.events);
+        let html = mend_run::render_report(&scenario, &timeline.record.events);
         mend_run::write_atomically(path, &html).into_diagnostic()?;
         eprintln!("report written to {}", path.display());
     }
@@ -188,10 +186,7 @@ fn run_options(args: &RunArgs, scenario: &Scenario, resume: Option<Resume>) -> m
 /// Where the run's events go: printed as the timeline, written to the log,
 /// kept for the report.
 struct Timeline {
-    log: Option<EventLog>,
-    /// The first failed log write; the run goes on and fails at its end.
-    log_error: Option<LogError>,
-    events: Vec<Event>,
+    record: Recorder,
     shown: TimelineOptions,
     to_stderr: bool,
     /// Whether the timeline's stream still takes writes.
@@ -207,12 +202,7 @@ impl Timeline {
         if self.printing {
             self.printing = crate::stdout::try_write(&line, self.to_stderr);
         }
-        if let Some(l) = self.log.as_mut() {
-            if let Err(err) = l.write(&e) {
-                self.log_error.get_or_insert(err);
-            }
-        }
-        self.events.push(e);
+        self.record.record(e);
     }
 }
 

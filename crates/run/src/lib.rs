@@ -30,7 +30,7 @@ pub mod timeline;
 pub use events::{Event, EventKind, NewSkillRecord, SkillDefinition, ViolatedAssumption, LOG_FORMAT};
 pub use log::{
     content_hash, parse_log, read_log, recorded_path, write_atomically, CutRecovery, EventLog, LastStep, LogContents,
-    LogError, ParseError, ResumeError, ResumePoint,
+    LogError, ParseError, Recorder, ResumeError, ResumePoint,
 };
 pub use report::render_report;
 pub use robot::{ReadingError, Robot, RobotError, SkillStatus};

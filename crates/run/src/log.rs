@@ -251,6 +251,34 @@ pub fn write_atomically(path: &Path, text: &str) -> Result<(), LogError> {
         .map_err(|source| LogError::Io { path: path.into(), source })
 }
 
+/// Where a run's events are kept: the log, if there is one, and every
+/// event in order (for the report). A failed log write does not stop the
+/// run: the first one is kept for its end.
+pub struct Recorder {
+    log: Option<EventLog>,
+    /// The first failed write of the log.
+    pub log_error: Option<LogError>,
+    /// Every event recorded, in order.
+    pub events: Vec<Event>,
+}
+
+impl Recorder {
+    /// Records into `log` (none: the events are only kept).
+    pub fn new(log: Option<EventLog>) -> Self {
+        Recorder { log, log_error: None, events: Vec::new() }
+    }
+
+    /// Writes `event` to the log and keeps it.
+    pub fn record(&mut self, event: Event) {
+        if let Some(l) = self.log.as_mut() {
+            if let Err(err) = l.write(&event) {
+                self.log_error.get_or_insert(err);
+            }
+        }
+        self.events.push(event);
+    }
+}
+
 /// `path` as a log in `log_dir` records it: relative to that folder when
 /// it lies inside, else absolute.
 pub fn recorded_path(path: &Path, log_dir: Option<&Path>) -> String {

@@ -56,7 +56,7 @@ impl SimRobot {
             robot.replay_until(step_of(e.t), &mut fired);
             match &e.kind {
                 EventKind::SkillStarted { skill, primitive, path, object, target } => {
-                    let action = logged_action(primitive, path, object, target)
+                    let action = Action::from_parts(primitive, Some(path), object.as_deref(), target.as_deref())
                         .ok_or_else(|| ReplayError::Command { t: e.t, skill: skill.clone() })?;
                     robot.sim.start(skill, action)?;
                 }
@@ -225,16 +225,6 @@ pub enum ReplayError {
         /// The names the scenario fired given the same commands.
         replayed: Vec<String>,
     },
-}
-
-/// The simulator's action a logged `skill_started` describes.
-fn logged_action(primitive: &str, path: &[String], object: &Option<String>, target: &Option<String>) -> Option<Action> {
-    Some(match primitive {
-        "move_base" => Action::Drive { regions: path.to_vec() },
-        "pick" => Action::Pick { object: object.clone()?, from: target.clone()? },
-        "place" => Action::Place { object: object.clone()?, on: target.clone()? },
-        _ => return None,
-    })
 }
 
 impl Robot for SimRobot {

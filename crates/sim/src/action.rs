@@ -48,6 +48,26 @@ impl Action {
         }
     }
 
+    /// The action a primitive's name and its arguments spell, as the
+    /// JSON-lines protocol's `execute` and the log's `skill_started` write
+    /// them: `regions` to drive through for `move_base`; for `pick` and
+    /// `place`, the `object` and the `table` (where it is picked from, or
+    /// put on). `None` for another name or a missing argument.
+    pub fn from_parts(
+        primitive: &str,
+        regions: Option<&[String]>,
+        object: Option<&str>,
+        table: Option<&str>,
+    ) -> Option<Action> {
+        let arm = || Some((object?.to_string(), table?.to_string()));
+        Some(match primitive {
+            "move_base" => Action::Drive { regions: regions?.to_vec() },
+            "pick" => arm().map(|(object, from)| Action::Pick { object, from })?,
+            "place" => arm().map(|(object, on)| Action::Place { object, on })?,
+            _ => return None,
+        })
+    }
+
     /// The action of a scenario skill from the input state `current` (which
     /// decides where a skill with several starting points starts).
     pub fn from_skill(scen: &Scenario, skill: &Skill, current: &InputState) -> Result<Action, SimError> {

@@ -532,12 +532,7 @@ impl<'a, R: Robot> Loop<'a, R> {
 
     /// Closes the run and sums it up.
     fn finish(mut self, status: RunStatus) -> RunSummary {
-        self.close(match &status {
-            RunStatus::Done => "ok",
-            RunStatus::TimeLimit => "timeout",
-            RunStatus::Unrecoverable(_) => "unrecoverable",
-            RunStatus::Stalled(_) => "stalled",
-        });
+        self.close(status.name());
         RunSummary {
             status,
             cycles: self.c.cycles,

@@ -259,3 +259,13 @@ def test_a_log_that_cannot_be_written_is_an_os_error_before_the_run(example1, tm
     with pytest.raises(OSError):
         mend.Run(example1, robot, log=tmp_path / "no/such/folder/run.jsonl").run()
     assert robot.reads == 0
+
+
+def test_the_simulator_robot_refuses_a_command_it_cannot_carry_out(example1):
+    robot = mend.SimRobot(example1)
+    with pytest.raises(ValueError, match="move_base needs \"regions\""):
+        robot.execute({"skill": "move1", "primitive": "move_base"})
+    with pytest.raises(ValueError, match="does not spell a \"place\" action"):
+        robot.execute({"skill": "move1", "primitive": "place", "object": "obs"})
+    with pytest.raises(ValueError, match="primitive"):
+        robot.execute({"skill": "move1"})

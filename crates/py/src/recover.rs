@@ -12,13 +12,12 @@ use mend_recover::repair::{
     repair, AllowedMoves, Feasibility, NewSkill, NoProgress, RepairOptions, RepairOutcome, Step,
 };
 use mend_recover::{
-    relax as relax_spec, Assumption, Controllable, Kind, Monitor, RecoveryConfig, RecoveryOutcome, RelaxOptions,
-    Triplet,
+    relax as relax_spec, Assumption, AssumptionId, Controllable, Kind, Monitor, RecoveryConfig, RecoveryOutcome,
+    RelaxOptions, Triplet,
 };
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
-use std::sync::Mutex;
 
 /// An observed step from Python: `(x, y, x_next)` or `{"x": .., "y": .., "x_next": ..}`,
 /// each part a set/list of the true propositions or a dict name -> bool.
@@ -187,7 +186,7 @@ impl PyNewSkill {
     fn skill_type(&self) -> &str {
         &self.skill.skill_type
     }
-    /// What executes it: `"move_base"`, `"pick"` or `"place"`.
+    /// What executes it, in env_repair's words (`"move_base"`, `"pickup"`, `"dropoff"`).
     #[getter]
     fn primitive(&self) -> &str {
         &self.skill.primitive
@@ -218,7 +217,7 @@ impl PyNewSkill {
 struct PyFeasibility {
     callable: Option<Py<PyAny>>,
     scenario: Option<mend_world::Scenario>,
-    error: Mutex<Option<PyErr>>,
+    error: Option<PyErr>,
 }
 
 impl Feasibility for PyFeasibility {
@@ -227,27 +226,24 @@ impl Feasibility for PyFeasibility {
             return false;
         }
         let Some(callable) = &self.callable else { return true };
-        let mut error = self.error.lock().unwrap_or_else(|e| e.into_inner());
-        if error.is_some() {
+        if self.error.is_some() {
             return false;
         }
-        Python::attach(|py| {
-            let call = || -> PyResult<bool> {
-                let skill = json_to_py(py, &serde_json::to_value(skill).unwrap_or_default())?;
-                let step = json_to_py(py, &serde_json::to_value(step).unwrap_or_default())?;
-                callable.bind(py).call1((skill, step))?.is_truthy()
-            };
-            call().unwrap_or_else(|e| {
-                *error = Some(e);
-                false
-            })
+        let answer = Python::attach(|py| {
+            let skill = json_to_py(py, &serde_json::to_value(skill).unwrap_or_default())?;
+            let step = json_to_py(py, &serde_json::to_value(step).unwrap_or_default())?;
+            callable.bind(py).call1((skill, step))?.is_truthy()
+        });
+        answer.unwrap_or_else(|e| {
+            self.error = Some(e);
+            false
         })
     }
 }
 
 impl PyFeasibility {
     fn new(callable: Option<Py<PyAny>>, scenario: Option<&PyScenario>) -> PyFeasibility {
-        PyFeasibility { callable, scenario: scenario.map(|s| s.scenario.clone()), error: Mutex::new(None) }
+        PyFeasibility { callable, scenario: scenario.map(|s| s.scenario.clone()), error: None }
     }
 
     fn moves(&self) -> Option<AllowedMoves> {
@@ -255,10 +251,7 @@ impl PyFeasibility {
     }
 
     fn raised(self) -> PyResult<()> {
-        match self.error.into_inner().unwrap_or_else(|e| e.into_inner()) {
-            Some(e) => Err(e),
-            None => Ok(()),
-        }
+        self.error.map_or(Ok(()), Err)
     }
 }
 
@@ -363,15 +356,17 @@ pub fn recover(
         mend_recover::RecoveryError::NoViolation => PyValueError::new_err(e.to_string()),
         e => errors::synthesis_error(e),
     })?;
-    let monitor = Monitor::new(spec);
+    // The recovery's monitor named them; its assumptions, uncompiled, say
+    // what they are.
+    let assumptions = mend_recover::monitor::env_safety(spec);
+    let assumption = |id: &AssumptionId| assumptions.iter().find(|a| a.id == *id);
     let violated = out
         .violated
         .iter()
-        .filter_map(|id| monitor.assumption(*id))
+        .filter_map(assumption)
         .map(|a| Py::new(py, PyAssumption::of(a)))
         .collect::<PyResult<_>>()?;
-    let relaxed =
-        out.relaxation.relaxed.iter().filter_map(|r| monitor.assumption(r.id)).map(|a| a.text.clone()).collect();
+    let relaxed = out.relaxation.relaxed.iter().filter_map(|r| assumption(&r.id)).map(|a| a.text.clone()).collect();
     let (outcome, skills) = match out.outcome {
         RecoveryOutcome::Relaxed => ("relaxed", Vec::new()),
         RecoveryOutcome::Repaired { skills, .. } => ("repaired", skills),

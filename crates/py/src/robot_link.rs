@@ -39,11 +39,15 @@ impl<'a> Link<'a> {
         let command: Value = serde_json::from_slice(line).map_err(io::Error::other)?;
         let cmd = command.get("cmd").and_then(Value::as_str).unwrap_or_default().to_string();
         let id = command.get("id").cloned().unwrap_or(Value::Null);
-        let reply = Python::attach(|py| call(py, self.robot.bind(py), &cmd, &command));
+        let reply = Python::attach(|py| {
+            call(py, self.robot.bind(py), &cmd, &command).map_err(|e| {
+                let text = describe(py, &e);
+                (e, text)
+            })
+        });
         let reply = match reply {
             Ok(reply) => reply,
-            Err(e) => {
-                let text = Python::attach(|py| describe(py, &e));
+            Err((e, text)) => {
                 self.raised = Some(e);
                 return Err(io::Error::other(format!("the robot's {cmd}() raised {text}")));
             }
@@ -56,6 +60,23 @@ impl<'a> Link<'a> {
             self.reply.push(b'\n');
         }
         Ok(())
+    }
+}
+
+impl Link<'_> {
+    /// Tells the robot to stop and that the run is over (`bye("error")`),
+    /// past the protocol: after Ctrl-C or one of its methods raising, the
+    /// protocol gives the connection up (it cannot tell a late reply from
+    /// the next), but a Python robot is an object that can still be told,
+    /// and a run that ends must not leave it driving. Best effort: the
+    /// run's own error is what is raised, so what these calls raise is
+    /// dropped.
+    pub fn halt(&self) {
+        Python::attach(|py| {
+            let robot = self.robot.bind(py);
+            let _ = call(py, robot, "stop", &json!({"cmd": "stop"}));
+            let _ = call(py, robot, "bye", &json!({"cmd": "bye", "status": "error"}));
+        });
     }
 }
 

@@ -6,7 +6,7 @@ use crate::errors::RobotError;
 use crate::robot_link::{Commands, Link, Replies};
 use crate::scenario::PyScenario;
 use crate::work::interruptible;
-use mend_run::{Event, EventKind, EventLog, RunOptions, RunStatus, RunSummary, SimRobot, StdioRobot};
+use mend_run::{Event, EventKind, EventLog, Recorder, RunOptions, RunStatus, RunSummary, SimRobot, StdioRobot};
 use mend_world::Scenario;
 use pyo3::exceptions::{PyKeyboardInterrupt, PyOSError, PyValueError};
 use pyo3::prelude::*;
@@ -60,33 +60,26 @@ impl PyRunSummary {
     }
 }
 
-/// Where a run's events go: the log, the list kept for the report and the
-/// summary, and the user's callback. The first failure of each is kept
-/// and raised when the run ends; the run itself goes on.
+/// Where a run's events go: the log and the list kept for the report and
+/// the summary (the run's [`Recorder`]), and the user's callback. The
+/// first failure of each is raised when the run ends; the run goes on.
 struct Sink<'a> {
-    log: Option<EventLog>,
-    log_error: Option<mend_run::LogError>,
-    events: Vec<Event>,
+    record: Recorder,
     on_event: Option<&'a Py<PyAny>>,
     callback_error: Option<PyErr>,
 }
 
 impl Sink<'_> {
     fn emit(&mut self, t: f64, kind: EventKind) {
-        let e = Event::new(t, kind);
-        if let Some(l) = self.log.as_mut() {
-            if let Err(err) = l.write(&e) {
-                self.log_error.get_or_insert(err);
-            }
+        self.record.record(Event::new(t, kind));
+        let (Some(callback), None, Some(e)) = (self.on_event, &self.callback_error, self.record.events.last()) else {
+            return;
+        };
+        let value = serde_json::to_value(e).unwrap_or_default();
+        let called = Python::attach(|py| callback.bind(py).call1((json_to_py(py, &value)?,)).map(drop));
+        if let Err(err) = called {
+            self.callback_error = Some(err);
         }
-        if let (Some(callback), None) = (self.on_event, &self.callback_error) {
-            let value = serde_json::to_value(&e).unwrap_or_default();
-            let called = Python::attach(|py| callback.bind(py).call1((json_to_py(py, &value)?,)).map(drop));
-            if let Err(err) = called {
-                self.callback_error = Some(err);
-            }
-        }
-        self.events.push(e);
     }
 }
 
@@ -160,19 +153,18 @@ impl PyRun {
     /// KeyboardInterrupt on Ctrl-C; the log is complete either way.
     fn run(&self, py: Python<'_>) -> PyResult<PyRunSummary> {
         let log = self.log.as_deref().map(EventLog::create).transpose().map_err(os_error)?;
-        let mut sink =
-            Sink { log, log_error: None, events: Vec::new(), on_event: self.on_event.as_ref(), callback_error: None };
+        let mut sink = Sink { record: Recorder::new(log), on_event: self.on_event.as_ref(), callback_error: None };
         self.started(&mut sink);
         let result = interruptible(py, |interrupt| self.drive(&mut sink, interrupt))?;
         let (result, raised) = result;
-        let events = std::mem::take(&mut sink.events);
+        let events = std::mem::take(&mut sink.record.events);
         if let Some(path) = &self.report {
             let html = mend_run::render_report(&self.scenario, &events);
             mend_run::write_atomically(path, &html).map_err(os_error)?;
         }
         let summary = self.summarize(result, raised, &events);
         *self.events.lock().unwrap_or_else(|e| e.into_inner()) = events;
-        if let Some(e) = sink.log_error {
+        if let Some(e) = sink.record.log_error {
             return Err(os_error(e));
         }
         if let Some(e) = sink.callback_error {
@@ -234,7 +226,7 @@ impl PyRun {
         let result = mend_run::run(&self.scenario, &mut wired, &self.options, &mut emit);
         let raised = link.borrow_mut().raised.take();
         if interrupt.load(Ordering::Relaxed) || raised.is_some() {
-            halt(robot);
+            link.borrow().halt();
         } else {
             // A bye the robot fails is its own business: the run is over.
             let _ = wired.bye(RunStatus::of(&result));
@@ -283,22 +275,6 @@ impl PyRun {
             time: events.last().map_or(0.0, |e| e.t),
         })
     }
-}
-
-/// Stops a robot whose run ended on Ctrl-C or on one of its own methods
-/// raising. The protocol gives the connection up then (it cannot tell a
-/// late reply from the next), but a Python robot is an object that can
-/// still be told to stop, and a run that ends must not leave it driving.
-/// Best effort: the run's own error is what is raised, so what these
-/// calls raise is dropped.
-fn halt(robot: &Py<PyAny>) {
-    Python::attach(|py| {
-        let robot = robot.bind(py);
-        let _ = robot.call_method0("stop");
-        if robot.hasattr("bye").unwrap_or(false) {
-            let _ = robot.call_method1("bye", ("error",));
-        }
-    });
 }
 
 /// A log or report that cannot be written is the OS's error, as for any file.

@@ -37,19 +37,20 @@ fn field<'a>(command: &'a Value, key: &str) -> PyResult<&'a str> {
         .ok_or_else(|| PyValueError::new_err(format!("the command has no string field {key:?}")))
 }
 
-/// The leg an `execute` command asks for.
+/// The leg an `execute` command asks for (its `primitive`, `regions`,
+/// `object` and `from` or `on`).
 fn action_of(command: &Value) -> PyResult<Action> {
-    Ok(match field(command, "primitive")? {
-        "move_base" => {
-            let regions = command
-                .get("regions")
-                .and_then(Value::as_array)
-                .ok_or_else(|| PyValueError::new_err("a move_base command needs \"regions\""))?;
-            Action::Drive { regions: regions.iter().filter_map(Value::as_str).map(String::from).collect() }
-        }
-        "pick" => Action::Pick { object: field(command, "object")?.into(), from: field(command, "from")?.into() },
-        "place" => Action::Place { object: field(command, "object")?.into(), on: field(command, "on")?.into() },
-        other => return Err(PyValueError::new_err(format!("unknown primitive {other:?}"))),
+    let primitive = field(command, "primitive")?;
+    let regions: Option<Vec<String>> = command
+        .get("regions")
+        .and_then(Value::as_array)
+        .map(|r| r.iter().filter_map(Value::as_str).map(String::from).collect());
+    let table = if primitive == "pick" { "from" } else { "on" };
+    let text = |key: &str| command.get(key).and_then(Value::as_str);
+    Action::from_parts(primitive, regions.as_deref(), text("object"), text(table)).ok_or_else(|| {
+        PyValueError::new_err(format!(
+            "the command does not spell a {primitive:?} action: move_base needs \"regions\", pick \"object\" and \"from\", place \"object\" and \"on\""
+        ))
     })
 }
 

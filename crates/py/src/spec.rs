@@ -76,8 +76,10 @@ pub fn load_spec(py: Python<'_>, path: &PathBuf, format: Option<&str>) -> PyResu
     mend_logic::parse_bytes(&path.display().to_string(), &bytes, format).map_err(|e| errors::parse_error(py, &e))
 }
 
-/// A solved spec's outcome, computed on the worker thread.
+/// A solved spec's outcome, computed on the worker thread: the strategy
+/// and the explanation only where they were asked for.
 struct Synthesized {
+    realizable: bool,
     strategy: Option<mend_synth::Strategy>,
     explanation: Option<String>,
 }
@@ -85,16 +87,13 @@ struct Synthesized {
 fn synthesize(spec: &Spec, mode: Mode, strategy: bool, explain: bool) -> Result<Synthesized, String> {
     let bdd = mend_synth::bdd_options_for(spec);
     let mut solved = mend_synth::solve::<OxiddManager>(spec, mode.options(), &bdd).map_err(|e| e.to_string())?;
-    let mut out = Synthesized { strategy: None, explanation: None };
-    if solved.realizable && strategy {
+    let realizable = solved.realizable;
+    let mut out = Synthesized { realizable, strategy: None, explanation: None };
+    if realizable && strategy {
         out.strategy = Some(solved.strategy().map_err(|e| e.to_string())?);
     }
-    if !solved.realizable && explain {
+    if !realizable && explain {
         out.explanation = solved.enc.explain(spec, mode.semantics()).map_err(|e| e.to_string())?.map(|e| e.to_string());
-    }
-    // Realizable without a strategy asked for: an empty one says so.
-    if solved.realizable && !strategy {
-        out.strategy = Some(mend_synth::Strategy { variables: Vec::new(), nodes: Vec::new() });
     }
     Ok(out)
 }
@@ -196,7 +195,7 @@ impl PySpec {
         let mode = Mode::named(mode)?;
         let out =
             interruptible(py, |_| synthesize(&self.spec, mode, false, false))?.map_err(errors::synthesis_error)?;
-        Ok(out.strategy.is_some())
+        Ok(out.realizable)
     }
 
     /// The explicit strategy (as `mend synth --explicitStrategy`); raises

@@ -83,18 +83,8 @@ class Mapping:
         problems = []
         if self.scenario is not None and self.scenario != info.name:
             problems.append(f"{where}: scenario: the mapping is for `{self.scenario}`, the scenario is `{info.name}`")
-        for o in info.objects:
-            if o not in self.objects:
-                problems.append(f"{where}: objects: no source for the scenario's object `{o}`")
-        for o in self.objects:
-            if o not in info.objects:
-                problems.append(f"{where}: objects.{o}: the scenario has no object `{o}`")
-        for u in info.inputs:
-            if u not in self.user_inputs:
-                problems.append(f"{where}: user_inputs: no topic for the scenario's user input `{u}`")
-        for u in self.user_inputs:
-            if u not in info.inputs:
-                problems.append(f"{where}: user_inputs.{u}: the scenario has no user input `{u}`")
+        problems += _both_ways(where, "objects", "source", "object", info.objects, self.objects)
+        problems += _both_ways(where, "user_inputs", "topic", "user input", info.inputs, self.user_inputs)
         if info.has_ee and self.ee is None:
             problems.append(f"{where}: ee: the scenario has an end effector; its pose needs a source")
         if not info.has_ee and self.ee is not None:
@@ -205,3 +195,11 @@ def load(path):
     except OSError as e:
         raise MappingError(f"{path}: {e.strerror}") from e
     return parse(text, path)
+
+
+def _both_ways(where, key, source, noun, scenario_names, mapped):
+    """The names of the scenario's `noun`s the mapping's `key` lacks, then
+    those it maps and the scenario does not have."""
+    problems = [f"{where}: {key}: no {source} for the scenario's {noun} `{n}`" for n in scenario_names if n not in mapped]
+    problems += [f"{where}: {key}.{n}: the scenario has no {noun} `{n}`" for n in mapped if n not in scenario_names]
+    return problems

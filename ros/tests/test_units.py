@@ -225,6 +225,8 @@ def test_events_become_topics():
         {"t": 0.5, "event": "recovery_timings", "relax_ms": 0.1, "repair_ms": 3.0},
         {"t": 7.0, "event": "run_finished", "status": "ok", "cycles": 1},
     ):
+        if ev["event"] == "skill_started":
+            p.executing(ev["skill"])  # the robot's execute, a reading before
         p.on_event(ev)
     by = {}
     for topic, text in out:

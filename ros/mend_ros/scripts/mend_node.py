@@ -128,7 +128,8 @@ def main(argv):
     pubs = {t: rospy.Publisher("~" + t, String, queue_size=100, latch=t in ("skill", "new_skills"))
             for t in ("skill", "violation", "recovery", "new_skills", "events")}
     publisher = EventPublisher(lambda topic, text: pubs[topic].publish(String(text)))
-    robot = RosRobot(info, m, on_status=lambda text: rospy.logdebug("mend_node: %s", text))
+    robot = RosRobot(info, m, on_status=lambda text: rospy.logdebug("mend_node: %s", text),
+                     on_execute=publisher.executing)
     try:
         robot.connect()
     except NotReady as e:

@@ -3,7 +3,10 @@ the node publishes, all std_msgs/String:
 
 - `~events`: every event, as its JSON log line;
 - `~skill`: the skill being executed (latched), "" when none is (after it
-  finished, failed or was stopped);
+  finished, failed or was stopped). The name goes out from the robot's
+  `execute` (`executing`), the moment its goals are sent: mend's
+  `skill_started` event comes a reading later, and a listener that times
+  the skill's start (the fake robot's disturbances) must not miss it;
 - `~violation`: each violation: `{"t", "skill" (the log's `interrupted`),
   "violated": [...], "x", "x_next"}` as the log has them;
 - `~recovery`: each completed recovery: `{"t", "violated", "relaxed",
@@ -25,12 +28,14 @@ class EventPublisher:
         self.all_new = []
         self.finished = None  # the run_finished event
 
+    def executing(self, name):
+        """The robot was told to execute `name`: before its first goal."""
+        self.publish("skill", name)
+
     def on_event(self, ev):
         kind = ev.get("event")
         self.publish("events", json.dumps(ev, sort_keys=True))
-        if kind == "skill_started":
-            self.publish("skill", ev.get("skill", ""))
-        elif kind in ("skill_finished", "skill_failed", "skill_stopped"):
+        if kind in ("skill_finished", "skill_failed", "skill_stopped"):
             self.publish("skill", "")
         elif kind == "violation":
             msg = {"t": ev.get("t"), "skill": ev.get("interrupted"), "violated": ev.get("violated"),

@@ -16,7 +16,8 @@ uncontrollable mobile object) after it moved is blocked and fails, as the
 simulator's replanning fails when no path avoids it.
 
 What it cannot know from ROS it is told: the skill being executed comes from
-the mend node's `~skill` topic (a move_base goal carries no skill name).
+the mend node's `~skill` topic (a move_base goal carries no skill name),
+which the node publishes as it sends the skill's first goal.
 """
 
 import tomllib

@@ -74,7 +74,7 @@ class _Latest:
 
 
 class RosRobot:
-    def __init__(self, info, mapping, on_status=None):
+    def __init__(self, info, mapping, on_status=None, on_execute=None):
         import rospy
 
         self.rospy = rospy
@@ -90,6 +90,7 @@ class RosRobot:
         self.next_tick = None
         self.last_time = None
         self.on_status = on_status or (lambda text: None)
+        self.on_execute = on_execute or (lambda name: None)
         # The skill: its name, status, reason, and a generation that grows
         # with every execute/stop, so that a late callback of a goal
         # cancelled before is recognised and dropped.
@@ -328,6 +329,7 @@ class RosRobot:
             self.skill = {"name": name, "status": "running"}
             self.goals = goals
             gen = self.gen
+        self.on_execute(name)
         self._send_next(gen)
         return None
 

@@ -128,6 +128,45 @@ pub struct BddOptions {
     /// Initial variable order, top level first: a permutation of
     /// `0..num_vars`. `None`: the numbering.
     pub initial_order: Option<Vec<u32>>,
+    /// Worker threads for oxidd's parallel apply (1: all on the calling
+    /// thread). Results are the same BDDs for any count.
+    pub threads: u32,
+    /// Store size (inner nodes, garbage included) from which operations are
+    /// split across the threads: on small BDDs splitting costs more than it
+    /// gains (two to four times the time of one thread on specs solved in
+    /// milliseconds).
+    pub parallel_from_nodes: usize,
+}
+
+/// The default of [`BddOptions::parallel_from_nodes`]: on moving_obstacle
+/// 64x64 (2 cores) splitting from 2^16 nodes took 7.9 s, from 2^18 9.5 s,
+/// always 8.4 s, never 15.0 s.
+pub const PARALLEL_FROM_NODES: usize = 1 << 16;
+
+/// `--threads` for every manager this process makes (0: not set).
+static PROCESS_THREADS: std::sync::atomic::AtomicU32 = std::sync::atomic::AtomicU32::new(0);
+
+/// Sets the worker threads of every BDD store this process makes from now
+/// on (`--threads`): meant for a binary, once at start-up. `None` goes back
+/// to [`default_threads`]' choice.
+pub fn set_process_threads(threads: Option<u32>) {
+    PROCESS_THREADS.store(threads.map_or(0, |t| t.max(1)), std::sync::atomic::Ordering::Relaxed);
+}
+
+/// The count [`set_process_threads`] set, if any.
+pub fn process_threads() -> Option<u32> {
+    match PROCESS_THREADS.load(std::sync::atomic::Ordering::Relaxed) {
+        0 => None,
+        t => Some(t),
+    }
+}
+
+/// The default of [`BddOptions::threads`]: what [`set_process_threads`]
+/// set, else the cores this process may use, at most 4 (the recursion
+/// splits in two at each level, and past a few workers the shared unique
+/// table is the limit).
+pub fn default_threads() -> u32 {
+    process_threads().unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get().min(4) as u32))
 }
 
 impl Default for BddOptions {
@@ -138,6 +177,8 @@ impl Default for BddOptions {
             memory_fraction: 0.5,
             apply_cache_capacity: 1 << 22,
             initial_order: None,
+            threads: default_threads(),
+            parallel_from_nodes: PARALLEL_FROM_NODES,
         }
     }
 }

@@ -1,5 +1,6 @@
 //! The oxidd backend: index-based manager, plain BDDs, direct-mapped apply
-//! cache, one thread.
+//! cache, parallel apply on `BddOptions::threads` workers once the store is
+//! big.
 //!
 //! oxidd facts this module relies on (oxidd 0.13):
 //! * A manager is created by `oxidd::bdd::new_manager(nodes, cache, threads)`
@@ -9,10 +10,13 @@
 //!   made); the per-level unique tables grow as nodes are added; the apply
 //!   cache is allocated and initialised at once. A failed allocation of any
 //!   of them aborts the process, so [`crate::mem`] sizes the store to fit
-//!   the process's limits. Each manager spawns a worker pool (1 thread here,
-//!   with a 1 GiB stack unless `OXIDD_STACK_SIZE` says otherwise) and a
-//!   garbage-collection thread, which collects automatically when the
-//!   store is 95% full.
+//!   the process's limits. Each manager spawns a worker pool (`threads`
+//!   workers, each with a 1 GiB stack of address space unless
+//!   `OXIDD_STACK_SIZE` says otherwise) and a garbage-collection thread,
+//!   which collects automatically when the store is 95% full.
+//! * With the `multi-threading` feature an operation recurses in parallel
+//!   down to the pool's split depth (`WorkerPool::set_split_depth`); at
+//!   depth 0 it runs sequentially on the calling thread, no pool involved.
 //! * Functions (`BDDFunction`) are handles holding a reference count and the
 //!   manager; every operation locks the manager for shared access
 //!   internally. Reordering needs exclusive access
@@ -34,8 +38,8 @@ use oxidd::bdd::{BDDFunction, BDDManagerRef};
 use oxidd::util::num::F64;
 use oxidd::util::{AllocResult, FxHasher, SatCountCache};
 use oxidd::{
-    BooleanFunction, BooleanFunctionQuant, BooleanOperator, Function, FunctionSubst, HasLevel, InnerNode, Manager,
-    ManagerRef, Node, Subst,
+    BooleanFunction, BooleanFunctionQuant, BooleanOperator, Function, FunctionSubst, HasLevel, HasWorkers, InnerNode,
+    Manager, ManagerRef, Node, Subst, WorkerPool,
 };
 
 use crate::{check_permutation, check_renaming, BddError, BddManager, BddOptions, SiftReport, StoreSize};
@@ -100,6 +104,10 @@ pub struct OxiddManager {
     tt: BDDFunction,
     ff: BDDFunction,
     peak: Cell<usize>,
+    threads: u32,
+    parallel_from: usize,
+    /// Whether operations are split across the worker threads now.
+    parallel: Cell<bool>,
 }
 
 impl fmt::Debug for OxiddManager {
@@ -141,6 +149,12 @@ impl OxiddManager {
         let n = self.mref.with_manager_shared(|m| m.approx_num_inner_nodes()).min(self.capacity);
         if n > self.peak.get() {
             self.peak.set(n);
+        }
+        let parallel = self.threads > 1 && n >= self.parallel_from;
+        if parallel != self.parallel.get() {
+            self.parallel.set(parallel);
+            let depth = if parallel { None } else { Some(0) };
+            self.mref.with_manager_shared(|m| m.workers().set_split_depth(depth));
         }
     }
 
@@ -271,7 +285,11 @@ impl BddManager for OxiddManager {
         }
         let size = opts.store_size()?;
         let capacity = size.nodes;
-        let mref = oxidd::bdd::new_manager(capacity, size.cache_entries, 1);
+        let threads = opts.threads.max(1);
+        let mref = oxidd::bdd::new_manager(capacity, size.cache_entries, threads);
+        // Sequential until the store is big enough (see `sample_peak`, which
+        // switches as the store crosses `parallel_from_nodes`).
+        mref.with_manager_shared(|m| m.workers().set_split_depth(Some(0)));
         mref.with_manager_exclusive(|m| {
             m.add_vars(num_vars);
             if let Some(order) = &opts.initial_order {
@@ -284,7 +302,19 @@ impl BddManager for OxiddManager {
             (BDDFunction::t(m), BDDFunction::f(m), vars)
         });
         let vars = vars.map_err(|_| BddError::OutOfMemory(size))?;
-        Ok(OxiddManager { mref, num_vars, capacity, size, vars, tt, ff, peak: Cell::new(num_vars as usize) })
+        Ok(OxiddManager {
+            mref,
+            num_vars,
+            capacity,
+            size,
+            vars,
+            tt,
+            ff,
+            peak: Cell::new(num_vars as usize),
+            threads,
+            parallel_from: opts.parallel_from_nodes,
+            parallel: Cell::new(false),
+        })
     }
 
     fn num_vars(&self) -> u32 {

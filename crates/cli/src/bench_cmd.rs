@@ -119,6 +119,13 @@ struct SolveRun {
 fn solve_one(exe: &Path, spec: &Path, args: &SolveBench) -> miette::Result<SolveRun> {
     let mut cmd = std::process::Command::new(exe);
     cmd.arg("synth").arg("--timings");
+    // The global options this process was given hold for its children too.
+    if let Some(limit) = mend_bdd::process_memory_limit() {
+        cmd.arg("--max-memory").arg(limit.to_string());
+    }
+    if let Some(threads) = mend_bdd::process_threads() {
+        cmd.arg("--threads").arg(threads.to_string());
+    }
     if args.cooperative {
         cmd.arg("--cooperativeGR1Strategy");
     }

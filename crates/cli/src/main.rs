@@ -60,6 +60,11 @@ struct Cli {
     /// the available memory applies.
     #[arg(long = "max-memory", global = true, value_name = "SIZE")]
     max_memory: Option<mend_bdd::MemorySize>,
+    /// Threads a BDD store's operations may use once its BDDs are big (from
+    /// 2^16 nodes; below, one thread is faster). Default: the cores this
+    /// process may use, at most 4. The results are the same for any count.
+    #[arg(long, global = true, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=64))]
+    threads: Option<u32>,
     #[command(subcommand)]
     command: Command,
 }
@@ -143,6 +148,7 @@ fn main() -> miette::Result<()> {
         }
     };
     mend_bdd::set_process_memory_limit(cli.max_memory);
+    mend_bdd::set_process_threads(cli.threads);
     dispatch(cli).map_err(diag::without_repeated_causes)
 }
 

@@ -1,7 +1,7 @@
 //! Agreement with Slugs on every spec of the benchmark corpus: verdicts in
 //! both modes (MANIFEST.tsv) and byte-identical JSON strategies (expected/).
 
-use mend_bdd::OxiddManager;
+use mend_bdd::{BddOptions, OxiddManager};
 use mend_synth::{solve, SynthOptions};
 mod common;
 use common::{expected_jsons, load, manifest};
@@ -43,16 +43,23 @@ fn verdicts_match_slugs() {
 
 #[test]
 fn json_strategies_are_byte_identical() {
-    json_strategies(false);
+    json_strategies(false, |b| b);
 }
 
 /// Fixpoints restricted to the reachable states give the very same strategies.
 #[test]
 fn json_strategies_within_reachable_states_are_byte_identical() {
-    json_strategies(true);
+    json_strategies(true, |b| b);
 }
 
-fn json_strategies(within_reachable: bool) {
+/// Every operation split across two threads from the first node on (by
+/// default only big stores split): the very same strategies.
+#[test]
+fn json_strategies_with_parallel_apply_are_byte_identical() {
+    json_strategies(false, |b| BddOptions { threads: 2, parallel_from_nodes: 0, ..b });
+}
+
+fn json_strategies(within_reachable: bool, bdd: impl Fn(BddOptions) -> BddOptions) {
     let only = std::env::var("MEND_PARITY_ONLY").ok();
     let mut failures = Vec::new();
     let all = expected_jsons();
@@ -65,7 +72,7 @@ fn json_strategies(within_reachable: bool) {
         }
         let spec = load(&spec_path);
         let options = SynthOptions { within_reachable, ..opts(cooperative) };
-        let mut solved = solve::<OxiddManager>(&spec, options, &mend_synth::bdd_options_for(&spec)).unwrap();
+        let mut solved = solve::<OxiddManager>(&spec, options, &bdd(mend_synth::bdd_options_for(&spec))).unwrap();
         let expected = std::fs::read_to_string(&json_path).unwrap();
         if !solved.realizable {
             failures.push(format!("{}: mend says unrealizable", json_path.display()));

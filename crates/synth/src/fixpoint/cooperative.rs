@@ -157,10 +157,14 @@ impl<M: BddManager> Encoding<M> {
         let mut next_z = m.tt();
         for &j in order {
             let y0 = policy.y_start(pass, j).unwrap_or_else(|| m.ff());
-            let dump = &mut trace.dump;
-            let y = self.goal_fixpoint(&self.sys_goals[j], z_post, y0, &parts.not_assumptions, |live, not_a| {
-                self.coop_x::<P>(parts, live, not_a, j, dump)
-            })?;
+            let y = self.goal_fixpoint(
+                &self.sys_goals[j],
+                z_post,
+                y0,
+                &parts.not_assumptions,
+                &mut trace.dump,
+                |live, not_a, dump| self.coop_x::<P>(parts, live, not_a, j, dump),
+            )?;
             next_z = m.and(&next_z, &y)?;
             if let Some(record) = trace.ys.as_deref_mut() {
                 record.set(pass, j, y);

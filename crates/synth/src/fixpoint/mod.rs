@@ -205,22 +205,42 @@ impl<M: BddManager> Encoding<M> {
 
     /// The system goal's least fixpoint `mu Y. \/_i X_i` shared by the
     /// standard and the cooperative game: each pass widens the target
-    /// `live = G & Z' | Y'` and asks `x_for(live, !A_i)` for each X_i.
+    /// `live = G & Z' | Y'` and asks `x_for(live, !A_i, dump)` for each
+    /// X_i, which pushes what that X keeps for the stored layers to `dump`.
+    ///
+    /// Early fixed-point detection: a pass whose target equals the last
+    /// pass's computes the same X_i (each is a function of the target), so
+    /// Y is already stable and the pass is not computed; its layers, the
+    /// last pass's over again, are copied instead, so the dump is the one
+    /// the full pass would have left. This saves the confirming pass
+    /// wherever Y is reached in one step, as in a spec whose only system
+    /// goal is TRUE (a safety game: each outer pass then costs one
+    /// controllable-predecessor step instead of two).
     fn goal_fixpoint(
         &self,
         goal: &M::Bdd,
         z_post: &M::Bdd,
         y0: M::Bdd,
         not_assumptions: &[M::Bdd],
-        mut x_for: impl FnMut(&M::Bdd, &M::Bdd) -> Result<M::Bdd, Halt<M::Bdd>>,
+        dump: &mut Vec<(usize, M::Bdd)>,
+        mut x_for: impl FnMut(&M::Bdd, &M::Bdd, &mut Vec<(usize, M::Bdd)>) -> Result<M::Bdd, Halt<M::Bdd>>,
     ) -> Result<M::Bdd, Halt<M::Bdd>> {
         let m = &self.mgr;
         let mut live = m.and(goal, z_post)?;
+        // The last pass's target and where its layers start in `dump`.
+        let mut last: Option<(M::Bdd, usize)> = None;
         self.fixpoint(y0, |y| {
             live = m.or(&live, &self.swap(y)?)?;
+            if let Some((last_live, from)) = &last {
+                if *last_live == live {
+                    dump.extend_from_within(*from..);
+                    return Ok(y.clone());
+                }
+            }
+            last = Some((live.clone(), dump.len()));
             let mut good = y.clone();
             for not_a in not_assumptions {
-                good = m.or(&good, &x_for(&live, not_a)?)?;
+                good = m.or(&good, &x_for(&live, not_a, dump)?)?;
             }
             Ok(good)
         })
@@ -249,36 +269,49 @@ impl<M: BddManager> Encoding<M> {
         let m = &self.mgr;
         // rho_s is `now & sys_step` (see `Encoding::sys_now`).
         let env_dead = m.not(&m.exists(&self.safety_env, &self.post)?)?;
-        let cox_found = |found: &M::Bdd| self.cox_now(&env_dead, &m.exists(found, &self.post_out)?);
+        // cox of `target & rho_s`, without building the product: only the
+        // last pass's layers need it, made once the fixpoint is known.
+        let cox_to = |target: &M::Bdd| self.cox_now(&env_dead, &m.and_exists(target, &self.sys_step, &self.post_out)?);
         let not_assumptions = self.not_assumptions()?;
         let z0 = self.within_care(z0)?;
-        let mut dump = Vec::new();
+        // Per X: its goal and the target of its last pass.
+        let mut targets = Vec::new();
         let (winning, outer) = self.outer_fixpoint(z0, outer0, |_, z| {
-            dump.clear();
+            targets.clear();
             let z_post = self.swap(z)?;
             let mut next_z = m.tt();
             for (j, goal) in self.sys_goals.iter().enumerate() {
-                let y = self.goal_fixpoint(goal, &z_post, m.ff(), &not_assumptions, |live, not_a| {
-                    let mut found = m.tt();
-                    let x = if m.is_false(not_a) {
-                        // A TRUE assumption: X converges after one step.
-                        found = m.and(live, &self.sys_step)?;
-                        cox_found(&found)?
-                    } else {
-                        self.fixpoint(m.tt(), |x| {
-                            let stay = m.and(&self.swap(x)?, not_a)?;
-                            found = m.and(&m.or(live, &stay)?, &self.sys_step)?;
-                            Ok(cox_found(&found)?)
-                        })?
-                    };
-                    dump.push((j, found));
-                    Ok(x)
-                })?;
+                let y = self.goal_fixpoint(
+                    goal,
+                    &z_post,
+                    m.ff(),
+                    &not_assumptions,
+                    &mut targets,
+                    |live, not_a, targets| {
+                        let mut target = live.clone();
+                        let x = if m.is_false(not_a) {
+                            // A TRUE assumption: X converges after one step.
+                            cox_to(live)?
+                        } else {
+                            self.fixpoint(m.tt(), |x| {
+                                target = m.or(live, &m.and(&self.swap(x)?, not_a)?)?;
+                                Ok(cox_to(&target)?)
+                            })?
+                        };
+                        targets.push((j, target));
+                        Ok(x)
+                    },
+                )?;
                 next_z = m.and(&next_z, &y)?;
             }
             self.collect_garbage();
             Ok(next_z)
         })?;
+        // Slugs' stored layers: each last target with the system's moves.
+        let dump = targets
+            .into_iter()
+            .map(|(j, target)| Ok((j, m.and(&target, &self.sys_step)?)))
+            .collect::<Result<_, SynthError>>()?;
         Ok(Solution {
             winning,
             dump,

@@ -3,6 +3,7 @@
 //! needs.
 
 use crate::codec::{Codec, Place};
+use crate::env_relation::{EnvRelation, CLUSTER_NODES};
 use crate::order::{slugs_order, variable_order, OrderChoice};
 use crate::SynthError;
 use mend_bdd::{BddManager, BddOptions};
@@ -57,8 +58,9 @@ pub struct Encoding<M: BddManager> {
     pub init_env: M::Bdd,
     /// theta_s, `[SYS_INIT]`.
     pub init_sys: M::Bdd,
-    /// rho_e, `[ENV_TRANS]`.
-    pub safety_env: M::Bdd,
+    /// rho_e, `[ENV_TRANS]`, as clusters (see [`EnvRelation`]); the
+    /// product itself is [`Encoding::safety_env`].
+    pub env: EnvRelation<M>,
     /// The system safety rho_s as `sys_now & sys_step`: the formulas over
     /// the current state only, and the others. In the interleaved order a
     /// function of x times a function of x' can be as big as their sizes'
@@ -206,7 +208,7 @@ impl<M: BddManager> Encoding<M> {
             swap: mgr.renaming(&swap_pairs)?,
             init_env: mgr.tt(),
             init_sys: mgr.tt(),
-            safety_env: mgr.tt(),
+            env: EnvRelation::single(mgr.tt(), &mgr.varset(&sel(1, Some(VarKind::Input)))?),
             sys_now: mgr.tt(),
             sys_step: mgr.tt(),
             env_goals: Vec::new(),
@@ -267,7 +269,7 @@ impl<M: BddManager> Encoding<M> {
         for (g, group) in self.codec.groups.iter().enumerate() {
             let codes =
                 group.members.iter().map(|(_, code)| self.code_cube(g, *code, 0)).collect::<Result<Vec<_>, _>>()?;
-            parts.push(self.balanced(codes, |a, b| self.mgr.or(a, b))?);
+            parts.push(balanced(&self.mgr, codes, |a, b| self.mgr.or(a, b))?);
         }
         self.conjoin(parts)
     }
@@ -314,7 +316,8 @@ impl<M: BddManager> Encoding<M> {
             .into_iter()
             .map(|f| self.formula(&f.formula, memo))
             .collect::<Result<_, _>>()?;
-        self.safety_env = self.conjoin(parts)?;
+        let post_in_vars = self.post_in_vars();
+        self.env = EnvRelation::new(&self.mgr, parts, &post_in_vars, &self.post_in, CLUSTER_NODES)?;
         let (mut now, mut step) = (Vec::new(), Vec::new());
         for f in lowered.slugs_view(Section::SysTrans) {
             let b = self.formula(&f.formula, memo)?;
@@ -357,27 +360,21 @@ impl<M: BddManager> Encoding<M> {
         if parts.is_empty() {
             return Ok(self.mgr.tt());
         }
-        self.balanced(parts, |a, b| self.mgr.and(a, b))
+        balanced(&self.mgr, parts, |a, b| self.mgr.and(a, b))
     }
 
-    /// `parts` (not empty) combined pairwise as a balanced tree by `op`.
-    fn balanced(
-        &self,
-        mut parts: Vec<M::Bdd>,
-        op: impl Fn(&M::Bdd, &M::Bdd) -> Result<M::Bdd, mend_bdd::BddError>,
-    ) -> Result<M::Bdd, SynthError> {
-        while parts.len() > 1 {
-            let mut next = Vec::with_capacity(parts.len().div_ceil(2));
-            for pair in parts.chunks(2) {
-                next.push(match pair {
-                    [a, b] => op(a, b)?,
-                    [a] => a.clone(),
-                    _ => self.mgr.tt(),
-                });
-            }
-            parts = next;
-        }
-        Ok(parts.pop().unwrap_or_else(|| self.mgr.ff()))
+    /// rho_e, the conjunction of every environment safety formula (built
+    /// on first use where the fixpoints keep it in clusters).
+    pub fn safety_env(&self) -> Result<M::Bdd, SynthError> {
+        self.env.whole(&self.mgr)
+    }
+
+    /// The BDD variables of the next-state inputs.
+    pub fn post_in_vars(&self) -> Vec<u32> {
+        (0..self.codec.slots())
+            .filter(|k| self.codec.slot_kinds[*k as usize] == VarKind::Input)
+            .map(|k| k * COPIES + 1)
+            .collect()
     }
 
     /// rho_s, the conjunction of every system safety formula.
@@ -392,7 +389,7 @@ impl<M: BddManager> Encoding<M> {
     /// synthesis, while a robot's set, with its obstacles where they stand,
     /// stays small.
     pub fn reachable(&self, max_nodes: usize) -> Result<Option<M::Bdd>, SynthError> {
-        let trans = self.mgr.and(&self.safety_env, &self.sys_step)?;
+        let trans = self.mgr.and(&self.safety_env()?, &self.sys_step)?;
         let init = self.mgr.and(&self.init_env, &self.init_sys)?;
         self.reach_forward(&init, &self.sys_now, &trans, max_nodes, |_| Ok::<_, SynthError>(true))
     }
@@ -613,6 +610,26 @@ impl<M: BddManager> Encoding<M> {
     /// The enforceable predecessor: forall x'. (rho_e -> exists y'. T).
     pub fn cox(&self, t: &M::Bdd) -> Result<M::Bdd, SynthError> {
         let some_output = self.mgr.exists(t, &self.post_out)?;
-        Ok(self.mgr.imp_forall(&self.safety_env, &some_output, &self.post_in)?)
+        self.env.forall_next(&self.mgr, &some_output)
     }
+}
+
+/// `parts` combined pairwise as a balanced tree by `op` (FALSE for none).
+pub(crate) fn balanced<M: BddManager>(
+    mgr: &M,
+    mut parts: Vec<M::Bdd>,
+    op: impl Fn(&M::Bdd, &M::Bdd) -> Result<M::Bdd, mend_bdd::BddError>,
+) -> Result<M::Bdd, SynthError> {
+    while parts.len() > 1 {
+        let mut next = Vec::with_capacity(parts.len().div_ceil(2));
+        for pair in parts.chunks(2) {
+            next.push(match pair {
+                [a, b] => op(a, b)?,
+                [a] => a.clone(),
+                _ => mgr.tt(),
+            });
+        }
+        parts = next;
+    }
+    Ok(parts.pop().unwrap_or_else(|| mgr.ff()))
 }

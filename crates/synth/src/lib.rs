@@ -11,6 +11,7 @@ mod codec;
 pub mod counter;
 pub mod decide;
 pub mod encode;
+pub mod env_relation;
 pub mod explain;
 pub mod fixpoint;
 pub mod interrupt;
@@ -22,6 +23,7 @@ pub mod verify;
 
 pub use decide::Decision;
 pub use encode::{Encoding, Holder, COPIES};
+pub use env_relation::EnvRelation;
 pub use fixpoint::Solution;
 pub use order::{slugs_order, OrderChoice, OrderError};
 pub use strategy::{ExtractOptions, Strategy, StrategyNode};

@@ -91,7 +91,7 @@ impl<M: BddManager> Encoding<M> {
         while let Some(id) = todo.pop_front() {
             let rank = nodes[id].rank;
             let here = m.and(&cubes[id], &strategies[rank])?;
-            let mut remaining = if opts.simple_recovery { here } else { m.and(&here, &self.safety_env)? };
+            let mut remaining = if opts.simple_recovery { here } else { self.env.and(m, &here)? };
             let mut trans = Vec::new();
             while !m.is_false(&remaining) {
                 let step = m.pick_min_cube(&remaining, &self.post_vars)?;

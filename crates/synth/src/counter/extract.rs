@@ -194,7 +194,7 @@ impl<'e, M: BddManager> Extraction<'e, M> {
     fn deadlock_successor(&mut self, cube: &M::Bdd, rank: (usize, usize)) -> Result<Option<usize>, SynthError> {
         let enc = self.enc;
         let m = &enc.mgr;
-        let deadlock = m.and(&m.and(cube, &enc.safety_env)?, &self.stuck)?;
+        let deadlock = m.and(&enc.env.and(m, cube)?, &self.stuck)?;
         if m.is_false(&deadlock) {
             return Ok(None);
         }

@@ -150,11 +150,12 @@ impl<M: BddManager> Encoding<M> {
                         let x = self.until_stable(m.ff(), |x| {
                             let wanted = m.and(&live, &m.or(&self.swap(x)?, assumption)?)?;
                             let forced = m.imp_forall(&safety_sys, &wanted, &self.post_out)?;
-                            let paths = m.and(&self.safety_env, &forced)?;
-                            let next = m.exists(&paths, &self.post_in)?;
-                            if record {
-                                dump.push((i, j, paths));
+                            if !record {
+                                return self.env.exists_next(m, &forced);
                             }
+                            let paths = self.env.and(m, &forced)?;
+                            let next = m.exists(&paths, &self.post_in)?;
+                            dump.push((i, j, paths));
                             Ok::<_, SynthError>(next)
                         })?;
                         good = m.and(&good, &x)?;
@@ -236,7 +237,7 @@ impl<M: BddManager> Encoding<M> {
         let mut layers: Vec<M::Bdd> = Vec::new();
         self.until_stable(m.ff(), |x| {
             let forced = m.imp_forall(&safety_sys, &self.swap(x)?, &self.post_out)?;
-            let next = m.and_exists(&self.safety_env, &forced, &self.post_in)?;
+            let next = self.env.exists_next(m, &forced)?;
             if next != *x {
                 layers.push(next.clone());
             }

@@ -334,7 +334,7 @@ fn deadlock_trace<M: BddManager>(
         let Some(k) = k else {
             return Err(SynthError::Internal("deadlock trace left the attractor".into()));
         };
-        let here = m.and(&state, &enc.safety_env)?;
+        let here = enc.env.and(m, &state)?;
         if k == 0 {
             let stuck = m.forall(&m.not(&safety_sys)?, &enc.post_out)?;
             let pick = m.pick_min_cube(&m.and(&here, &stuck)?, post_in_vars)?;

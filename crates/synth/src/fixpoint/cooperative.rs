@@ -121,11 +121,12 @@ impl<M: BddManager> Encoding<M> {
         trace: &mut CoopTrace<'_, M::Bdd>,
     ) -> Result<(M::Bdd, usize), Halt<M::Bdd>> {
         let m = &self.mgr;
-        let env_moves = m.exists(&self.safety_env, &self.post)?;
+        let safety_env = self.safety_env()?;
+        let env_moves = m.exists(&safety_env, &self.post)?;
         let non_dead_rest = m.and(&self.sys_step, &self.swap(&env_moves)?)?;
         let parts = CoopParts {
             env_dead: m.not(&env_moves)?,
-            step: m.and(&non_dead_rest, &self.safety_env)?,
+            step: m.and(&non_dead_rest, &safety_env)?,
             non_dead_rest,
             not_assumptions: self.not_assumptions()?,
         };

@@ -104,7 +104,7 @@ impl<M: BddManager> Encoding<M> {
     /// too, as it does not depend on the next state. Inside the care set.
     pub(crate) fn cox_now(&self, env_dead: &M::Bdd, some_output: &M::Bdd) -> Result<M::Bdd, SynthError> {
         let m = &self.mgr;
-        let all = m.imp_forall(&self.safety_env, some_output, &self.post_in)?;
+        let all = self.env.forall_next(m, some_output)?;
         if m.is_true(&self.sys_now) {
             // Where the environment cannot move, `all` holds already.
             return self.within_care(all);
@@ -268,7 +268,7 @@ impl<M: BddManager> Encoding<M> {
     pub(crate) fn solve_standard_from(&self, z0: M::Bdd, outer0: usize) -> Result<Solution<M::Bdd>, Halt<M::Bdd>> {
         let m = &self.mgr;
         // rho_s is `now & sys_step` (see `Encoding::sys_now`).
-        let env_dead = m.not(&m.exists(&self.safety_env, &self.post)?)?;
+        let env_dead = m.not(&self.env.exists_next(m, &m.tt())?)?;
         // cox of `target & rho_s`, without building the product: only the
         // last pass's layers need it, made once the fixpoint is known.
         let cox_to = |target: &M::Bdd| self.cox_now(&env_dead, &m.and_exists(target, &self.sys_step, &self.post_out)?);

@@ -13,7 +13,7 @@ use super::RepairError;
 use mend_bdd::BddManager;
 use mend_logic::{Formula, Spec, VarId, VarKind};
 use mend_synth::decide::Iterates;
-use mend_synth::{Encoding, Semantics};
+use mend_synth::{Encoding, EnvRelation, Semantics};
 use std::collections::BTreeSet;
 
 mod build;
@@ -416,7 +416,8 @@ impl<M: BddManager> Game<M> {
         below: Option<&Iterates<M::Bdd>>,
         record: Option<&mut Iterates<M::Bdd>>,
     ) -> Result<bool, RepairError> {
-        let env = std::mem::replace(&mut self.enc.safety_env, tenv.clone());
+        let relation = EnvRelation::single(tenv.clone(), &self.enc.post_in);
+        let env = std::mem::replace(&mut self.enc.env, relation);
         let sys_now = std::mem::replace(&mut self.enc.sys_now, now.clone());
         let sys_step = std::mem::replace(&mut self.enc.sys_step, step.clone());
         let d = if self.cooperative {
@@ -428,7 +429,7 @@ impl<M: BddManager> Game<M> {
                 Ok(mend_synth::decide::Decision { realizable, failed_goal: None })
             })
         };
-        self.enc.safety_env = env;
+        self.enc.env = env;
         self.enc.sys_now = sys_now;
         self.enc.sys_step = sys_step;
         let d = d?;

@@ -220,7 +220,41 @@ pub fn force_order(spec: &Spec) -> Vec<VarId> {
     let placement = declared_placement(&units, &unit_of, &declared);
     let edges = unit_edges(spec, &unit_of);
     let best = if edges.is_empty() || units.len() < 3 { placement } else { force_placement(placement, &edges) };
-    best.iter().flat_map(|u| units[*u].clone()).collect()
+    selectors_first(best, &edges).iter().flat_map(|u| units[*u].clone()).collect()
+}
+
+/// Largest edge (in units) that counts towards a selector's partners.
+const SELECTOR_EDGE_UNITS: usize = 3;
+
+/// Fewest partners a selector has.
+const SELECTOR_PARTNERS: usize = 4;
+
+/// `placement` with its selectors moved to the top (in their order there).
+/// A selector is a unit that small constraints tie to many different
+/// units, at least [`SELECTOR_PARTNERS`] and half of all the others: the
+/// index choosing which of several parts a constraint is about
+/// (Cinderella's `e`, the bucket emptied: `e = i -> y_i' = x_i'` for every
+/// bucket i). FORCE puts such a unit in the middle of its partners, where
+/// every function below it is a product of the cases above and below;
+/// at the top it splits the function into its cases instead
+/// (cinderella_stepmother n6c1_14: 3.4 s -> 0.5 s, n6c1_29 over a minute
+/// -> 4.6 s).
+fn selectors_first(placement: Vec<usize>, edges: &[Vec<usize>]) -> Vec<usize> {
+    let units = placement.len();
+    if units < 3 {
+        return placement;
+    }
+    let mut partners: Vec<std::collections::BTreeSet<usize>> = vec![Default::default(); units];
+    for e in edges.iter().filter(|e| e.len() <= SELECTOR_EDGE_UNITS) {
+        for u in e {
+            partners[*u].extend(e.iter().filter(|v| *v != u));
+        }
+    }
+    let wanted = SELECTOR_PARTNERS.max((units - 1).div_ceil(2));
+    let is_selector = |u: &usize| partners[*u].len() >= wanted;
+    let (mut top, rest): (Vec<usize>, Vec<usize>) = placement.into_iter().partition(is_selector);
+    top.extend(rest);
+    top
 }
 
 /// FORCE's units: one per integer cluster (its integers' bits interleaved,
@@ -359,4 +393,60 @@ fn force_placement(placement: Vec<usize>, edges: &[Vec<usize>]) -> Vec<usize> {
         current = next;
     }
     best
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn spec(text: &str) -> Spec {
+        mend_logic::parse_str("t.structuredslugs", text, mend_logic::Format::StructuredSlugs).unwrap()
+    }
+
+    fn names(spec: &Spec) -> Vec<String> {
+        force_order(spec).iter().map(|v| spec.vars.name(*v).to_string()).collect()
+    }
+
+    /// Cinderella in small: `e` picks the bucket emptied, every bucket's
+    /// constraints read it, and it goes to the top.
+    #[test]
+    fn a_selector_goes_first() {
+        let mut text = String::from("[INPUT]\n");
+        for i in 0..5 {
+            text += &format!("x{i}:0...3\n");
+        }
+        text += "[OUTPUT]\n";
+        for i in 0..5 {
+            text += &format!("y{i}:0...7\n");
+        }
+        text += "e:0...4\n[SYS_TRANS]\n";
+        for i in 0..5 {
+            text += &format!("e != {i} -> y{i}' = y{i} + x{i}'\ne = {i} -> y{i}' = x{i}'\n");
+        }
+        let s = spec(&text);
+        let order = names(&s);
+        let e_bits: Vec<&String> = order.iter().take_while(|n| n.starts_with("e@")).collect();
+        assert_eq!(e_bits.len(), 3, "e's bits first: {order:?}");
+    }
+
+    /// A chain of pairwise constraints has no selector: no unit meets half
+    /// of the others in small constraints, and FORCE's order stands.
+    #[test]
+    fn a_chain_has_no_selector() {
+        let mut text = String::from("[INPUT]\n");
+        for i in 0..8 {
+            text += &format!("a{i}\n");
+        }
+        text += "[OUTPUT]\nb\n[SYS_TRANS]\n";
+        for i in 0..7 {
+            text += &format!("a{i} -> a{}'\n", i + 1);
+        }
+        text += "b' -> a0\n";
+        let s = spec(&text);
+        let declared = slugs_order(&s);
+        let (units, unit_of) = units(&s, &declared);
+        let edges = unit_edges(&s, &unit_of);
+        let forced = force_placement(declared_placement(&units, &unit_of, &declared), &edges);
+        assert_eq!(selectors_first(forced.clone(), &edges), forced);
+    }
 }

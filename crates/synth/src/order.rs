@@ -220,7 +220,59 @@ pub fn force_order(spec: &Spec) -> Vec<VarId> {
     let placement = declared_placement(&units, &unit_of, &declared);
     let edges = unit_edges(spec, &unit_of);
     let best = if edges.is_empty() || units.len() < 3 { placement } else { force_placement(placement, &edges) };
-    selectors_first(best, &edges).iter().flat_map(|u| units[*u].clone()).collect()
+    let sizes: Vec<usize> = units.iter().map(Vec::len).collect();
+    bridges_between(selectors_first(best, &edges), &edges, &sizes).iter().flat_map(|u| units[*u].clone()).collect()
+}
+
+/// `placement` with the bridges of its first bridged pair moved between
+/// the two. Units A and B next to each other are bridged by the units
+/// smaller than both (in variables) whose every constraint with other
+/// units reads A, B and otherwise only such units: moving_obstacle's
+/// `obsmove` and `glitches` counter, read only together with the
+/// obstacle's x and y (`(obsmove | obsx = obsx') & (obsmove | obsy =
+/// obsy') | glitches' > glitches`). FORCE keeps A and B together, as
+/// their own small constraints ask; with the bridges between them the
+/// winning region's BDD is the smaller (moving_obstacle 64x64: 5.5 s ->
+/// 3.0 s, 96x96: 49 s -> 39 s). A unit that also meets a third unit is no
+/// bridge (factory_assembly's parts, whose constraints read the arms, the
+/// operations and the neighbouring part: moved between the arms and the
+/// operations, 7x5_2_10errors took three times as long).
+fn bridges_between(placement: Vec<usize>, edges: &[Vec<usize>], sizes: &[usize]) -> Vec<usize> {
+    let mut placement = placement;
+    for i in 0..placement.len().saturating_sub(1) {
+        let (a, b) = (placement[i], placement[i + 1]);
+        let mut bridges: Vec<usize> = placement
+            .iter()
+            .copied()
+            .filter(|&u| u != a && u != b && sizes[u] < sizes[a].min(sizes[b]))
+            .filter(|&u| {
+                let mut own = edges.iter().filter(|e| e.contains(&u)).peekable();
+                own.peek().is_some() && own.all(|e| e.contains(&a) && e.contains(&b))
+            })
+            .collect();
+        // Drop the candidates that meet a unit outside the pair and the
+        // candidates, until none does.
+        loop {
+            let before = bridges.len();
+            let inside = |v: &usize| *v == a || *v == b || bridges.contains(v);
+            let keep: Vec<usize> = bridges
+                .iter()
+                .copied()
+                .filter(|&u| edges.iter().filter(|e| e.contains(&u)).all(|e| e.iter().all(inside)))
+                .collect();
+            bridges = keep;
+            if bridges.len() == before {
+                break;
+            }
+        }
+        if !bridges.is_empty() {
+            placement.retain(|u| !bridges.contains(u));
+            let at = placement.iter().position(|u| *u == b).unwrap_or(placement.len());
+            placement.splice(at..at, bridges);
+            return placement;
+        }
+    }
+    placement
 }
 
 /// Largest edge (in units) that counts towards a selector's partners.
@@ -448,5 +500,35 @@ mod tests {
         let edges = unit_edges(&s, &unit_of);
         let forced = force_placement(declared_placement(&units, &unit_of, &declared), &edges);
         assert_eq!(selectors_first(forced.clone(), &edges), forced);
+    }
+
+    fn corpus(name: &str) -> Spec {
+        let path = mend_test_support::data("benchmarks/slugs-generators").join(name);
+        let text = std::fs::read_to_string(&path).unwrap();
+        mend_logic::parse_str(name, &text, mend_logic::Format::StructuredSlugs).unwrap()
+    }
+
+    /// moving_obstacle: `obsmove` and `glitches` go between the obstacle's
+    /// x unit and its y unit.
+    #[test]
+    fn bridges_go_between_the_units_they_bridge() {
+        let order = names(&corpus("moving_obstacle_8x8_1glitches.structuredslugs"));
+        let at = |prefix: &str| order.iter().position(|n| n.starts_with(prefix)).unwrap();
+        let (x_last, y_first) = (order.iter().rposition(|n| n.starts_with("movx")).unwrap(), at("obsy"));
+        assert!(x_last < at("obsmove") && at("obsmove") < y_first, "{order:?}");
+        assert!(x_last < at("glitches") && at("glitches") < y_first, "{order:?}");
+    }
+
+    /// factory_assembly's parts read the arms and the operations but also
+    /// their neighbours: no bridges, FORCE's order with selectors stands.
+    #[test]
+    fn units_that_meet_a_third_are_no_bridges() {
+        let s = corpus("factory_assembly_5x3_1_0errors.structuredslugs");
+        let declared = slugs_order(&s);
+        let (units, unit_of) = units(&s, &declared);
+        let edges = unit_edges(&s, &unit_of);
+        let sizes: Vec<usize> = units.iter().map(Vec::len).collect();
+        let placed = selectors_first(force_placement(declared_placement(&units, &unit_of, &declared), &edges), &edges);
+        assert_eq!(bridges_between(placed.clone(), &edges, &sizes), placed);
     }
 }

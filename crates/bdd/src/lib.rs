@@ -429,6 +429,11 @@ pub trait BddManager: Sized {
     /// Largest node count observed: oxidd samples the store after every
     /// operation; biodivine reports the largest BDD it produced.
     fn peak_nodes(&self) -> usize;
+    /// Whether operations were ever split across worker threads (see
+    /// [`BddOptions::parallel_from_nodes`]).
+    fn went_parallel(&self) -> bool {
+        false
+    }
     /// Collect garbage (dead nodes; clears oxidd's apply cache). Call it
     /// between outer fixpoint iterations. Returns the number of nodes freed.
     fn gc(&self) -> usize;

@@ -108,6 +108,7 @@ pub struct OxiddManager {
     parallel_from: usize,
     /// Whether operations are split across the worker threads now.
     parallel: Cell<bool>,
+    went_parallel: Cell<bool>,
 }
 
 impl fmt::Debug for OxiddManager {
@@ -153,6 +154,7 @@ impl OxiddManager {
         let parallel = self.threads > 1 && n >= self.parallel_from;
         if parallel != self.parallel.get() {
             self.parallel.set(parallel);
+            self.went_parallel.set(self.went_parallel.get() | parallel);
             let depth = if parallel { None } else { Some(0) };
             self.mref.with_manager_shared(|m| m.workers().set_split_depth(depth));
         }
@@ -314,6 +316,7 @@ impl BddManager for OxiddManager {
             threads,
             parallel_from: opts.parallel_from_nodes,
             parallel: Cell::new(false),
+            went_parallel: Cell::new(false),
         })
     }
 
@@ -490,6 +493,10 @@ impl BddManager for OxiddManager {
             self.peak.set(n);
         }
         n
+    }
+
+    fn went_parallel(&self) -> bool {
+        self.went_parallel.get()
     }
 
     fn peak_nodes(&self) -> usize {

@@ -87,7 +87,7 @@ fn solve_all(args: &SolveBench) -> miette::Result<()> {
     if let Some(f) = &args.filter {
         specs.retain(|p| p.display().to_string().contains(f.as_str()));
     }
-    outln!("{:<60} {:>6} {:>13} {:>9} {:>11}", "spec", "vars", "verdict", "seconds", "peak nodes");
+    outln!("{:<60} {:>6} {:>13} {:>9} {:>11}  shortcuts", "spec", "vars", "verdict", "seconds", "peak nodes");
     let exe = std::env::current_exe().into_diagnostic().wrap_err("cannot find the mend binary")?;
     for p in specs {
         let name = p.display().to_string();
@@ -100,7 +100,14 @@ fn solve_all(args: &SolveBench) -> miette::Result<()> {
             }
         };
         let run = solve_one(&exe, &p, args)?;
-        outln!("{short:<60} {:>6} {:>13} {:>9.3} {:>11}", spec.vars.len(), run.verdict, run.seconds, run.peak);
+        outln!(
+            "{short:<60} {:>6} {:>13} {:>9.3} {:>11}  {}",
+            spec.vars.len(),
+            run.verdict,
+            run.seconds,
+            run.peak,
+            run.shortcuts
+        );
         let _ = std::io::stdout().flush();
     }
     Ok(())
@@ -110,6 +117,8 @@ struct SolveRun {
     verdict: String,
     seconds: f64,
     peak: u64,
+    /// The solver's own shortcuts this spec took, from `--timings`.
+    shortcuts: String,
 }
 
 /// Solves one spec in a child `mend synth`, killed at the timeout. A
@@ -134,7 +143,35 @@ fn solve_one(exe: &Path, spec: &Path, args: &SolveBench) -> miette::Result<Solve
     }
     cmd.arg(spec);
     let done = child::run(cmd, Duration::from_secs_f64(args.timeout.max(0.0)))?;
-    Ok(SolveRun { verdict: synth_verdict(&done), seconds: done.seconds, peak: peak_nodes(&done.stderr) })
+    Ok(SolveRun {
+        verdict: synth_verdict(&done),
+        seconds: done.seconds,
+        peak: peak_nodes(&done.stderr),
+        shortcuts: shortcuts(&done.stderr),
+    })
+}
+
+/// A `--timings` line's value: `name   value`.
+fn timing<'a>(stderr: &'a str, name: &str) -> Option<&'a str> {
+    stderr.lines().find_map(|l| l.trim().strip_prefix(name)).map(str::trim)
+}
+
+/// What varies per spec among the solver's speed-ups (`-`: none, or the
+/// run ended before saying): `clusters=N` where rho_e was kept as N
+/// clusters, `parallel` where operations were split across threads.
+fn shortcuts(stderr: &str) -> String {
+    let mut out = Vec::new();
+    if let Some(n) = timing(stderr, "env clusters").filter(|n| *n != "1") {
+        out.push(format!("clusters={n}"));
+    }
+    if timing(stderr, "parallel apply") == Some("yes") {
+        out.push("parallel".to_string());
+    }
+    if out.is_empty() {
+        "-".to_string()
+    } else {
+        out.join(",")
+    }
 }
 
 /// `peak BDD nodes` of `mend synth --timings`, or 0.

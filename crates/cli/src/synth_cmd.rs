@@ -186,4 +186,6 @@ fn print_timings(parse_time: Duration, solved: &Solved<OxiddManager>) {
     }
     eprintln!("  {:<16}{:>10}", "outer iterations", solved.solution.outer_iterations);
     eprintln!("  {:<16}{:>10}", "peak BDD nodes", solved.enc.mgr.peak_nodes());
+    eprintln!("  {:<16}{:>10}", "env clusters", solved.enc.env.clusters());
+    eprintln!("  {:<16}{:>10}", "parallel apply", if solved.enc.mgr.went_parallel() { "yes" } else { "no" });
 }

@@ -24,6 +24,27 @@ fn bench_solves_a_folder_of_specs() {
     assert_eq!(out.lines().count(), 2, "the header and the one spec the filter keeps: {out}");
 }
 
+/// The shortcuts column names what the solver did, and `--threads` reaches
+/// the children: factory_assembly 5x5's environment relation is clusters,
+/// and its store (over 2^16 nodes) splits its operations unless one thread
+/// is all there is.
+#[test]
+fn bench_reports_the_shortcuts_and_passes_threads_on() {
+    let folder = data("benchmarks/slugs-generators");
+    let spec = "factory_assembly_5x5_2_0errors.structuredslugs";
+    let row = |threads: &str| {
+        let o = mend(&["--threads", threads, "bench", arg(&folder), "--timeout", "60", "--filter", spec]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let out = stdout(&o);
+        assert!(out.lines().next().is_some_and(|h| h.ends_with("shortcuts")), "{out}");
+        out.lines().find(|l| l.contains(spec)).map(str::to_string).unwrap_or_default()
+    };
+    let two = row("2");
+    assert!(two.contains(" realizable ") && two.contains("clusters=") && two.ends_with(",parallel"), "{two}");
+    let one = row("1");
+    assert!(one.contains("clusters=") && !one.contains("parallel"), "{one}");
+}
+
 #[test]
 fn a_folder_named_like_a_subcommand_is_benched_when_written_as_a_path() {
     let dir = temp_dir("subcommand-folder");

@@ -160,12 +160,15 @@ pub struct Solved<M: BddManager> {
 }
 
 /// BDD settings sized for a spec: the apply cache grows with the number of
-/// variables up to 2^22 entries (initialising a big cache costs more than a
-/// small spec's whole synthesis; an encoding with binary groups caps it
-/// further, see `Encoding::with_binary_groups`).
+/// variables, 2^22 entries from 30 variables on and 2^23 from 39
+/// (initialising a big cache costs more than a small spec's whole
+/// synthesis: 2^23 entries, 128 MB, take 0.1 s; an encoding with binary
+/// groups caps it further, see `Encoding::with_binary_groups`). On
+/// moving_obstacle 96x96 (39 variables) 2^22 entries took 36 s, 2^23 27 s,
+/// 2^24 26 s.
 pub fn bdd_options_for(spec: &Spec) -> BddOptions {
     let n = spec.vars.len() as u32;
-    let log = (12 + n / 3).clamp(14, 22);
+    let log = if n >= 39 { 23 } else { (12 + n / 3).clamp(14, 22) };
     BddOptions::default().with_apply_cache(1 << log)
 }
 

@@ -429,6 +429,11 @@ pub trait BddManager: Sized {
     /// Largest node count observed: oxidd samples the store after every
     /// operation; biodivine reports the largest BDD it produced.
     fn peak_nodes(&self) -> usize;
+    /// How many inner nodes the store can hold (`usize::MAX`: no fixed
+    /// store, as biodivine's).
+    fn store_capacity(&self) -> usize {
+        usize::MAX
+    }
     /// Whether operations were ever split across worker threads (see
     /// [`BddOptions::parallel_from_nodes`]).
     fn went_parallel(&self) -> bool {

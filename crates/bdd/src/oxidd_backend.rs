@@ -495,6 +495,10 @@ impl BddManager for OxiddManager {
         n
     }
 
+    fn store_capacity(&self) -> usize {
+        self.capacity
+    }
+
     fn went_parallel(&self) -> bool {
         self.went_parallel.get()
     }

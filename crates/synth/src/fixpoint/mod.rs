@@ -83,9 +83,13 @@ impl<B> Halt<B> {
 impl<M: BddManager> Encoding<M> {
     /// Collects garbage between outer iterations, but only once the store
     /// holds enough dead nodes to matter: a collection also clears the
-    /// apply cache, which small specs would pay for on every pass.
+    /// apply cache, which the next pass then has to refill. Small specs
+    /// would pay for it on every pass; big ones too, below an eighth of
+    /// the store (moving_obstacle 96x96: collecting from 2^22 nodes took
+    /// 23.7 s, from 2^24 20.3 s, never (21 million nodes at most) 15.7 s).
     pub(crate) fn collect_garbage(&self) {
-        if self.mgr.live_nodes() > 1 << 22 {
+        let threshold = (self.mgr.store_capacity() / 8).max(1 << 22);
+        if self.mgr.live_nodes() > threshold {
             self.mgr.gc();
         }
     }

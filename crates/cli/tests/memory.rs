@@ -13,9 +13,10 @@ fn small() -> String {
     arg(&data("benchmarks/slugs-examples/firefighting.slugsin")).to_string()
 }
 
-/// Peak about 11 000 nodes.
+/// Peak about 43 000 nodes (Cinderella's n5c2_6, the spec this used to be,
+/// fits 4 096 nodes since its selector went to the top of the order).
 fn large() -> String {
-    arg(&data("benchmarks/slugs-generators/cinderella_stepmother_n5c2_6_by_4.slugsin")).to_string()
+    arg(&data("benchmarks/slugs-generators/factory_assembly_5x3_1_0errors.slugsin")).to_string()
 }
 
 /// `mend ARGS` under `ulimit -v KIB` (set by a shell that then becomes

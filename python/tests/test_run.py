@@ -217,7 +217,7 @@ def test_ctrl_c_during_a_run_interrupts_it_and_the_log_is_complete(example1, tmp
     assert events[-1]["event"] == "run_finished" and events[-1]["status"] == "error"
 
 
-HARD = DATA / "benchmarks/slugs-generators/cinderella_stepmother_n6c1_29_by_10.structuredslugs"
+HARD = DATA / "benchmarks/slugs-generators/moving_obstacle_128x128_59glitches.structuredslugs"
 
 
 def test_ctrl_c_stops_a_long_synthesis_promptly():

@@ -176,11 +176,7 @@ fn shortcuts(stderr: &str) -> String {
 
 /// `peak BDD nodes` of `mend synth --timings`, or 0.
 pub fn peak_nodes(stderr: &str) -> u64 {
-    stderr
-        .lines()
-        .find_map(|l| l.trim().strip_prefix("peak BDD nodes"))
-        .and_then(|n| n.trim().parse().ok())
-        .unwrap_or(0)
+    timing(stderr, "peak BDD nodes").and_then(|n| n.parse().ok()).unwrap_or(0)
 }
 
 /// `realizable`, `unrealizable`, `TIMEOUT` or the error of a `mend synth` child.

@@ -215,13 +215,20 @@ fn support(f: &Formula, spec: &Spec) -> Vec<VarId> {
 /// FORCE: repeatedly move every unit to the mean centre of gravity of the
 /// formulas it occurs in, keeping the order with the smallest total span.
 pub fn force_order(spec: &Spec) -> Vec<VarId> {
+    let (units, edges, forced) = force_stage(spec);
+    let sizes: Vec<usize> = units.iter().map(Vec::len).collect();
+    bridges_between(selectors_first(forced, &edges), &edges, &sizes).iter().flat_map(|u| units[*u].clone()).collect()
+}
+
+/// FORCE's units, its hyperedges and its placement of the units, before
+/// the selector and bridge rules.
+fn force_stage(spec: &Spec) -> (Vec<Vec<VarId>>, Vec<Vec<usize>>, Vec<usize>) {
     let declared = slugs_order(spec);
     let (units, unit_of) = units(spec, &declared);
     let placement = declared_placement(&units, &unit_of, &declared);
     let edges = unit_edges(spec, &unit_of);
-    let best = if edges.is_empty() || units.len() < 3 { placement } else { force_placement(placement, &edges) };
-    let sizes: Vec<usize> = units.iter().map(Vec::len).collect();
-    bridges_between(selectors_first(best, &edges), &edges, &sizes).iter().flat_map(|u| units[*u].clone()).collect()
+    let forced = if edges.is_empty() || units.len() < 3 { placement } else { force_placement(placement, &edges) };
+    (units, edges, forced)
 }
 
 /// `placement` with the bridges of its first bridged pair moved between
@@ -455,6 +462,18 @@ mod tests {
         mend_logic::parse_str("t.structuredslugs", text, mend_logic::Format::StructuredSlugs).unwrap()
     }
 
+    /// A structured spec: `inputs` and `outputs` declared one per line,
+    /// then `[SYS_TRANS]` with `trans`.
+    fn spec_of(inputs: &[String], outputs: &[String], trans: &[String]) -> Spec {
+        let text = format!(
+            "[INPUT]\n{}\n[OUTPUT]\n{}\n[SYS_TRANS]\n{}\n",
+            inputs.join("\n"),
+            outputs.join("\n"),
+            trans.join("\n")
+        );
+        spec(&text)
+    }
+
     fn names(spec: &Spec) -> Vec<String> {
         force_order(spec).iter().map(|v| spec.vars.name(*v).to_string()).collect()
     }
@@ -463,19 +482,12 @@ mod tests {
     /// constraints read it, and it goes to the top.
     #[test]
     fn a_selector_goes_first() {
-        let mut text = String::from("[INPUT]\n");
-        for i in 0..5 {
-            text += &format!("x{i}:0...3\n");
-        }
-        text += "[OUTPUT]\n";
-        for i in 0..5 {
-            text += &format!("y{i}:0...7\n");
-        }
-        text += "e:0...4\n[SYS_TRANS]\n";
-        for i in 0..5 {
-            text += &format!("e != {i} -> y{i}' = y{i} + x{i}'\ne = {i} -> y{i}' = x{i}'\n");
-        }
-        let s = spec(&text);
+        let inputs: Vec<String> = (0..5).map(|i| format!("x{i}:0...3")).collect();
+        let mut outputs: Vec<String> = (0..5).map(|i| format!("y{i}:0...7")).collect();
+        outputs.push("e:0...4".into());
+        let trans: Vec<String> =
+            (0..5).map(|i| format!("e != {i} -> y{i}' = y{i} + x{i}'\ne = {i} -> y{i}' = x{i}'")).collect();
+        let s = spec_of(&inputs, &outputs, &trans);
         let order = names(&s);
         let e_bits: Vec<&String> = order.iter().take_while(|n| n.starts_with("e@")).collect();
         assert_eq!(e_bits.len(), 3, "e's bits first: {order:?}");
@@ -485,20 +497,11 @@ mod tests {
     /// of the others in small constraints, and FORCE's order stands.
     #[test]
     fn a_chain_has_no_selector() {
-        let mut text = String::from("[INPUT]\n");
-        for i in 0..8 {
-            text += &format!("a{i}\n");
-        }
-        text += "[OUTPUT]\nb\n[SYS_TRANS]\n";
-        for i in 0..7 {
-            text += &format!("a{i} -> a{}'\n", i + 1);
-        }
-        text += "b' -> a0\n";
-        let s = spec(&text);
-        let declared = slugs_order(&s);
-        let (units, unit_of) = units(&s, &declared);
-        let edges = unit_edges(&s, &unit_of);
-        let forced = force_placement(declared_placement(&units, &unit_of, &declared), &edges);
+        let inputs: Vec<String> = (0..8).map(|i| format!("a{i}")).collect();
+        let mut trans: Vec<String> = (0..7).map(|i| format!("a{i} -> a{}'", i + 1)).collect();
+        trans.push("b' -> a0".into());
+        let s = spec_of(&inputs, &["b".into()], &trans);
+        let (_, edges, forced) = force_stage(&s);
         assert_eq!(selectors_first(forced.clone(), &edges), forced);
     }
 
@@ -524,11 +527,9 @@ mod tests {
     #[test]
     fn units_that_meet_a_third_are_no_bridges() {
         let s = corpus("factory_assembly_5x3_1_0errors.structuredslugs");
-        let declared = slugs_order(&s);
-        let (units, unit_of) = units(&s, &declared);
-        let edges = unit_edges(&s, &unit_of);
+        let (units, edges, forced) = force_stage(&s);
         let sizes: Vec<usize> = units.iter().map(Vec::len).collect();
-        let placed = selectors_first(force_placement(declared_placement(&units, &unit_of, &declared), &edges), &edges);
+        let placed = selectors_first(forced, &edges);
         assert_eq!(bridges_between(placed.clone(), &edges, &sizes), placed);
     }
 }

@@ -32,18 +32,6 @@ pub struct EnvRelation<M: BddManager> {
     whole: OnceCell<M::Bdd>,
 }
 
-impl<M: BddManager> Clone for EnvRelation<M> {
-    fn clone(&self) -> Self {
-        EnvRelation {
-            clusters: self.clusters.clone(),
-            after: self.after.clone(),
-            before: self.before.clone(),
-            post_in: self.post_in.clone(),
-            whole: self.whole.clone(),
-        }
-    }
-}
-
 impl<M: BddManager> EnvRelation<M> {
     /// The conjunction of `parts` over next-state inputs `post_in_vars`
     /// (`post_in` their set), in clusters of at most `cluster_nodes` nodes

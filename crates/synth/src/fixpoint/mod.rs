@@ -82,13 +82,16 @@ impl<B> Halt<B> {
 
 impl<M: BddManager> Encoding<M> {
     /// Collects garbage between outer iterations, but only once the store
-    /// holds enough dead nodes to matter: a collection also clears the
-    /// apply cache, which the next pass then has to refill. Small specs
-    /// would pay for it on every pass; big ones too, below an eighth of
-    /// the store (moving_obstacle 96x96: collecting from 2^22 nodes took
-    /// 23.7 s, from 2^24 20.3 s, never (21 million nodes at most) 15.7 s).
+    /// is half full: a collection also clears the apply cache, whose
+    /// entries (dead nodes included, which a hit revives) carry results
+    /// from pass to pass, and the next pass has to recompute them. Small
+    /// specs would pay for it on every pass, big ones too (moving_obstacle
+    /// 96x96: collecting from 2^22 nodes took 23.7 s, from 2^24 20.3 s,
+    /// never, 21 million nodes at most, 15.7 s; 128x128: from an eighth of
+    /// the store, 31 million nodes of which 1.4 million live, 52 s, never,
+    /// 53 million at most, 46 s).
     pub(crate) fn collect_garbage(&self) {
-        let threshold = (self.mgr.store_capacity() / 8).max(1 << 22);
+        let threshold = (self.mgr.store_capacity() / 2).max(1 << 22);
         if self.mgr.live_nodes() > threshold {
             self.mgr.gc();
         }

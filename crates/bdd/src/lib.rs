@@ -123,7 +123,9 @@ pub struct BddOptions {
     pub memory_fraction: f64,
     /// Number of apply-cache entries asked for (oxidd only; rounded up to a
     /// power of two, and halved while it would take more than an eighth of
-    /// the store's budget). The cache is allocated and initialised up front.
+    /// the store's budget). The cache is allocated and initialised up front,
+    /// and grows later within that eighth as the store fills, unless
+    /// `node_capacity` fixes the store's size.
     pub apply_cache_capacity: usize,
     /// Initial variable order, top level first: a permutation of
     /// `0..num_vars`. `None`: the numbering.
@@ -433,6 +435,11 @@ pub trait BddManager: Sized {
     /// store, as biodivine's).
     fn store_capacity(&self) -> usize {
         usize::MAX
+    }
+    /// Entries of the apply cache now (0: no fixed-size cache, as
+    /// biodivine's). oxidd's grows with the store, up to its budget.
+    fn apply_cache_entries(&self) -> usize {
+        0
     }
     /// Whether operations were ever split across worker threads (see
     /// [`BddOptions::parallel_from_nodes`]).

@@ -41,6 +41,7 @@ use oxidd::{
     BooleanFunction, BooleanFunctionQuant, BooleanOperator, Function, FunctionSubst, HasLevel, HasWorkers, InnerNode,
     Manager, ManagerRef, Node, Subst, WorkerPool,
 };
+use oxidd_core::HasApplyCache;
 
 use crate::{check_permutation, check_renaming, BddError, BddManager, BddOptions, SiftReport, StoreSize};
 
@@ -104,6 +105,9 @@ pub struct OxiddManager {
     tt: BDDFunction,
     ff: BDDFunction,
     peak: Cell<usize>,
+    /// Apply cache entries now, and the most it may grow to.
+    cache_entries: Cell<usize>,
+    max_cache_entries: Cell<usize>,
     threads: u32,
     parallel_from: usize,
     /// Whether operations are split across the worker threads now.
@@ -151,6 +155,10 @@ impl OxiddManager {
         if n > self.peak.get() {
             self.peak.set(n);
         }
+        let entries = self.cache_entries.get();
+        if n >= entries + entries / 2 && entries < self.max_cache_entries.get() {
+            self.grow_cache(n);
+        }
         let parallel = self.threads > 1 && n >= self.parallel_from;
         if parallel != self.parallel.get() {
             self.parallel.set(parallel);
@@ -158,6 +166,32 @@ impl OxiddManager {
             let depth = if parallel { None } else { Some(0) };
             self.mref.with_manager_shared(|m| m.workers().set_split_depth(depth));
         }
+    }
+
+    /// Replaces the apply cache, once the store holds half again as many
+    /// nodes as it has entries, by an empty one of two to four entries a
+    /// node (at most the store's cache budget). oxidd's cache has a fixed
+    /// size, set when the manager is made, and a store grown far past it
+    /// thrashes the cache: moving_obstacle 128x128 (53 million nodes at
+    /// its peak) took 84 s with 2^23 entries, 46 s grown to 2^25 at
+    /// 8.4 million nodes, 45 s at 12.6 million, 49 s at 16.8 million.
+    /// Growing is not free, so it waits for a store well past the cache:
+    /// the new cache starts empty, and the old one's results, which the
+    /// fixpoint's passes reuse, are recomputed (factory_assembly 7x5_2_11,
+    /// 11.8 million nodes at its peak, 4.9 s with 2^23 entries, 8.3 s grown
+    /// to 2^25 at 8.4 million nodes; moving_obstacle 64x64_28, 4.6 s, and
+    /// 5.0 s grown at 6.3 million). A small spec keeps its small cache,
+    /// cheap to set up.
+    fn grow_cache(&self, nodes: usize) {
+        let entries = (2 * nodes).next_power_of_two().min(self.max_cache_entries.get());
+        let bytes = entries as u64 * crate::mem::BYTES_PER_CACHE_ENTRY;
+        if !crate::mem::can_reserve(bytes) {
+            // The system will not give it (strict overcommit): stay as is.
+            self.max_cache_entries.set(self.cache_entries.get());
+            return;
+        }
+        self.mref.with_manager_exclusive(|m| replace_apply_cache(m.apply_cache_mut(), entries));
+        self.cache_entries.set(entries);
     }
 
     /// Run an allocating operation; on out-of-memory collect garbage (waiting
@@ -271,6 +305,25 @@ impl OxiddManager {
     }
 }
 
+/// Swaps in an empty direct-mapped cache of `entries` entries. Needs the
+/// manager exclusively (no operation running).
+fn replace_apply_cache<M, O, H, const ARITY: usize>(
+    cache: &mut oxidd_cache::direct::DMApplyCache<M, O, H, ARITY>,
+    entries: usize,
+) where
+    M: Manager,
+    O: Copy + Eq + std::hash::Hash,
+    H: std::hash::Hasher + Default,
+{
+    // SAFETY: the cache goes into the manager the old one was in, which
+    // wraps every node deletion in `pre_gc`/`post_gc` (the condition of
+    // `with_capacity`). The old cache holds borrowed edges only, so
+    // dropping it releases nothing but its memory (oxidd's own `DropWith`
+    // for it is a plain drop).
+    let fresh = unsafe { oxidd_cache::direct::DMApplyCache::with_capacity(entries) };
+    drop(std::mem::replace(cache, fresh));
+}
+
 impl BddManager for OxiddManager {
     type Bdd = OxiddBdd;
     type VarSet = OxiddVarSet;
@@ -313,6 +366,8 @@ impl BddManager for OxiddManager {
             tt,
             ff,
             peak: Cell::new(num_vars as usize),
+            cache_entries: Cell::new(size.cache_entries),
+            max_cache_entries: Cell::new(size.max_cache_entries),
             threads,
             parallel_from: opts.parallel_from_nodes,
             parallel: Cell::new(false),
@@ -497,6 +552,10 @@ impl BddManager for OxiddManager {
 
     fn store_capacity(&self) -> usize {
         self.capacity
+    }
+
+    fn apply_cache_entries(&self) -> usize {
+        self.cache_entries.get()
     }
 
     fn went_parallel(&self) -> bool {

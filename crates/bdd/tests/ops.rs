@@ -379,3 +379,38 @@ fn default_options_make_a_working_manager() {
     let f = m.and(&m.var(0).unwrap(), &m.var(3).unwrap()).unwrap();
     assert_eq!(m.sat_count(&f, 4), 4.0);
 }
+
+#[test]
+fn the_apply_cache_grows_with_the_store_and_results_stay_the_same() {
+    let opts = BddOptions::default().with_max_memory("512M".parse().unwrap()).with_apply_cache(1 << 10);
+    let m = OxiddManager::new(28, &opts).unwrap();
+    assert_eq!(m.apply_cache_entries(), 1 << 10);
+    // x == y with every x above every y: about 2^15 nodes.
+    let mut eq = m.tt();
+    for i in 0..14 {
+        let same = m.not(&m.xor(&m.var(i).unwrap(), &m.var(14 + i).unwrap()).unwrap()).unwrap();
+        eq = m.and(&eq, &same).unwrap();
+    }
+    assert!(m.live_nodes() > 1 << 14, "{}", m.live_nodes());
+    // It grew at each half again as many nodes as entries, to two a node.
+    assert!(2 * m.apply_cache_entries() > m.live_nodes(), "{} entries", m.apply_cache_entries());
+    assert!(m.apply_cache_entries().is_power_of_two());
+    // The same function built again (through the new cache) is the same.
+    let mut again = m.tt();
+    for i in (0..14).rev() {
+        let same = m.not(&m.xor(&m.var(i).unwrap(), &m.var(14 + i).unwrap()).unwrap()).unwrap();
+        again = m.and(&same, &again).unwrap();
+    }
+    assert_eq!(eq, again);
+    assert_eq!(m.sat_count(&eq, 28), (1u64 << 14) as f64);
+    let ys: Vec<u32> = (14..28).collect();
+    assert!(m.is_true(&m.exists(&eq, &m.varset(&ys).unwrap()).unwrap()));
+    // A fixed-size store keeps its cache.
+    let fixed = OxiddManager::new(28, &BddOptions::small()).unwrap();
+    let mut eq = fixed.tt();
+    for i in 0..14 {
+        let same = fixed.not(&fixed.xor(&fixed.var(i).unwrap(), &fixed.var(14 + i).unwrap()).unwrap()).unwrap();
+        eq = fixed.and(&eq, &same).unwrap();
+    }
+    assert_eq!(fixed.apply_cache_entries(), 1 << 12);
+}

@@ -158,7 +158,8 @@ fn timing<'a>(stderr: &'a str, name: &str) -> Option<&'a str> {
 
 /// What varies per spec among the solver's speed-ups (`-`: none, or the
 /// run ended before saying): `clusters=N` where rho_e was kept as N
-/// clusters, `parallel` where operations were split across threads.
+/// clusters, `parallel` where operations were split across threads,
+/// `cache=2^K` where the apply cache grew to 2^K entries.
 fn shortcuts(stderr: &str) -> String {
     let mut out = Vec::new();
     if let Some(n) = timing(stderr, "env clusters").filter(|n| *n != "1") {
@@ -166,6 +167,9 @@ fn shortcuts(stderr: &str) -> String {
     }
     if timing(stderr, "parallel apply") == Some("yes") {
         out.push("parallel".to_string());
+    }
+    if let Some(entries) = timing(stderr, "apply cache").and_then(|c| c.strip_suffix(" grown")) {
+        out.push(format!("cache={entries}"));
     }
     if out.is_empty() {
         "-".to_string()

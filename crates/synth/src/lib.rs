@@ -159,13 +159,15 @@ pub struct Solved<M: BddManager> {
     pub timings: Timings,
 }
 
-/// BDD settings sized for a spec: the apply cache grows with the number of
-/// variables, 2^22 entries from 30 variables on and 2^23 from 39
-/// (initialising a big cache costs more than a small spec's whole
-/// synthesis: 2^23 entries, 128 MB, take 0.1 s; an encoding with binary
-/// groups caps it further, see `Encoding::with_binary_groups`). On
-/// moving_obstacle 96x96 (39 variables) 2^22 entries took 36 s, 2^23 27 s,
-/// 2^24 26 s.
+/// BDD settings sized for a spec: the apply cache starts with a size that
+/// grows with the number of variables, 2^22 entries from 30 variables on
+/// and 2^23 from 39 (initialising a big cache costs more than a small
+/// spec's whole synthesis: 2^23 entries, 200 MB, take 0.1 s; an encoding
+/// with binary groups caps it further, see `Encoding::with_binary_groups`).
+/// The variables do not tell a big run from a small one (Cinderella's
+/// 45-variable specs take 0.3 s in Slugs, moving_obstacle 128x128 with
+/// 39 a minute in mend), so oxidd's store grows the cache later, when its
+/// nodes outnumber the entries (see `OxiddManager`).
 pub fn bdd_options_for(spec: &Spec) -> BddOptions {
     let n = spec.vars.len() as u32;
     let log = if n >= 39 { 23 } else { (12 + n / 3).clamp(14, 22) };

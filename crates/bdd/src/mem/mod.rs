@@ -46,6 +46,8 @@ const FALLBACK_NODES: u64 = 1 << 24;
 const CACHE_SHARE: u64 = 8;
 /// The smallest apply cache.
 const MIN_CACHE_ENTRIES: u64 = 1 << 10;
+/// The largest apply cache a store may grow (3 GiB).
+const MAX_CACHE_ENTRIES: u64 = 1 << 27;
 
 /// The stack oxidd gives its worker thread (`OXIDD_STACK_SIZE`, 1 GiB by
 /// default): mapped when the manager is made, and making the manager
@@ -126,8 +128,12 @@ impl fmt::Display for LimitSource {
 pub struct StoreSize {
     /// Node capacity.
     pub nodes: usize,
-    /// Apply cache entries (a power of two).
+    /// Apply cache entries to start with (a power of two).
     pub cache_entries: usize,
+    /// Apply cache entries the cache may grow to as the store fills (a
+    /// power of two, at least `cache_entries`): its share of the budget,
+    /// kept free of nodes from the start.
+    pub max_cache_entries: usize,
     /// What decided `nodes`.
     pub source: LimitSource,
 }
@@ -138,9 +144,10 @@ impl StoreSize {
         self.nodes as u64 * BYTES_PER_NODE
     }
 
-    /// Address space reserved up front: the node slots and the apply cache.
+    /// Address space the store may map: the node slots and the apply cache
+    /// at its largest.
     pub(crate) fn reserved_bytes(&self) -> u64 {
-        self.nodes as u64 * BYTES_PER_SLOT + self.cache_entries as u64 * BYTES_PER_CACHE_ENTRY
+        self.nodes as u64 * BYTES_PER_SLOT + self.max_cache_entries as u64 * BYTES_PER_CACHE_ENTRY
     }
 }
 
@@ -192,23 +199,29 @@ fn budgets(probe: &Probe, max_memory: Option<MemorySize>, fraction: f64) -> Vec<
 /// pure, for tests).
 pub(crate) fn size_for(req: &Request, probe: &Probe) -> StoreSize {
     let wanted_cache = (req.cache_entries.max(2) as u64).next_power_of_two();
+    let fixed = |nodes: u64, source| StoreSize {
+        nodes: nodes as usize,
+        cache_entries: wanted_cache as usize,
+        max_cache_entries: wanted_cache as usize,
+        source,
+    };
     if let Some(n) = req.node_capacity {
-        let nodes = (n.max(1) as u64).min(MAX_CAPACITY) as usize;
-        return StoreSize { nodes, cache_entries: wanted_cache as usize, source: LimitSource::NodeCapacity };
+        return fixed((n.max(1) as u64).min(MAX_CAPACITY), LimitSource::NodeCapacity);
     }
     let Some(&(budget, source)) = budgets(probe, req.max_memory, req.memory_fraction).first() else {
-        return StoreSize {
-            nodes: FALLBACK_NODES as usize,
-            cache_entries: wanted_cache as usize,
-            source: LimitSource::Default,
-        };
+        return fixed(FALLBACK_NODES, LimitSource::Default);
     };
+    let fits = |entries: u64| entries * BYTES_PER_CACHE_ENTRY <= budget / CACHE_SHARE;
     let mut cache = wanted_cache;
-    while cache > MIN_CACHE_ENTRIES && cache * BYTES_PER_CACHE_ENTRY > budget / CACHE_SHARE {
+    while cache > MIN_CACHE_ENTRIES && !fits(cache) {
         cache /= 2;
     }
-    let nodes = (budget.saturating_sub(cache * BYTES_PER_CACHE_ENTRY) / BYTES_PER_NODE).clamp(MIN_NODES, MAX_NODES);
-    StoreSize { nodes: nodes as usize, cache_entries: cache as usize, source }
+    let mut max_cache = cache;
+    while max_cache < MAX_CACHE_ENTRIES && fits(2 * max_cache) {
+        max_cache *= 2;
+    }
+    let nodes = (budget.saturating_sub(max_cache * BYTES_PER_CACHE_ENTRY) / BYTES_PER_NODE).clamp(MIN_NODES, MAX_NODES);
+    StoreSize { nodes: nodes as usize, cache_entries: cache as usize, max_cache_entries: max_cache as usize, source }
 }
 
 /// Address space the smallest store needs, with its manager's threads.
@@ -218,7 +231,7 @@ pub(crate) fn smallest_store_bytes() -> u64 {
 
 /// Whether the system would reserve `bytes` of address space now (an
 /// allocation that is given back at once and never touched).
-fn can_reserve(bytes: u64) -> bool {
+pub(crate) fn can_reserve(bytes: u64) -> bool {
     let Ok(bytes) = usize::try_from(bytes) else { return false };
     Vec::<u8>::new().try_reserve_exact(bytes).is_ok()
 }
@@ -240,6 +253,7 @@ pub(crate) fn store_size(req: &Request) -> Option<StoreSize> {
         }
         size.nodes = (size.nodes / 2).max(MIN_NODES as usize);
         size.cache_entries = (size.cache_entries / 2).max(MIN_CACHE_ENTRIES as usize);
+        size.max_cache_entries = (size.max_cache_entries / 2).max(size.cache_entries);
         halved = true;
     }
     if halved && size.source != LimitSource::NodeCapacity {

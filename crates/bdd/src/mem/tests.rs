@@ -28,7 +28,25 @@ fn half_the_available_memory_without_other_limits() {
     let s = size_for(&request(None), &roomy());
     assert_eq!(s.source, LimitSource::MemAvailable(24 * GIB));
     assert_eq!(s.cache_entries, 1 << 22);
-    assert_eq!(s.nodes as u64, (12 * GIB - (1 << 22) * BYTES_PER_CACHE_ENTRY) / BYTES_PER_NODE);
+    // The cache may grow to an eighth of the 12 GiB: 2^26 entries of 24
+    // bytes, kept free of nodes from the start.
+    assert_eq!(s.max_cache_entries, 1 << 26);
+    assert_eq!(s.nodes as u64, (12 * GIB - (1 << 26) * BYTES_PER_CACHE_ENTRY) / BYTES_PER_NODE);
+}
+
+#[test]
+fn the_cache_may_grow_to_its_share_and_no_further() {
+    for limit in ["64M", "256M", "1G", "2G", "16G"] {
+        let s = size_for(&request(Some(limit)), &roomy());
+        let budget = s.nodes as u64 * BYTES_PER_NODE + s.max_cache_entries as u64 * BYTES_PER_CACHE_ENTRY;
+        assert!(s.max_cache_entries.is_power_of_two() && s.max_cache_entries >= s.cache_entries, "{s:?}");
+        assert!(s.max_cache_entries as u64 * BYTES_PER_CACHE_ENTRY <= budget / CACHE_SHARE + 1, "{limit}: {s:?}");
+        assert!(budget <= limit.parse::<MemorySize>().unwrap().bytes(), "{limit}: {s:?}");
+        assert!(s.max_cache_entries as u64 <= MAX_CACHE_ENTRIES);
+    }
+    // A fixed capacity has no budget to grow in.
+    let fixed = size_for(&Request { node_capacity: Some(1 << 20), ..request(None) }, &roomy());
+    assert_eq!(fixed.max_cache_entries, fixed.cache_entries);
 }
 
 #[test]
@@ -82,8 +100,12 @@ fn an_exhausted_limit_still_gives_the_smallest_store() {
 
 #[test]
 fn sizes_read_like_the_diagnostic() {
-    let s =
-        StoreSize { nodes: 12_345_678, cache_entries: 1 << 16, source: LimitSource::MaxMemory("2G".parse().unwrap()) };
+    let s = StoreSize {
+        nodes: 12_345_678,
+        cache_entries: 1 << 16,
+        max_cache_entries: 1 << 16,
+        source: LimitSource::MaxMemory("2G".parse().unwrap()),
+    };
     assert_eq!(s.to_string(), "12 345 678 nodes (565.1 MiB, from --max-memory 2G)");
     assert_eq!(
         LimitSource::AddressSpace(4_000_000 * 1024).to_string(),

@@ -123,9 +123,11 @@ pub struct BddOptions {
     pub memory_fraction: f64,
     /// Number of apply-cache entries asked for (oxidd only; rounded up to a
     /// power of two, and halved while it would take more than an eighth of
-    /// the store's budget). The cache is allocated and initialised up front,
-    /// and grows later within that eighth as the store fills, unless
-    /// `node_capacity` fixes the store's size.
+    /// the store's budget). Unless `node_capacity` fixes the store's size,
+    /// the cache starts with at most 2^18 entries, cheap to make, grows to
+    /// this size once the store holds half again as many nodes as the
+    /// cache has entries, and from there with the store, within that
+    /// eighth. A fixed store's cache is this size from the start.
     pub apply_cache_capacity: usize,
     /// Initial variable order, top level first: a permutation of
     /// `0..num_vars`. `None`: the numbering.

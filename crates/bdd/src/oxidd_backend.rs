@@ -105,8 +105,10 @@ pub struct OxiddManager {
     tt: BDDFunction,
     ff: BDDFunction,
     peak: Cell<usize>,
-    /// Apply cache entries now, and the most it may grow to.
+    /// Apply cache entries now, the size its first growth goes to, and
+    /// the most it may grow to.
     cache_entries: Cell<usize>,
+    planned_cache_entries: usize,
     max_cache_entries: Cell<usize>,
     threads: u32,
     parallel_from: usize,
@@ -169,8 +171,9 @@ impl OxiddManager {
     }
 
     /// Replaces the apply cache, once the store holds half again as many
-    /// nodes as it has entries, by an empty one of two to four entries a
-    /// node (at most the store's cache budget). oxidd's cache has a fixed
+    /// nodes as it has entries, by an empty one of the size planned for
+    /// the spec or, past that, of two to four entries a node (at most the
+    /// store's cache budget). oxidd's cache has a fixed
     /// size, set when the manager is made, and a store grown far past it
     /// thrashes the cache: moving_obstacle 128x128 (53 million nodes at
     /// its peak) took 84 s with 2^23 entries, 46 s grown to 2^25 at
@@ -181,9 +184,13 @@ impl OxiddManager {
     /// 11.8 million nodes at its peak, 4.9 s with 2^23 entries, 8.3 s grown
     /// to 2^25 at 8.4 million nodes; moving_obstacle 64x64_28, 4.6 s, and
     /// 5.0 s grown at 6.3 million). A small spec keeps its small cache,
-    /// cheap to set up.
+    /// cheap to set up; a big one loses little when it first grows, at
+    /// 393 216 nodes, straight to its planned size (over the generators'
+    /// specs but the 96x96 and 128x128 ones, 45.1 s in all with the
+    /// planned size from the start, 47.5 s growing from 2^18 by the node
+    /// count alone, 40.6 s so).
     fn grow_cache(&self, nodes: usize) {
-        let entries = (2 * nodes).next_power_of_two().min(self.max_cache_entries.get());
+        let entries = (2 * nodes).next_power_of_two().max(self.planned_cache_entries).min(self.max_cache_entries.get());
         let bytes = entries as u64 * crate::mem::BYTES_PER_CACHE_ENTRY;
         if !crate::mem::can_reserve(bytes) {
             // The system will not give it (strict overcommit): stay as is.
@@ -341,7 +348,7 @@ impl BddManager for OxiddManager {
         let size = opts.store_size()?;
         let capacity = size.nodes;
         let threads = opts.threads.max(1);
-        let mref = oxidd::bdd::new_manager(capacity, size.cache_entries, threads);
+        let mref = oxidd::bdd::new_manager(capacity, size.start_cache_entries, threads);
         // Sequential until the store is big enough (see `sample_peak`, which
         // switches as the store crosses `parallel_from_nodes`).
         mref.with_manager_shared(|m| m.workers().set_split_depth(Some(0)));
@@ -366,7 +373,8 @@ impl BddManager for OxiddManager {
             tt,
             ff,
             peak: Cell::new(num_vars as usize),
-            cache_entries: Cell::new(size.cache_entries),
+            cache_entries: Cell::new(size.start_cache_entries),
+            planned_cache_entries: size.cache_entries,
             max_cache_entries: Cell::new(size.max_cache_entries),
             threads,
             parallel_from: opts.parallel_from_nodes,

@@ -119,7 +119,7 @@ mod tests {
     use mend_bdd::MemorySize;
 
     fn store(source: LimitSource) -> StoreSize {
-        StoreSize { nodes: 1234, cache_entries: 1024, max_cache_entries: 1024, source }
+        StoreSize { nodes: 1234, cache_entries: 1024, start_cache_entries: 1024, max_cache_entries: 1024, source }
     }
 
     #[test]

@@ -189,6 +189,6 @@ fn print_timings(parse_time: Duration, solved: &Solved<OxiddManager>) {
     eprintln!("  {:<16}{:>10}", "env clusters", solved.enc.env.clusters());
     eprintln!("  {:<16}{:>10}", "parallel apply", if solved.enc.mgr.went_parallel() { "yes" } else { "no" });
     let entries = solved.enc.mgr.apply_cache_entries();
-    let grown = if entries > solved.enc.mgr.store_size().cache_entries { " grown" } else { "" };
+    let grown = if entries > solved.enc.mgr.store_size().start_cache_entries { " grown" } else { "" };
     eprintln!("  {:<16}{:>10}{grown}", "apply cache", format!("2^{}", entries.trailing_zeros()));
 }

@@ -159,15 +159,16 @@ pub struct Solved<M: BddManager> {
     pub timings: Timings,
 }
 
-/// BDD settings sized for a spec: the apply cache starts with a size that
-/// grows with the number of variables, 2^22 entries from 30 variables on
-/// and 2^23 from 39 (initialising a big cache costs more than a small
-/// spec's whole synthesis: 2^23 entries, 200 MB, take 0.1 s; an encoding
-/// with binary groups caps it further, see `Encoding::with_binary_groups`).
-/// The variables do not tell a big run from a small one (Cinderella's
-/// 45-variable specs take 0.3 s in Slugs, moving_obstacle 128x128 with
-/// 39 a minute in mend), so oxidd's store grows the cache later, when its
-/// nodes outnumber the entries (see `OxiddManager`).
+/// BDD settings sized for a spec: the apply cache it plans for grows with
+/// the number of variables, 2^22 entries from 30 variables on and 2^23
+/// from 39 (an encoding with binary groups caps it further, see
+/// `Encoding::with_binary_groups`). oxidd's store starts smaller and grows
+/// the cache to this size only once it holds enough nodes to need it:
+/// making a big cache costs more than a small spec's whole synthesis
+/// (2^23 entries, 200 MB, take 0.1 s), and the variables do not tell a
+/// big run from a small one (Cinderella n5c3_12, 43 variables, takes
+/// 15 ms; moving_obstacle 128x128, 39, most of a minute). Past it the
+/// cache keeps growing with the store (see `OxiddManager`).
 pub fn bdd_options_for(spec: &Spec) -> BddOptions {
     let n = spec.vars.len() as u32;
     let log = if n >= 39 { 23 } else { (12 + n / 3).clamp(14, 22) };

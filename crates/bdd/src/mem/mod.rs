@@ -48,6 +48,10 @@ const CACHE_SHARE: u64 = 8;
 const MIN_CACHE_ENTRIES: u64 = 1 << 10;
 /// The largest apply cache a store may grow (3 GiB).
 const MAX_CACHE_ENTRIES: u64 = 1 << 27;
+/// The most entries a cache that can grow starts with (6 MiB, made in a
+/// few milliseconds; 2^22 entries took 40 to 110 ms, more than a small
+/// spec's whole synthesis).
+const START_CACHE_ENTRIES: u64 = 1 << 18;
 
 /// The stack oxidd gives its worker thread (`OXIDD_STACK_SIZE`, 1 GiB by
 /// default): mapped when the manager is made, and making the manager
@@ -128,8 +132,12 @@ impl fmt::Display for LimitSource {
 pub struct StoreSize {
     /// Node capacity.
     pub nodes: usize,
-    /// Apply cache entries to start with (a power of two).
+    /// Apply cache entries the store is expected to need (a power of two):
+    /// the cache's first growth goes straight to this size.
     pub cache_entries: usize,
+    /// Apply cache entries it starts with (a power of two, at most
+    /// `cache_entries`): small where the cache can grow.
+    pub start_cache_entries: usize,
     /// Apply cache entries the cache may grow to as the store fills (a
     /// power of two, at least `cache_entries`): its share of the budget,
     /// kept free of nodes from the start.
@@ -202,6 +210,7 @@ pub(crate) fn size_for(req: &Request, probe: &Probe) -> StoreSize {
     let fixed = |nodes: u64, source| StoreSize {
         nodes: nodes as usize,
         cache_entries: wanted_cache as usize,
+        start_cache_entries: wanted_cache as usize,
         max_cache_entries: wanted_cache as usize,
         source,
     };
@@ -221,7 +230,13 @@ pub(crate) fn size_for(req: &Request, probe: &Probe) -> StoreSize {
         max_cache *= 2;
     }
     let nodes = (budget.saturating_sub(max_cache * BYTES_PER_CACHE_ENTRY) / BYTES_PER_NODE).clamp(MIN_NODES, MAX_NODES);
-    StoreSize { nodes: nodes as usize, cache_entries: cache as usize, max_cache_entries: max_cache as usize, source }
+    StoreSize {
+        nodes: nodes as usize,
+        cache_entries: cache as usize,
+        start_cache_entries: cache.min(START_CACHE_ENTRIES) as usize,
+        max_cache_entries: max_cache as usize,
+        source,
+    }
 }
 
 /// Address space the smallest store needs, with its manager's threads.
@@ -253,6 +268,7 @@ pub(crate) fn store_size(req: &Request) -> Option<StoreSize> {
         }
         size.nodes = (size.nodes / 2).max(MIN_NODES as usize);
         size.cache_entries = (size.cache_entries / 2).max(MIN_CACHE_ENTRIES as usize);
+        size.start_cache_entries = size.start_cache_entries.min(size.cache_entries);
         size.max_cache_entries = (size.max_cache_entries / 2).max(size.cache_entries);
         halved = true;
     }

@@ -31,6 +31,8 @@ fn half_the_available_memory_without_other_limits() {
     // The cache may grow to an eighth of the 12 GiB: 2^26 entries of 24
     // bytes, kept free of nodes from the start.
     assert_eq!(s.max_cache_entries, 1 << 26);
+    // It starts small, and its first growth goes to the 2^22 asked for.
+    assert_eq!(s.start_cache_entries, 1 << 18);
     assert_eq!(s.nodes as u64, (12 * GIB - (1 << 26) * BYTES_PER_CACHE_ENTRY) / BYTES_PER_NODE);
 }
 
@@ -47,6 +49,7 @@ fn the_cache_may_grow_to_its_share_and_no_further() {
     // A fixed capacity has no budget to grow in.
     let fixed = size_for(&Request { node_capacity: Some(1 << 20), ..request(None) }, &roomy());
     assert_eq!(fixed.max_cache_entries, fixed.cache_entries);
+    assert_eq!(fixed.start_cache_entries, fixed.cache_entries);
 }
 
 #[test]
@@ -103,6 +106,7 @@ fn sizes_read_like_the_diagnostic() {
     let s = StoreSize {
         nodes: 12_345_678,
         cache_entries: 1 << 16,
+        start_cache_entries: 1 << 16,
         max_cache_entries: 1 << 16,
         source: LimitSource::MaxMemory("2G".parse().unwrap()),
     };

@@ -221,7 +221,7 @@ HARD = DATA / "benchmarks/slugs-generators/moving_obstacle_128x128_59glitches.st
 
 
 def test_ctrl_c_stops_a_long_synthesis_promptly():
-    spec = mend.Spec.load(HARD)  # neither Slugs nor mend solves it in a minute
+    spec = mend.Spec.load(HARD)  # Slugs does not solve it in a minute; mend takes 45 s
     timer = threading.Timer(0.5, _thread.interrupt_main)
     start = time.monotonic()
     timer.start()

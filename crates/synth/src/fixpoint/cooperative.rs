@@ -163,6 +163,7 @@ impl<M: BddManager> Encoding<M> {
                 z_post,
                 y0,
                 &parts.not_assumptions,
+                false,
                 &mut trace.dump,
                 |live, not_a, dump| self.coop_x::<P>(parts, live, not_a, j, dump),
             )?;

@@ -316,7 +316,7 @@ impl<M: BddManager> Encoding<M> {
             .into_iter()
             .map(|f| self.formula(&f.formula, memo))
             .collect::<Result<_, _>>()?;
-        let post_in_vars = self.post_vars_of(VarKind::Input);
+        let post_in_vars = self.post_in_vars();
         self.env = EnvRelation::new(&self.mgr, parts, &post_in_vars, &self.post_in, CLUSTER_NODES)?;
         let (mut now, mut step) = (Vec::new(), Vec::new());
         for f in lowered.slugs_view(Section::SysTrans) {
@@ -369,9 +369,12 @@ impl<M: BddManager> Encoding<M> {
         self.env.whole(&self.mgr)
     }
 
-    /// The BDD variables of the next-state inputs or outputs.
-    pub fn post_vars_of(&self, kind: VarKind) -> Vec<u32> {
-        (0..self.codec.slots()).filter(|k| self.codec.slot_kinds[*k as usize] == kind).map(|k| k * COPIES + 1).collect()
+    /// The BDD variables of the next-state inputs.
+    pub fn post_in_vars(&self) -> Vec<u32> {
+        (0..self.codec.slots())
+            .filter(|k| self.codec.slot_kinds[*k as usize] == VarKind::Input)
+            .map(|k| k * COPIES + 1)
+            .collect()
     }
 
     /// rho_s, the conjunction of every system safety formula.

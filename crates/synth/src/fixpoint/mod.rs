@@ -15,7 +15,6 @@ pub(crate) use cooperative::{CoopPolicy, CoopTrace};
 use crate::encode::Encoding;
 use crate::{Semantics, SynthError};
 use mend_bdd::{BddError, BddManager};
-use mend_logic::VarKind;
 use std::time::{Duration, Instant};
 
 /// What strategy extraction needs from a solved game.
@@ -81,49 +80,7 @@ impl<B> Halt<B> {
     }
 }
 
-/// exists y'. (step & T) for the system's step relation: the next outputs
-/// the step does not read are quantified from T alone, first, and only the
-/// others in the fused and-exists with the step. A smaller operand for the
-/// and-exists pays: moving_obstacle's step reads only `obsmove'`, and
-/// quantifying `movx'`, `movy'` first took 96x96_44 from 21.3 s to 18.8 s.
-pub(crate) struct StepQuantifier<S> {
-    /// The next outputs the step does not read (`None`: there are none).
-    free: Option<S>,
-    /// The next outputs it reads (`None`: none).
-    bound: Option<S>,
-}
-
-impl<S> StepQuantifier<S> {
-    pub(crate) fn apply<M: BddManager<VarSet = S>>(
-        &self,
-        m: &M,
-        t: &M::Bdd,
-        step: &M::Bdd,
-    ) -> Result<M::Bdd, BddError> {
-        let t = match &self.free {
-            Some(free) => m.exists(t, free)?,
-            None => t.clone(),
-        };
-        match &self.bound {
-            Some(bound) => m.and_exists(&t, step, bound),
-            None => m.and(&t, step),
-        }
-    }
-}
-
 impl<M: BddManager> Encoding<M> {
-    /// The quantifier of [`StepQuantifier`] for `sys_step`.
-    pub(crate) fn step_quantifier(&self) -> Result<StepQuantifier<M::VarSet>, SynthError> {
-        let m = &self.mgr;
-        let read = m.support(&self.sys_step);
-        let (bound, free): (Vec<u32>, Vec<u32>) =
-            self.post_vars_of(VarKind::Output).into_iter().partition(|v| read.contains(v));
-        let set = |vars: Vec<u32>| -> Result<Option<M::VarSet>, SynthError> {
-            Ok(if vars.is_empty() { None } else { Some(m.varset(&vars)?) })
-        };
-        Ok(StepQuantifier { free: set(free)?, bound: set(bound)? })
-    }
-
     /// Collects garbage between outer iterations, but only once the store
     /// is half full: a collection also clears the apply cache, whose
     /// entries (dead nodes included, which a hit revives) carry results
@@ -330,17 +287,15 @@ impl<M: BddManager> Encoding<M> {
         let m = &self.mgr;
         // rho_s is `now & sys_step` (see `Encoding::sys_now`).
         let env_dead = m.not(&self.env.exists_next(m, &m.tt())?)?;
-        let some_output = self.step_quantifier()?;
         // cox of `target & rho_s`, without building the product: only the
         // last pass's layers need it, made once the fixpoint is known.
-        let cox_to = |target: &M::Bdd| self.cox_now(&env_dead, &some_output.apply(m, target, &self.sys_step)?);
+        let cox_to = |target: &M::Bdd| self.cox_now(&env_dead, &m.and_exists(target, &self.sys_step, &self.post_out)?);
         let not_assumptions = self.not_assumptions()?;
         // One system goal, TRUE: every Y of a pass lies inside its Z (the
         // iterates shrink from TRUE, Z_k+1 = Y(Z_k) is inside Y(Z_k-1) = Z_k,
         // and each Y pass is inside the last), so the target Z' | Y' is Z'
         // on every pass and the Y fixpoint is reached after one pass. A
-        // safety game then skips a union of two BDDs the size of Z a pass
-        // (moving_obstacle 96x96_44: 19.9 s -> 18.7 s, five runs each).
+        // safety game then skips a union of two BDDs the size of Z a pass.
         let target_fixed = matches!(self.sys_goals.as_slice(), [g] if m.is_true(g));
         let z0 = self.within_care(z0)?;
         // Per X: its goal and the target of its last pass.
@@ -445,43 +400,5 @@ impl<M: BddManager> Encoding<M> {
             }
         };
         self.initial_verdict(&result, "realizability")
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::StepQuantifier;
-    use mend_bdd::{BddManager, BddOptions, OxiddManager};
-
-    /// Quantifying the outputs the step does not read first gives the
-    /// fused and-exists over all of them, whichever outputs the step reads
-    /// (none, some, all).
-    #[test]
-    fn quantifying_unread_outputs_first_changes_no_result() {
-        let m = OxiddManager::new(8, &BddOptions::small()).unwrap();
-        let outputs = [1u32, 3, 5, 7];
-        let all = m.varset(&outputs).unwrap();
-        let mut r: u64 = 7;
-        let mut next = move || {
-            r = r.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            (r >> 33) as u32
-        };
-        let mut random = |n: usize| {
-            (0..n).fold(m.ff(), |acc, _| {
-                let lits: Vec<(u32, bool)> = (0..3).map(|_| (next() % 8, next() % 2 == 0)).collect();
-                m.or(&acc, &m.cube(&lits).unwrap()).unwrap()
-            })
-        };
-        let steps = [m.tt(), m.iff(&m.var(1).unwrap(), &m.var(0).unwrap()).unwrap(), random(6), random(12)];
-        for step in &steps {
-            let read = m.support(step);
-            let (bound, free): (Vec<u32>, Vec<u32>) = outputs.iter().partition(|v| read.contains(v));
-            let set = |vars: &[u32]| (!vars.is_empty()).then(|| m.varset(vars).unwrap());
-            let q = StepQuantifier { free: set(&free), bound: set(&bound) };
-            for _ in 0..16 {
-                let t = random(5);
-                assert_eq!(q.apply(&m, &t, step).unwrap(), m.and_exists(&t, step, &all).unwrap());
-            }
-        }
     }
 }

@@ -105,10 +105,9 @@ pub struct OxiddManager {
     tt: BDDFunction,
     ff: BDDFunction,
     peak: Cell<usize>,
-    /// Apply cache entries now, the size its first growth goes to, and
-    /// the most it may grow to.
+    /// Apply cache entries now, and the most it may grow to (the size its
+    /// first growth goes to is `size.cache_entries`).
     cache_entries: Cell<usize>,
-    planned_cache_entries: usize,
     max_cache_entries: Cell<usize>,
     threads: u32,
     parallel_from: usize,
@@ -324,7 +323,6 @@ impl BddManager for OxiddManager {
             ff,
             peak: Cell::new(num_vars as usize),
             cache_entries: Cell::new(size.start_cache_entries),
-            planned_cache_entries: size.cache_entries,
             max_cache_entries: Cell::new(size.max_cache_entries),
             threads,
             parallel_from: opts.parallel_from_nodes,

@@ -30,7 +30,7 @@ impl OxiddManager {
     /// planned size from the start, 47.5 s growing from 2^18 by the node
     /// count alone, 40.6 s so).
     pub(super) fn grow_cache(&self, nodes: usize) {
-        let entries = (2 * nodes).next_power_of_two().max(self.planned_cache_entries).min(self.max_cache_entries.get());
+        let entries = (2 * nodes).next_power_of_two().max(self.size.cache_entries).min(self.max_cache_entries.get());
         let bytes = entries as u64 * crate::mem::BYTES_PER_CACHE_ENTRY;
         if !crate::mem::can_reserve(bytes) {
             // The system will not give it (strict overcommit): stay as is.

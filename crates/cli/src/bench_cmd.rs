@@ -158,12 +158,17 @@ fn timing<'a>(stderr: &'a str, name: &str) -> Option<&'a str> {
 
 /// What varies per spec among the solver's speed-ups (`-`: none, or the
 /// run ended before saying): `clusters=N` where rho_e was kept as N
-/// clusters, `parallel` where operations were split across threads,
-/// `cache=2^K` where the apply cache grew to 2^K entries.
+/// clusters, `split=N` where each step was split into N cases by the
+/// outputs the system's step determines, `parallel` where operations were
+/// split across threads, `cache=2^K` where the apply cache grew to 2^K
+/// entries.
 fn shortcuts(stderr: &str) -> String {
     let mut out = Vec::new();
     if let Some(n) = timing(stderr, "env clusters").filter(|n| *n != "1") {
         out.push(format!("clusters={n}"));
+    }
+    if let Some(n) = timing(stderr, "step cases").filter(|n| *n != "0") {
+        out.push(format!("split={n}"));
     }
     if timing(stderr, "parallel apply") == Some("yes") {
         out.push("parallel".to_string());

@@ -53,6 +53,9 @@ pub struct SynthArgs {
     /// Compute the fixpoints over the states reachable from the initial ones only (same verdict and strategy; mend's own flag).
     #[arg(long)]
     pub reachable_only: bool,
+    /// Never split the fixpoint's steps by the outputs the system's step determines (same verdict and strategy; for measuring).
+    #[arg(long = "no-step-split")]
+    pub no_step_split: bool,
     /// Input format (default: from the file extension).
     #[arg(long, value_enum)]
     pub format: Option<crate::FormatArg>,
@@ -119,6 +122,7 @@ fn synth_options(args: &SynthArgs) -> miette::Result<SynthOptions> {
         deadline: None,
         reorder: args.reorder,
         within_reachable: args.reachable_only,
+        whole_step: args.no_step_split,
     })
 }
 
@@ -187,6 +191,7 @@ fn print_timings(parse_time: Duration, solved: &Solved<OxiddManager>) {
     eprintln!("  {:<16}{:>10}", "outer iterations", solved.solution.outer_iterations);
     eprintln!("  {:<16}{:>10}", "peak BDD nodes", solved.enc.mgr.peak_nodes());
     eprintln!("  {:<16}{:>10}", "env clusters", solved.enc.env.clusters());
+    eprintln!("  {:<16}{:>10}", "step cases", solved.solution.step_cases);
     eprintln!("  {:<16}{:>10}", "parallel apply", if solved.enc.mgr.went_parallel() { "yes" } else { "no" });
     let entries = solved.enc.mgr.apply_cache_entries();
     let grown = if entries > solved.enc.mgr.store_size().start_cache_entries { " grown" } else { "" };

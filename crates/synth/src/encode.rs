@@ -78,6 +78,10 @@ pub struct Encoding<M: BddManager> {
     pub sys_goals: Vec<M::Bdd>,
     /// Fixpoints stop with a timeout error after this instant.
     pub deadline: Option<std::time::Instant>,
+    /// The standard fixpoint's steps use `sys_step` whole, never split by
+    /// the next outputs it determines (`crate::step_split`): the same
+    /// results, for measuring the split.
+    pub whole_step: bool,
     /// Live-node count above which a fixpoint asks to be interrupted for
     /// sifting (usize::MAX: never).
     pub(crate) reorder_at: std::cell::Cell<usize>,
@@ -216,6 +220,7 @@ impl<M: BddManager> Encoding<M> {
             env_goals: Vec::new(),
             sys_goals: Vec::new(),
             deadline: None,
+            whole_step: false,
             reorder_at: std::cell::Cell::new(usize::MAX),
             reorders_left: std::cell::Cell::new(0),
             reorder_base: std::cell::Cell::new(0),

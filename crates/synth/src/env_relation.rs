@@ -113,6 +113,11 @@ impl<M: BddManager> EnvRelation<M> {
         self.clusters.len()
     }
 
+    /// The clusters, whose conjunction is rho_e.
+    pub(crate) fn cluster_list(&self) -> &[M::Bdd] {
+        &self.clusters
+    }
+
     /// rho_e itself, built from the clusters on first use.
     pub fn whole(&self, mgr: &M) -> Result<M::Bdd, SynthError> {
         if let Some(w) = self.whole.get() {

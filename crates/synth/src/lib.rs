@@ -17,6 +17,7 @@ pub mod fixpoint;
 pub mod interrupt;
 mod one_hot;
 pub mod order;
+mod step_split;
 pub mod strategy;
 pub mod strategy_json;
 pub mod verify;
@@ -121,6 +122,10 @@ pub struct SynthOptions {
     /// nodes is given up on. Slugs has no such flag. Always on where
     /// [`Encoding::compact`] finds binary location groups.
     pub within_reachable: bool,
+    /// Never split the standard fixpoint's steps by the next outputs the
+    /// system's step determines (see [`Solution::step_cases`]): the same
+    /// verdict and strategy, usually slower; for measuring the split.
+    pub whole_step: bool,
 }
 
 /// Wall time of each phase.
@@ -207,6 +212,7 @@ pub fn solve<M: BddManager>(spec: &Spec, options: SynthOptions, bdd: &BddOptions
         .record("encode", || encode(spec, bdd, &options.order))
         .map_err(|e| e.during("encoding the spec", spec.vars.len()))?;
     enc.deadline = options.deadline;
+    enc.whole_step = options.whole_step;
     // A workspace's static obstacles may stand anywhere in the state space,
     // and the winning region over every placement of them is what costs
     // (a 10 x 10 grid with three cones: 1.1 M nodes, against 140 k inside

@@ -23,8 +23,10 @@ fn verdicts_match_slugs() {
         }
         let spec = load(&row.path);
         // Every other pair of rows (a spec in both modes) with the fixpoints
-        // restricted to the reachable states.
-        let options = SynthOptions { within_reachable: (i / 2) % 2 == 1, ..opts(row.cooperative) };
+        // restricted to the reachable states, and independently of that,
+        // every other two pairs with the system's step never split.
+        let options =
+            SynthOptions { within_reachable: (i / 2) % 2 == 1, whole_step: (i / 4) % 2 == 1, ..opts(row.cooperative) };
         let solved = solve::<OxiddManager>(&spec, options, &mend_synth::bdd_options_for(&spec)).unwrap();
         if solved.realizable != row.realizable {
             failures.push(format!(
@@ -43,23 +45,32 @@ fn verdicts_match_slugs() {
 
 #[test]
 fn json_strategies_are_byte_identical() {
-    json_strategies(false, |b| b);
+    json_strategies(SynthOptions::default(), |b| b);
 }
 
 /// Fixpoints restricted to the reachable states give the very same strategies.
 #[test]
 fn json_strategies_within_reachable_states_are_byte_identical() {
-    json_strategies(true, |b| b);
+    json_strategies(SynthOptions { within_reachable: true, ..SynthOptions::default() }, |b| b);
+}
+
+/// The system's step never split by the outputs it determines (by default
+/// moving_obstacle's and simple_safety_example's are): the very same
+/// strategies.
+#[test]
+fn json_strategies_with_the_whole_step_are_byte_identical() {
+    json_strategies(SynthOptions { whole_step: true, ..SynthOptions::default() }, |b| b);
 }
 
 /// Every operation split across two threads from the first node on (by
 /// default only big stores split): the very same strategies.
 #[test]
 fn json_strategies_with_parallel_apply_are_byte_identical() {
-    json_strategies(false, |b| BddOptions { threads: 2, parallel_from_nodes: 0, ..b });
+    json_strategies(SynthOptions::default(), |b| BddOptions { threads: 2, parallel_from_nodes: 0, ..b });
 }
 
-fn json_strategies(within_reachable: bool, bdd: impl Fn(BddOptions) -> BddOptions) {
+/// Every expected strategy, solved with `base` in the strategy's mode.
+fn json_strategies(base: SynthOptions, bdd: impl Fn(BddOptions) -> BddOptions) {
     let only = std::env::var("MEND_PARITY_ONLY").ok();
     let mut failures = Vec::new();
     let all = expected_jsons();
@@ -71,7 +82,7 @@ fn json_strategies(within_reachable: bool, bdd: impl Fn(BddOptions) -> BddOption
             }
         }
         let spec = load(&spec_path);
-        let options = SynthOptions { within_reachable, ..opts(cooperative) };
+        let options = SynthOptions { cooperative, ..base.clone() };
         let mut solved = solve::<OxiddManager>(&spec, options, &bdd(mend_synth::bdd_options_for(&spec))).unwrap();
         let expected = std::fs::read_to_string(&json_path).unwrap();
         if !solved.realizable {

@@ -102,6 +102,7 @@ impl<M: BddManager> Encoding<M> {
             outer_iterations: outer,
             realizable: false,
             layer_guard: Some(self.sys_now.clone()),
+            step_cases: 0,
         })
     }
 

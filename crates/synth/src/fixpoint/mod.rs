@@ -36,6 +36,10 @@ pub struct Solution<B> {
     /// with (`None`: none). The cooperative fixpoint keeps the system's
     /// current-state safety here instead of in each layer.
     pub layer_guard: Option<B>,
+    /// How many cases each controllable predecessor was split into by the
+    /// next outputs the system's step determines (0: not split; see
+    /// `step_split`).
+    pub step_cases: usize,
 }
 
 /// Why a fixpoint run stopped before its end. Only the solver sees these:
@@ -110,8 +114,13 @@ impl<M: BddManager> Encoding<M> {
     /// universal quantifier holds vacuously, elsewhere `sys_now` must hold
     /// too, as it does not depend on the next state. Inside the care set.
     pub(crate) fn cox_now(&self, env_dead: &M::Bdd, some_output: &M::Bdd) -> Result<M::Bdd, SynthError> {
+        let all = self.env.forall_next(&self.mgr, some_output)?;
+        self.cox_now_from(env_dead, all)
+    }
+
+    /// [`Self::cox_now`] given `all` = forall x'. (rho_e -> exists y'. T).
+    pub(crate) fn cox_now_from(&self, env_dead: &M::Bdd, all: M::Bdd) -> Result<M::Bdd, SynthError> {
         let m = &self.mgr;
-        let all = self.env.forall_next(m, some_output)?;
         if m.is_true(&self.sys_now) {
             // Where the environment cannot move, `all` holds already.
             return self.within_care(all);
@@ -289,7 +298,11 @@ impl<M: BddManager> Encoding<M> {
         let env_dead = m.not(&self.env.exists_next(m, &m.tt())?)?;
         // cox of `target & rho_s`, without building the product: only the
         // last pass's layers need it, made once the fixpoint is known.
-        let cox_to = |target: &M::Bdd| self.cox_now(&env_dead, &m.and_exists(target, &self.sys_step, &self.post_out)?);
+        let split = if self.whole_step { None } else { self.step_split()? };
+        let cox_to = |target: &M::Bdd| match &split {
+            Some(split) => self.cox_now_from(&env_dead, self.split_forall(split, target)?),
+            None => self.cox_now(&env_dead, &m.and_exists(target, &self.sys_step, &self.post_out)?),
+        };
         let not_assumptions = self.not_assumptions()?;
         // One system goal, TRUE: every Y of a pass lies inside its Z (the
         // iterates shrink from TRUE, Z_k+1 = Y(Z_k) is inside Y(Z_k-1) = Z_k,
@@ -344,6 +357,7 @@ impl<M: BddManager> Encoding<M> {
             outer_iterations: outer,
             realizable: false,
             layer_guard: Some(self.sys_now.clone()),
+            step_cases: split.as_ref().map_or(0, |s| s.cases()),
         })
     }
 

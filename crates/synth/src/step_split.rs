@@ -70,7 +70,9 @@ impl<M: BddManager> Encoding<M> {
     }
 
     /// The next-output bits `sys_step` reads that it also determines: for
-    /// each, no assignment of the other variables allows both values.
+    /// each, no assignment of the other variables allows both values. Stops
+    /// at one more than [`MAX_SPLIT_BITS`] (Cinderella determines 24 of 27,
+    /// and each test leaves nodes behind).
     fn determined_outputs(&self, outs: &[u32]) -> Result<Vec<u32>, SynthError> {
         let m = &self.mgr;
         let support = m.support(&self.sys_step);
@@ -83,6 +85,9 @@ impl<M: BddManager> Encoding<M> {
             };
             if m.is_false(&m.and(&allowed(true)?, &allowed(false)?)?) {
                 determined.push(bit);
+                if determined.len() > MAX_SPLIT_BITS {
+                    break;
+                }
             }
         }
         Ok(determined)

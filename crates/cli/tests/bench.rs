@@ -22,6 +22,8 @@ fn bench_solves_a_folder_of_specs() {
     let out = stdout(&o);
     assert!(out.contains("simple_safety_example.slugsin") && out.contains("realizable"), "{out}");
     assert_eq!(out.lines().count(), 2, "the header and the one spec the filter keeps: {out}");
+    // Its one output is a function of the next input: the step is split.
+    assert!(out.trim_end().ends_with("split=2"), "{out}");
 }
 
 /// The shortcuts column names what the solver did, and `--threads` reaches

@@ -54,6 +54,25 @@ fn timings_are_reported() {
     }
 }
 
+/// moving_obstacle's step is split on whether the obstacle stays;
+/// `--no-step-split` keeps it whole, and the strategy is Slugs' either way.
+#[test]
+fn the_step_split_is_reported_and_changes_no_strategy() {
+    let spec = data("benchmarks/slugs-generators/moving_obstacle_8x8_0glitches.slugsin");
+    let expected =
+        std::fs::read(data("benchmarks/expected/slugs-generators/moving_obstacle_8x8_0glitches.slugsin.standard.json"))
+            .unwrap();
+    for (flag, cases) in [(None, "2"), (Some("--no-step-split"), "0")] {
+        let mut args = vec!["synth", spec.to_str().unwrap(), "--explicitStrategy", "--jsonOutput", "--timings"];
+        args.extend(flag);
+        let o = mend(&args);
+        assert_eq!(o.status.code(), Some(0), "{flag:?}: {}", stderr(&o));
+        let line = stderr(&o).lines().find(|l| l.trim_start().starts_with("step cases")).map(str::to_string);
+        assert_eq!(line.as_deref().map(|l| l.split_whitespace().last()), Some(Some(cases)), "{flag:?}");
+        assert!(o.stdout == expected, "{flag:?}: the strategy differs from Slugs'");
+    }
+}
+
 #[test]
 fn order_files_round_trip_and_bad_ones_are_refused() {
     let spec = data("benchmarks/slugs-examples/firefighting.slugsin");

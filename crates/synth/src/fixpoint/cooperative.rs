@@ -1,7 +1,7 @@
 //! The cooperative fixpoint (Slugs' `--cooperativeGR1Strategy`), one body
 //! for both of its uses, told apart by a [`CoopPolicy`] (in the spirit of
 //! oxidd's recursor policies): strategy extraction keeps Slugs' stored
-//! layers ([`StoreLayers`]), a yes/no decision stops early, orders its
+//! layers ([`InOrder`], for its last pass), a yes/no decision stops early, orders its
 //! goals and warm-starts its Y sets (`crate::decide`). The iterates are the
 //! same under every policy.
 
@@ -31,13 +31,16 @@ pub(crate) trait CoopPolicy<M: BddManager>: Copy {
     fn settles_no(self, enc: &Encoding<M>, partial: &M::Bdd) -> Result<bool, SynthError>;
 }
 
-/// The strategy policy: every goal in order, from FALSE, every stored layer
-/// kept, no early stop.
+/// Slugs' own run: every goal in order, from FALSE, no early stop; the
+/// stored layers kept when `LAYERS` is set. A strategy run iterates
+/// without them and keeps them for its last, confirming pass only: they
+/// are the last pass's anyway, and the environment goals' part needs no
+/// product without them.
 #[derive(Clone, Copy, Debug)]
-pub(crate) struct StoreLayers;
+pub(crate) struct InOrder<const LAYERS: bool>;
 
-impl<M: BddManager> CoopPolicy<M> for StoreLayers {
-    const STORES_LAYERS: bool = true;
+impl<M: BddManager, const LAYERS: bool> CoopPolicy<M> for InOrder<LAYERS> {
+    const STORES_LAYERS: bool = LAYERS;
 
     fn goal_order(self, goals: usize) -> Vec<usize> {
         (0..goals).collect()
@@ -84,11 +87,14 @@ struct CoopParts<B> {
 
 impl<M: BddManager> Encoding<M> {
     /// The cooperative fixpoint with its stored layers, from an outer
-    /// iterate (see [`Self::solve_standard_from`]).
+    /// iterate (see [`Self::solve_standard_from`]): iterated to the
+    /// fixpoint without layers, then one more pass there keeps the layers
+    /// Slugs' confirming pass leaves.
     pub(crate) fn solve_cooperative_from(&self, z0: M::Bdd, outer0: usize) -> Result<Solution<M::Bdd>, Halt<M::Bdd>> {
         let m = &self.mgr;
+        let (fixed, passes) = self.cooperative(InOrder::<false>, z0, outer0, &mut CoopTrace::default())?;
         let mut trace = CoopTrace::default();
-        let (winning, outer) = self.cooperative(StoreLayers, z0, outer0, &mut trace)?;
+        let (winning, outer) = self.cooperative(InOrder::<true>, fixed, passes, &mut trace)?;
         let mut goals = self.sys_goals.clone();
         for (assumption, towards) in self.env_goals.iter().zip(&trace.towards) {
             // Once the environment leaves the paths towards its goal, the
@@ -271,19 +277,22 @@ impl<M: BddManager> Encoding<M> {
         let n = self.sys_goals.len();
         for (k, assumption) in self.env_goals.iter().enumerate() {
             let next_z_post = self.swap(&next_z)?;
-            let base = m.and(&parts.step, &m.and(&self.sys_now, &next_z)?)?;
-            let mut good = m.and(&m.and(assumption, &base)?, &next_z_post)?;
-            let reach = self.fixpoint(m.ff(), |reach| {
-                if P::STORES_LAYERS {
+            let reach = if P::STORES_LAYERS {
+                let base = m.and(&parts.step, &m.and(&self.sys_now, &next_z)?)?;
+                let mut good = m.and(&m.and(assumption, &base)?, &next_z_post)?;
+                let reach = self.fixpoint(m.ff(), |reach| {
                     trace.dump.push((n + k, good.clone()));
-                }
-                let states = self.within_care(m.exists(&good, &self.post)?)?;
-                good = m.or(&good, &m.and(&self.swap(&states)?, &base)?)?;
-                Ok(m.or(&states, reach)?)
-            })?;
+                    let states = self.within_care(m.exists(&good, &self.post)?)?;
+                    good = m.or(&good, &m.and(&self.swap(&states)?, &base)?)?;
+                    Ok(m.or(&states, reach)?)
+                })?;
+                trace.towards[k] = good;
+                reach
+            } else {
+                self.coop_reach(parts, &next_z, &m.and(assumption, &next_z_post)?)?
+            };
             next_z = m.and(&next_z, &reach)?;
             if P::STORES_LAYERS {
-                trace.towards[k] = good;
                 // Fallback transitions when the environment does not head for its goal.
                 trace.dump.push((n + k, m.and(&parts.non_dead_rest, z_post)?));
             }
@@ -292,5 +301,25 @@ impl<M: BddManager> Encoding<M> {
             }
         }
         Ok(next_z)
+    }
+
+    /// The states of `inside` from which the play can be led, cooperatively
+    /// and within `inside`, to a transition into `first` (over both
+    /// states): the environment goals' reach set without the products the
+    /// layers need. `exists post. (X' & step)` distributes over unions of
+    /// X, so each pass takes only the states the last one added.
+    fn coop_reach(&self, parts: &CoopParts<M::Bdd>, inside: &M::Bdd, first: &M::Bdd) -> Result<M::Bdd, Halt<M::Bdd>> {
+        let m = &self.mgr;
+        let now_inside = m.and(&self.sys_now, inside)?;
+        let pre = |target: &M::Bdd| -> Result<M::Bdd, SynthError> {
+            self.within_care(m.and(&now_inside, &m.and_exists(&parts.step, target, &self.post)?)?)
+        };
+        let start = pre(first)?;
+        let (reach, _) = self.fixpoint((start.clone(), start), |(reach, added)| {
+            let more = pre(&self.swap(added)?)?;
+            let added = m.and(&more, &m.not(reach)?)?;
+            Ok((m.or(reach, &added)?, added))
+        })?;
+        Ok(reach)
     }
 }

@@ -29,6 +29,7 @@
 use crate::encode::Encoding;
 use crate::SynthError;
 use mend_bdd::BddManager;
+use mend_logic::VarKind;
 
 /// Most determined next-output bits split on: each case costs an
 /// and-exists and an imp-forall of its own.
@@ -63,19 +64,12 @@ impl<M: BddManager> StepSplit<M> {
 }
 
 impl<M: BddManager> Encoding<M> {
-    /// The next-output BDD variables.
-    fn post_out_vars(&self) -> Vec<u32> {
-        let post_in = self.post_in_vars();
-        self.post_vars.iter().copied().filter(|v| !post_in.contains(v)).collect()
-    }
-
     /// The next-output bits `sys_step` reads that it also determines: for
     /// each, no assignment of the other variables allows both values. Stops
     /// at one more than [`MAX_SPLIT_BITS`] (Cinderella determines 24 of 27,
     /// and each test leaves nodes behind).
-    fn determined_outputs(&self, outs: &[u32]) -> Result<Vec<u32>, SynthError> {
+    fn determined_outputs(&self, outs: &[u32], support: &[u32]) -> Result<Vec<u32>, SynthError> {
         let m = &self.mgr;
-        let support = m.support(&self.sys_step);
         let mut determined = Vec::new();
         for &bit in outs.iter().filter(|b| support.contains(b)) {
             let others: Vec<u32> = outs.iter().copied().filter(|v| *v != bit).collect();
@@ -104,15 +98,16 @@ impl<M: BddManager> Encoding<M> {
             [one] => one.clone(),
             _ => return Ok(None),
         };
-        let outs = self.post_out_vars();
-        let determined = self.determined_outputs(&outs)?;
+        let outs = self.kind_vars(&self.post_vars, VarKind::Output);
+        let support = m.support(&self.sys_step);
+        let determined = self.determined_outputs(&outs, &support)?;
         if determined.is_empty() || determined.len() > MAX_SPLIT_BITS {
             return Ok(None);
         }
         let free_vars: Vec<u32> = outs.iter().copied().filter(|v| !determined.contains(v)).collect();
         let free = m.varset(&free_vars)?;
         let coupled = m.exists(&self.sys_step, &free)?;
-        let tied: Vec<u32> = m.support(&self.sys_step).into_iter().filter(|v| !free_vars.contains(v)).collect();
+        let tied: Vec<u32> = support.into_iter().filter(|v| !free_vars.contains(v)).collect();
         let local = m.exists(&self.sys_step, &m.varset(&tied)?)?;
         if m.and(&coupled, &local)? != self.sys_step {
             return Ok(None);
